@@ -1,0 +1,84 @@
+"""The ``rapidmove`` command line: a thin layer, each command calling one library function.
+
+Heavy modules (numpy, scipy, matplotlib, numba) are imported by the commands when they run, so
+``rapidmove --help`` stays fast.
+"""
+
+import argparse
+import importlib
+import sys
+
+__all__ = ["main"]
+
+# (command name, module under rapidmove.cli, one-line help). Each module has
+# ``add_arguments(parser)`` and ``run(args) -> int``.
+COMMANDS = [
+    ("simulate", "simulate_cmd", "simulate one movement and print its metrics"),
+    ("figure", "figure_cmd", "draw one of the paper's explanatory figures"),
+]
+
+
+class UsageError(Exception):
+    """Bad command-line input, reported in one line with exit status 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, no usage dump: the message names the flag
+        raise UsageError(f"{self.prog}: {message}")
+
+
+def _version():
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("rapidmove")
+    except PackageNotFoundError:
+        return "0+unknown"
+
+
+def build_parser():
+    parser = _Parser(
+        prog="rapidmove",
+        description="Rapid movements of nonlinear muscle models (Karniel & Inbar 1999). "
+        "All model quantities are SI: m, s, kg, N/m.",
+    )
+    parser.add_argument("--version", action="version", version=f"rapidmove {_version()}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    for name, module, help_text in COMMANDS:
+        p = sub.add_parser(name, help=help_text, description=help_text)
+        p.set_defaults(_module=module)
+        importlib.import_module(f"{__name__}.{module}").add_arguments(p)
+    return parser
+
+
+def main(argv=None) -> int:
+    """Run the command line; return the exit status (0 success, 2 bad input)."""
+    argv = sys.argv[1:] if argv is None else list(argv)
+    try:
+        args = build_parser().parse_args(argv)
+        if args.command is None:
+            build_parser().print_help()
+            return 2
+        module = importlib.import_module(f"{__name__}.{args._module}")
+        return int(module.run(args) or 0)
+    except UsageError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except ValueError as exc:  # ParameterError, DataError and friends
+        print(f"error: {_as_flags(str(exc))}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("error: interrupted", file=sys.stderr)
+        return 130
+
+
+def _as_flags(message):
+    """Name a parameter the way the user typed it: 'pulse_duration: ...' -> '--pulse-duration: ...'."""
+    head, sep, rest = message.partition(":")
+    if sep and head.isidentifier():
+        return "--" + head.replace("_", "-") + sep + rest
+    return message
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,199 @@
+"""What a simulated movement reports: metrics, a status, and optionally its trajectory."""
+
+import enum
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..model import Plant, PulseStep
+from . import kernel
+
+__all__ = ["Status", "Movement", "Trajectory", "PARAMETER_COLUMNS", "RESULT_COLUMNS"]
+
+#: The eight parameters of a movement, by their column (and argument) names.
+PARAMETER_COLUMNS = (
+    "mass",
+    "damping",
+    "stiffness",
+    "exponent",
+    "pulse_amplitude",
+    "pulse_duration",
+    "step_amplitude",
+    "threshold",
+)
+
+#: The result columns of a movement, in table order.
+RESULT_COLUMNS = (
+    "peak_velocity",
+    "termination_time",
+    "termination_position",
+    "amplitude",
+    "duration",
+    "reversals",
+    "terminated",
+    "status",
+)
+
+#: Units of the parameter and result columns (SI).
+UNITS = {
+    "mass": "kg",
+    "damping": "N (s/m)^p",
+    "stiffness": "N/m",
+    "exponent": "1",
+    "pulse_amplitude": "m",
+    "pulse_duration": "s",
+    "step_amplitude": "m",
+    "threshold": "m/s",
+    "peak_velocity": "m/s",
+    "peak_time": "s",
+    "termination_time": "s",
+    "termination_position": "m",
+    "amplitude": "m",
+    "duration": "s",
+    "reversals": "1",
+}
+
+
+class Status(enum.Enum):
+    """How a movement ended; ``.message`` says it in words."""
+
+    TERMINATED = "terminated"
+    BELOW_THRESHOLD = "below_threshold"
+    NOT_SETTLED = "not_settled"
+    STEP_LIMIT = "step_limit"
+
+    @property
+    def message(self) -> str:
+        return _MESSAGES[self]
+
+    @classmethod
+    def from_code(cls, code: int) -> "Status":
+        return _BY_CODE[int(code)]
+
+
+_MESSAGES = {
+    Status.TERMINATED: "terminated: |v| fell below the threshold and provably stays below",
+    Status.BELOW_THRESHOLD: "not started: |v| never exceeded the threshold",
+    Status.NOT_SETTLED: "not settled: termination could not be proven within the horizon",
+    Status.STEP_LIMIT: "not settled: the step limit was reached before termination was proven",
+}
+_BY_CODE = {
+    kernel.TERMINATED: Status.TERMINATED,
+    kernel.BELOW_THRESHOLD: Status.BELOW_THRESHOLD,
+    kernel.NOT_SETTLED: Status.NOT_SETTLED,
+    kernel.STEP_LIMIT: Status.STEP_LIMIT,
+}
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """A sampled movement: time ``t`` (s), position ``x`` (m), velocity ``v`` (m/s) and the
+    commanded equilibrium ``x_eq`` (m), arrays of shape (n,). The samples include the exact
+    event points (pulse end, peak, termination)."""
+
+    t: np.ndarray
+    x: np.ndarray
+    v: np.ndarray
+    x_eq: np.ndarray
+
+    def to_frame(self):
+        """The trajectory as a pandas DataFrame with unit-suffixed column names."""
+        import pandas as pd
+
+        return pd.DataFrame({"t_s": self.t, "x_m": self.x, "v_m_per_s": self.v, "x_eq_m": self.x_eq})
+
+
+def _none_if_nan(value):
+    return None if value is None or (isinstance(value, float) and math.isnan(value)) else value
+
+
+@dataclass(frozen=True)
+class Movement:
+    """The result of :func:`rapidmove.simulate`.
+
+    Attributes
+    ----------
+    plant, command, threshold
+        What was simulated (threshold in m/s).
+    peak_velocity : float
+        V_m, max |v| (m/s) located on the continuous solution; NaN if the movement never started.
+    peak_time : float
+        When the peak occurs (s).
+    termination_time : float
+        T_t (s from onset): last downward crossing of |v| = threshold; NaN unless terminated.
+    termination_position : float
+        X_t, x at T_t (m); NaN unless terminated.
+    amplitude, duration : float
+        X_t minus the start (m) and T_t (s); NaN unless terminated.
+    reversals : int or None
+        Sign changes of v before T_t; None unless terminated.
+    status : Status
+        How it ended. ``terminated`` is ``status is Status.TERMINATED``.
+    stop_time : float
+        When integration stopped (entry into the invariant set, or the horizon), s.
+    steps : int
+        Integration steps taken (accepted and rejected).
+    trajectory : Trajectory or None
+        The sampled trajectory, when asked for.
+    """
+
+    plant: Plant
+    command: PulseStep
+    threshold: float
+    peak_velocity: float
+    peak_time: float
+    termination_time: float
+    termination_position: float
+    reversals: int | None
+    status: Status
+    stop_time: float
+    steps: int
+    trajectory: Trajectory | None = field(default=None, repr=False)
+
+    @property
+    def terminated(self) -> bool:
+        return self.status is Status.TERMINATED
+
+    @property
+    def amplitude(self) -> float:
+        return self.termination_position  # the object starts at x = 0
+
+    @property
+    def duration(self) -> float:
+        return self.termination_time  # measured from command onset
+
+    def parameters(self) -> dict:
+        """The eight parameters by column name."""
+        p, c = self.plant, self.command
+        return {
+            "mass": p.mass,
+            "damping": p.damping,
+            "stiffness": p.stiffness,
+            "exponent": p.exponent,
+            "pulse_amplitude": c.pulse_amplitude,
+            "pulse_duration": c.pulse_duration,
+            "step_amplitude": c.step_amplitude,
+            "threshold": self.threshold,
+        }
+
+    def metrics(self) -> dict:
+        """The result columns by name, None where undefined (JSON-ready)."""
+        return {
+            "peak_velocity": _none_if_nan(self.peak_velocity),
+            "termination_time": _none_if_nan(self.termination_time),
+            "termination_position": _none_if_nan(self.termination_position),
+            "amplitude": _none_if_nan(self.amplitude),
+            "duration": _none_if_nan(self.duration),
+            "reversals": self.reversals,
+            "terminated": self.terminated,
+            "status": self.status.value,
+        }
+
+    def to_dict(self) -> dict:
+        """Metrics plus ``status_message``, ``peak_time`` and a ``parameters`` object."""
+        out = self.metrics()
+        out["status_message"] = self.status.message
+        out["peak_time"] = _none_if_nan(self.peak_time)
+        out["parameters"] = self.parameters()
+        return out

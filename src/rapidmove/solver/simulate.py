@@ -1,0 +1,160 @@
+"""Simulate one movement with the reference engine (the kernel run as plain Python)."""
+
+import numpy as np
+
+from .._checks import check_int, check_real
+from ..model import Plant, PulseStep
+from ..model.parameters import check_parameter
+from . import kernel
+from .result import Movement, Status, Trajectory
+
+__all__ = ["simulate", "DEFAULT_RTOL", "DEFAULT_HORIZON", "DEFAULT_THRESHOLD"]
+
+#: Relative tolerance of each integration step. With it the metrics agree with a converged
+#: solution to about 1e-9 relative (peak velocity) and 1e-10 s / 1e-10 m (termination).
+DEFAULT_RTOL = 1e-10
+#: Longest movement time (s from onset) before a movement is reported as not settled.
+DEFAULT_HORIZON = 100.0
+#: The paper's termination threshold, m/s.
+DEFAULT_THRESHOLD = 0.005
+DEFAULT_MAX_STEPS = 2_000_000
+
+_EMPTY = np.empty(0)
+
+
+def check_solver_options(threshold, rtol, horizon, max_steps):
+    """Validate the options shared by both engines; return them as floats / int."""
+    return (
+        check_parameter("threshold", threshold),
+        check_real("rtol", rtol, low=1e-15, high=1e-3),
+        check_real("horizon", horizon, low=0, low_open=True),
+        check_int("max_steps", max_steps, low=1),
+    )
+
+
+def _sample_grid(movement, sample_interval, until):
+    """Uniform samples from 0 to ``until`` plus the exact event points, sorted and unique."""
+    n = int(np.floor(until / sample_interval + 1e-9)) + 1
+    grid = np.arange(n) * sample_interval
+    events = [until, movement.command.pulse_duration, movement.peak_time, movement.termination_time]
+    extra = [e for e in events if np.isfinite(e) and 0.0 <= e <= until]
+    return np.unique(np.concatenate([grid, extra]))
+
+
+def simulate(
+    command: PulseStep,
+    plant: Plant | None = None,
+    *,
+    threshold: float = DEFAULT_THRESHOLD,
+    rtol: float = DEFAULT_RTOL,
+    horizon: float = DEFAULT_HORIZON,
+    max_steps: int = DEFAULT_MAX_STEPS,
+    sample_interval: float | None = None,
+    until: float | None = None,
+) -> Movement:
+    """Simulate one rapid movement and measure it.
+
+    Parameters
+    ----------
+    command : PulseStep
+        The pulse-step command (m, s).
+    plant : Plant, optional
+        The plant; default ``Plant()`` (the paper's m = 1 kg, b = 4, k = 60 N/m, p = 0.2).
+    threshold : float, optional
+        Termination threshold on |v|, m/s, > 0. Default 0.005 (the paper's).
+    rtol : float, optional
+        Relative tolerance of each step, in [1e-15, 1e-3]; absolute tolerances scale with the
+        command amplitude and the natural frequency, so results are unit-independent.
+    horizon : float, optional
+        Longest movement time simulated (s from onset), > 0; a movement not proven settled by
+        then has status ``not_settled``. The pulse is always simulated whole.
+    max_steps : int, optional
+        Step limit, >= 1 (status ``step_limit`` when reached).
+    sample_interval : float, optional
+        If given (s, > 0), also return the trajectory sampled at this interval, plus the exact
+        pulse end, peak and termination points.
+    until : float, optional
+        End of the sampled trajectory (s, > 0); default 1.5 T_t (at least the stop time).
+
+    Returns
+    -------
+    Movement
+
+    Notes
+    -----
+    Integrates :math:`m \\ddot x + b\\,\\mathrm{sign}(\\dot x)|\\dot x|^p + k(x - x_{eq}(t)) = 0`
+    from rest at x = 0, with adaptive Dormand-Prince 8(5,3) steps that never cross the pulse end
+    or a velocity reversal. Events are located on the continuous solution. After the pulse the
+    integration stops when the state enters a set in which |v| provably stays below the
+    threshold (DESIGN.md section 3); T_t is the last downward threshold crossing before it.
+
+    Examples
+    --------
+    >>> mv = simulate(PulseStep(0.1, 0.1, 0.02))
+    >>> round(mv.peak_velocity, 9), round(mv.termination_time, 9), mv.reversals
+    (0.294661486, 0.197392907, 0)
+    >>> mv.status.value
+    'terminated'
+    """
+    if plant is None:
+        plant = Plant()
+    if not isinstance(command, PulseStep):
+        raise TypeError(f"command: expected a PulseStep, got {type(command).__name__}")
+    if not isinstance(plant, Plant):
+        raise TypeError(f"plant: expected a Plant, got {type(plant).__name__}")
+    threshold, rtol, horizon, max_steps = check_solver_options(threshold, rtol, horizon, max_steps)
+    if sample_interval is not None:
+        sample_interval = check_real("sample_interval", sample_interval, low=0, low_open=True)
+    if until is not None:
+        until = check_real("until", until, low=0, low_open=True)
+
+    args = (
+        plant.mass,
+        plant.damping,
+        plant.stiffness,
+        plant.exponent,
+        command.pulse_amplitude,
+        command.pulse_duration,
+        command.step_amplitude,
+        threshold,
+        rtol,
+        horizon,
+        max_steps,
+    )
+    out = kernel.simulate_kernel(*args, _EMPTY, _EMPTY, _EMPTY)
+    movement = _movement(plant, command, threshold, out)
+    if sample_interval is None:
+        return movement
+
+    if until is None:
+        until = movement.stop_time if np.isfinite(movement.stop_time) else horizon
+        if movement.terminated:
+            until = max(until, 1.5 * movement.termination_time)
+        until = max(until, sample_interval)
+    grid = _sample_grid(movement, sample_interval, until)
+    gx = np.full(grid.shape, np.nan)
+    gv = np.full(grid.shape, np.nan)
+    # Same steps again, now sampling: the metrics of the second pass are identical.
+    kernel.simulate_kernel(*args, grid, gx, gv)
+    reached = np.isfinite(gx)
+    grid, gx, gv = grid[reached], gx[reached], gv[reached]
+    trajectory = Trajectory(grid, gx, gv, command.x_eq(grid))
+    return _movement(plant, command, threshold, out, trajectory)
+
+
+def _movement(plant, command, threshold, out, trajectory=None):
+    peak, t_peak, t_t, x_t, reversals, code, stop_time, steps = out
+    return Movement(
+        plant=plant,
+        command=command,
+        threshold=threshold,
+        peak_velocity=float(peak),
+        peak_time=float(t_peak),
+        termination_time=float(t_t),
+        termination_position=float(x_t),
+        reversals=int(reversals) if reversals >= 0 else None,
+        status=Status.from_code(code),
+        stop_time=float(stop_time),
+        steps=int(steps),
+        trajectory=trajectory,
+    )

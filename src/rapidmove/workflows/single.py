@@ -1,0 +1,34 @@
+"""One movement to its files: the job behind ``rapidmove simulate``."""
+
+from ..io.atomic import atomic_output
+from ..model import Plant, PulseStep
+from ..solver import simulate
+
+__all__ = ["simulate_to_files", "movement_from_columns"]
+
+
+def movement_from_columns(params, **options):
+    """Simulate from a dict of the eight parameter columns; ``options`` go to ``simulate``."""
+    plant = Plant(params["mass"], params["damping"], params["stiffness"], params["exponent"])
+    command = PulseStep(params["pulse_amplitude"], params["pulse_duration"], params["step_amplitude"])
+    return simulate(command, plant, threshold=params["threshold"], **options)
+
+
+def simulate_to_files(params, *, rtol, horizon, sample_interval=0.001, trajectory=None, plot=None):
+    """Simulate one movement; write its trajectory CSV and its Fig. 3 when paths are given.
+
+    Both files are written atomically, after the simulation succeeded.
+    """
+    want = trajectory is not None or plot is not None
+    movement = movement_from_columns(
+        params, rtol=rtol, horizon=horizon, sample_interval=sample_interval if want else None
+    )
+    if trajectory is not None:
+        with atomic_output(trajectory) as tmp:
+            movement.trajectory.to_frame().to_csv(tmp, index=False, float_format="%.12g")
+    if plot is not None:
+        from ..plots import plot_movement, save_figure
+
+        ax = plot_movement(movement)
+        save_figure(ax.figure, plot)
+    return movement
