@@ -17,6 +17,7 @@ DEFAULT_RTOL = 1e-10
 DEFAULT_HORIZON = 100.0
 #: The paper's termination threshold, m/s.
 DEFAULT_THRESHOLD = 0.005
+#: Step limit of one movement (accepted and rejected steps).
 DEFAULT_MAX_STEPS = 2_000_000
 
 _EMPTY = np.empty(0)

@@ -1,0 +1,150 @@
+"""The main-sequence fits: peak velocity linear in amplitude, duration logarithmic in it.
+
+Both are ordinary least-squares lines, on the absolute amplitude of the usable rows of a movement
+table (terminated, non-zero finite amplitude); simulated and measured tables alike.
+"""
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from .._checks import check_int
+from ..errors import DataError
+
+__all__ = ["LineFit", "fit_line", "fit_main_sequence", "usable_rows"]
+
+MIN_ROWS = 3
+
+
+@dataclass(frozen=True)
+class LineFit:
+    """An ordinary least-squares line ``y = slope * x + intercept``.
+
+    Standard errors are the usual OLS ones (residual variance with n - 2 degrees of freedom);
+    the 95% intervals use Student's t with n - 2 degrees of freedom.
+    """
+
+    slope: float
+    intercept: float
+    slope_stderr: float
+    intercept_stderr: float
+    slope_ci95: tuple[float, float]
+    intercept_ci95: tuple[float, float]
+    r2: float
+    n: int
+
+    def to_dict(self) -> dict:
+        out = asdict(self)
+        out["slope_ci95"] = list(self.slope_ci95)
+        out["intercept_ci95"] = list(self.intercept_ci95)
+        return out
+
+    def predict(self, x):
+        return self.slope * np.asarray(x, dtype=float) + self.intercept
+
+
+def fit_line(x, y) -> LineFit:
+    """Least-squares line through (x, y), arrays of shape (n,) with n >= 3.
+
+    Examples
+    --------
+    >>> f = fit_line([1.0, 2.0, 3.0, 4.0], [3.0, 5.0, 7.0, 9.0])
+    >>> f.slope, f.intercept, f.r2
+    (2.0, 1.0, 1.0)
+    """
+    from scipy import stats
+
+    x = np.asarray(x, dtype=float)
+    y = np.asarray(y, dtype=float)
+    n = x.size
+    if n < MIN_ROWS:
+        raise DataError(f"fit: {n} usable rows; at least {MIN_ROWS} are needed for a line")
+    xm, ym = x.mean(), y.mean()
+    sxx = float(np.sum((x - xm) ** 2))
+    if sxx == 0.0:
+        raise DataError("fit: all usable rows have the same amplitude; a line cannot be fitted")
+    slope = float(np.sum((x - xm) * (y - ym)) / sxx)
+    intercept = float(ym - slope * xm)
+    resid = y - (slope * x + intercept)
+    sse = float(np.sum(resid**2))
+    syy = float(np.sum((y - ym) ** 2))
+    r2 = 1.0 - sse / syy if syy > 0 else 1.0
+    dof = n - 2
+    s2 = sse / dof if dof > 0 else math.nan
+    slope_se = math.sqrt(s2 / sxx)
+    intercept_se = math.sqrt(s2 * (1.0 / n + xm**2 / sxx))
+    tq = float(stats.t.ppf(0.975, dof)) if dof > 0 else math.nan
+    return LineFit(
+        slope=slope,
+        intercept=intercept,
+        slope_stderr=slope_se,
+        intercept_stderr=intercept_se,
+        slope_ci95=(slope - tq * slope_se, slope + tq * slope_se),
+        intercept_ci95=(intercept - tq * intercept_se, intercept + tq * intercept_se),
+        r2=float(r2),
+        n=int(n),
+    )
+
+
+def usable_rows(table, *, max_reversals=None):
+    """Boolean mask of the rows a fit uses: terminated, finite non-zero amplitude, finite
+    peak velocity and positive duration, and (if given) at most ``max_reversals`` reversals."""
+    for column in ("amplitude", "peak_velocity", "duration"):
+        if column not in table.columns:
+            raise DataError(f"fit: the table has no column {column!r}")
+    amp = np.asarray(table["amplitude"], dtype=float)
+    vel = np.asarray(table["peak_velocity"], dtype=float)
+    dur = np.asarray(table["duration"], dtype=float)
+    keep = np.isfinite(amp) & (amp != 0) & np.isfinite(vel) & np.isfinite(dur) & (dur > 0)
+    if "terminated" in table.columns:
+        keep &= np.asarray(table["terminated"].fillna(False), dtype=bool)
+    if max_reversals is not None:
+        max_reversals = check_int("max_reversals", max_reversals, low=0)
+        if "reversals" not in table.columns:
+            raise DataError("fit: max_reversals given but the table has no column 'reversals'")
+        rev = np.asarray(table["reversals"].astype("float64").fillna(np.inf), dtype=float)
+        keep &= rev <= max_reversals
+    return keep
+
+
+def fit_main_sequence(table, *, max_reversals=None) -> dict:
+    """Fit both main-sequence relations to a movement table.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        Columns ``amplitude``, ``peak_velocity``, ``duration`` (any consistent units) and,
+        optionally, ``terminated`` and ``reversals``.
+    max_reversals : int, optional
+        Keep only rows with at most this many reversals.
+
+    Returns
+    -------
+    dict
+        ``{"n": n, "linear": {...}, "logarithmic": {...}}``: ``linear`` fits
+        peak_velocity = slope * |amplitude| + intercept, ``logarithmic`` fits
+        duration = slope * ln|amplitude| + intercept; each with slope, intercept, their standard
+        errors and 95% intervals, r2 and n.
+
+    Raises
+    ------
+    DataError
+        Fewer than 3 usable rows, or all at one amplitude.
+    """
+    keep = usable_rows(table, max_reversals=max_reversals)
+    n = int(keep.sum())
+    if n < MIN_ROWS:
+        raise DataError(
+            f"fit: {n} usable rows (terminated, non-zero amplitude"
+            + (f", at most {max_reversals} reversals" if max_reversals is not None else "")
+            + f"); at least {MIN_ROWS} are needed"
+        )
+    amp = np.abs(np.asarray(table["amplitude"], dtype=float)[keep])
+    vel = np.asarray(table["peak_velocity"], dtype=float)[keep]
+    dur = np.asarray(table["duration"], dtype=float)[keep]
+    return {
+        "n": n,
+        "linear": fit_line(amp, vel).to_dict(),
+        "logarithmic": fit_line(np.log(amp), dur).to_dict(),
+    }
