@@ -37,7 +37,7 @@ def reference_metrics(params, *, horizon, rtol=1e-13):
         ev_v = lambda t, y: y[1]  # noqa: E731
         ev_up = lambda t, y: y[1] - thr  # noqa: E731
         ev_dn = lambda t, y: y[1] + thr  # noqa: E731
-        ev_a = lambda t, y: rhs(t, y)[1]  # noqa: E731
+        ev_a = lambda t, y, rhs=rhs: rhs(t, y)[1]  # noqa: E731
         sol = solve_ivp(
             rhs, (0.0, t1 - t0), y, method="DOP853", rtol=rtol, atol=atol,
             dense_output=True, events=[ev_v, ev_up, ev_dn, ev_a],

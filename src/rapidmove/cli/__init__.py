@@ -15,6 +15,10 @@ __all__ = ["main"]
 COMMANDS = [
     ("simulate", "simulate_cmd", "simulate one movement and print its metrics"),
     ("figure", "figure_cmd", "draw one of the paper's explanatory figures"),
+    ("sweep", "sweep_cmd", "simulate a grid of parameters into a movement table"),
+    ("fit", "fit_cmd", "fit the main-sequence relations to a movement table"),
+    ("map", "map_cmd", "map where in command space the main-sequence relations hold"),
+    ("reproduce", "reproduce_cmd", "reproduce the paper end to end: figures, tables, map, report"),
 ]
 
 

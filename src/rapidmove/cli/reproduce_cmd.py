@@ -1,0 +1,27 @@
+"""``rapidmove reproduce``: the paper end to end, into one folder."""
+
+
+def add_arguments(parser):
+    parser.add_argument("--out", default="rapidmove-reproduction", metavar="DIR",
+                        help="output folder (default rapidmove-reproduction)")
+    parser.add_argument("--engine", choices=("batch", "reference"), default="batch")
+    parser.add_argument("--jobs", type=int, default=None)
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def run(args):
+    from ..workflows.reproduce import reproduce
+    from ._outdir import check_output_folder
+    from ._progress import ProgressBar
+
+    out = check_output_folder("--out", args.out)
+    result = reproduce(out, engine=args.engine, jobs=args.jobs,
+                       progress=None if args.quiet else ProgressBar("map movements"))
+    amp = result["amplitude_fits"]
+    print(f"Figures 2-5, tables and report written to {out}/ in {result['seconds']:.1f} s")
+    print(f"pulse amplitude varied: linear R^2 = {amp['linear']['r2']:.5f}, "
+          f"logarithmic R^2 = {amp['logarithmic']['r2']:.5f} (n = {amp['n']})")
+    m = result["map"]
+    print(f"map: relations hold in {m['n_holds']} of {m['n_cells']} cells "
+          f"({m['n_cells'] - m['n_testable']} not testable); see {out}/report.md")
+    return 0

@@ -1,0 +1,39 @@
+"""Movement tables on disk: CSV or Parquet by extension, written atomically."""
+
+from pathlib import Path
+
+from ..errors import DataError
+from .atomic import atomic_output
+
+__all__ = ["read_table", "write_table", "TABLE_SUFFIXES"]
+
+TABLE_SUFFIXES = (".csv", ".parquet")
+
+
+def write_table(frame, path):
+    """Write ``frame`` to ``path`` (.csv or .parquet); the file appears only complete."""
+    path = Path(path)
+    with atomic_output(path) as tmp:
+        if path.suffix.lower() == ".parquet":
+            frame.to_parquet(tmp, index=False)
+        else:
+            frame.to_csv(tmp, index=False, float_format="%.17g")
+    return path
+
+
+def read_table(path):
+    """Read a movement table (.csv or .parquet) into a DataFrame."""
+    import pandas as pd
+
+    path = Path(path)
+    if not path.is_file():
+        raise DataError(f"{path}: no such file")
+    suffix = path.suffix.lower()
+    try:
+        if suffix == ".parquet":
+            return pd.read_parquet(path)
+        if suffix in (".csv", ".tsv", ".txt"):
+            return pd.read_csv(path, sep="\t" if suffix == ".tsv" else ",")
+    except (ValueError, OSError, pd.errors.ParserError) as exc:
+        raise DataError(f"{path}: cannot be read as a table ({exc})") from None
+    raise DataError(f"{path}: expected a .csv or .parquet movement table")
