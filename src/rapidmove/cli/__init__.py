@@ -19,6 +19,9 @@ COMMANDS = [
     ("fit", "fit_cmd", "fit the main-sequence relations to a movement table"),
     ("map", "map_cmd", "map where in command space the main-sequence relations hold"),
     ("reproduce", "reproduce_cmd", "reproduce the paper end to end: figures, tables, map, report"),
+    ("segment", "segment_cmd", "cut a recording (EyeLink .asc, CSV) into rapid movements"),
+    ("plot-main-sequence", "plot_main_sequence_cmd",
+     "draw the paper's Fig. 1: main sequence of a movement table"),
 ]
 
 
@@ -69,7 +72,10 @@ def main(argv=None) -> int:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     except ValueError as exc:  # ParameterError, DataError and friends
-        print(f"error: {_as_flags(str(exc))}", file=sys.stderr)
+        from ..errors import ParameterError
+
+        message = _as_flags(str(exc)) if isinstance(exc, ParameterError) else str(exc)
+        print(f"error: {message.splitlines()[0] if message else type(exc).__name__}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("error: interrupted", file=sys.stderr)

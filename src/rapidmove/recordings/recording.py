@@ -1,0 +1,169 @@
+"""A measured recording: sample times, positions, which samples are valid, and where it breaks.
+
+Every reader returns a :class:`Recording`. Nothing here fills in missing samples: a blink, a
+dropped sample, a jump of the clock or a new recording block splits the recording into separate
+*runs*, and everything downstream (differentiation, segmentation) works inside one run at a time.
+"""
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from .._checks import check_real
+from ..errors import ParameterError
+
+__all__ = ["Recording", "DEFAULT_GAP_FACTOR"]
+
+#: A sample interval longer than this many nominal intervals is a gap (missing samples).
+DEFAULT_GAP_FACTOR = 1.5
+
+
+@dataclass(frozen=True, eq=False)
+class Recording:
+    """Positions sampled over time, as read from a file.
+
+    Attributes
+    ----------
+    t : ndarray, shape (n,)
+        Sample times, s, in file order (not sorted: a clock that goes back is a break).
+    position : ndarray, shape (n, d), d in 1..3
+        Positions in ``position_unit``; NaN where the sample is invalid.
+    valid : ndarray of bool, shape (n,)
+        True where the time and every coordinate are finite (a blink, an empty cell, NaN: False).
+    position_unit : str
+        Unit of the positions, e.g. ``"deg"``, ``"px"``, ``"m"``; ``""`` if unknown.
+    source : str
+        File name the samples came from (for messages and the ``source`` column).
+    columns : tuple of str
+        Names of the position coordinates, e.g. ``("x", "y")``.
+    block_start : ndarray of bool, shape (n,)
+        True at a sample that starts a new recording block (EyeLink ``START``): never joined
+        to the sample before it, whatever the interval.
+    events : object, optional
+        What the recording device itself detected (:class:`~rapidmove.recordings.eyelink.EyeLinkEvents`
+        for EyeLink files), kept for comparison; None for plain tables.
+    """
+
+    t: np.ndarray
+    position: np.ndarray
+    valid: np.ndarray
+    position_unit: str = ""
+    source: str = ""
+    columns: tuple[str, ...] = ("x",)
+    block_start: np.ndarray | None = None
+    events: object = field(default=None, repr=False)
+
+    def __post_init__(self):
+        t = np.asarray(self.t, dtype=float).reshape(-1)
+        pos = np.asarray(self.position, dtype=float)
+        if pos.ndim == 1:
+            pos = pos[:, None]
+        if pos.ndim != 2 or pos.shape[0] != t.size or not 1 <= pos.shape[1] <= 3:
+            raise ParameterError(
+                f"position: got shape {pos.shape}; expected (n, d) with n = {t.size} and d in 1..3"
+            )
+        valid = np.asarray(self.valid, dtype=bool).reshape(-1) & np.isfinite(t)
+        valid &= np.all(np.isfinite(pos), axis=1)
+        pos = pos.copy()
+        pos[~valid] = np.nan
+        block = (
+            np.zeros(t.size, dtype=bool)
+            if self.block_start is None
+            else np.asarray(self.block_start, dtype=bool).reshape(-1)
+        )
+        for name, value in (("t", t), ("position", pos), ("valid", valid), ("block_start", block)):
+            value.setflags(write=False)
+            object.__setattr__(self, name, value)
+        object.__setattr__(self, "columns", tuple(self.columns))
+
+    @property
+    def n(self) -> int:
+        """Number of samples."""
+        return int(self.t.size)
+
+    @property
+    def ndim(self) -> int:
+        """Number of position coordinates (1, 2 or 3)."""
+        return int(self.position.shape[1])
+
+    @property
+    def sample_interval(self) -> float:
+        """Nominal sample interval, s: the median of the positive intervals between samples."""
+        dt = np.diff(self.t)
+        dt = dt[np.isfinite(dt) & (dt > 0)]
+        if dt.size == 0:
+            return float("nan")
+        return float(np.median(dt))
+
+    @property
+    def sample_rate(self) -> float:
+        """Nominal sampling rate, Hz."""
+        return 1.0 / self.sample_interval
+
+    def breaks(self, *, gap_factor: float = DEFAULT_GAP_FACTOR) -> np.ndarray:
+        """Where the recording must not be joined to the previous sample.
+
+        Returns
+        -------
+        ndarray of bool, shape (n,)
+            True at sample i (i >= 1) when the interval t[i] - t[i-1] is not positive (the clock
+            stood still or went back), longer than ``gap_factor`` nominal intervals (missing
+            samples), or a new block starts there. Sample 0 is always True.
+        """
+        gap_factor = check_real("gap_factor", gap_factor, low=1, low_open=True)
+        out = np.ones(self.n, dtype=bool)
+        if self.n > 1:
+            dt = np.diff(self.t)
+            with np.errstate(invalid="ignore"):
+                ok = (dt > 0) & (dt <= gap_factor * self.sample_interval)
+            out[1:] = ~ok
+        return out | self.block_start
+
+    def runs(self, *, gap_factor: float = DEFAULT_GAP_FACTOR) -> list[tuple[int, int]]:
+        """Maximal stretches of valid, evenly sampled samples, as ``(start, stop)`` index pairs
+        (``stop`` exclusive), in file order. No run contains an invalid sample or a break."""
+        good = self.valid
+        starts = good & (self.breaks(gap_factor=gap_factor) | ~np.r_[False, good[:-1]])
+        start_idx = np.flatnonzero(starts)
+        # a run ends at the next start or at the first invalid sample after it
+        bad_idx = np.flatnonzero(~good)
+        stops = []
+        for i, s0 in enumerate(start_idx):
+            nxt = start_idx[i + 1] if i + 1 < start_idx.size else self.n
+            j = np.searchsorted(bad_idx, s0)
+            first_bad = bad_idx[j] if j < bad_idx.size else self.n
+            stops.append(int(min(nxt, first_bad)))
+        return [(int(a), b) for a, b in zip(start_idx, stops, strict=True)]
+
+    def summary(self, *, gap_factor: float = DEFAULT_GAP_FACTOR) -> dict:
+        """Counts that say what was not bridged: samples, invalid samples, runs, clock breaks."""
+        dt = np.diff(self.t)
+        with np.errstate(invalid="ignore"):
+            backwards = int(np.sum(dt <= 0))
+            long_gaps = int(np.sum(dt > gap_factor * self.sample_interval))
+        return {
+            "source": self.source,
+            "samples": self.n,
+            "invalid_samples": int(np.sum(~self.valid)),
+            "runs": len(self.runs(gap_factor=gap_factor)),
+            "time_not_increasing": backwards,
+            "long_intervals": long_gaps,
+            "sample_rate_hz": self.sample_rate,
+            "position_unit": self.position_unit,
+        }
+
+    def scaled(self, factor: float, unit: str) -> "Recording":
+        """The same recording with positions multiplied by ``factor`` and labelled ``unit``
+        (e.g. ``rec.scaled(1 / 21.75, "deg")`` turns screen pixels into degrees)."""
+        factor = check_real("factor", factor, low=0, low_open=True)
+        return replace(self, position=self.position * factor, position_unit=unit)
+
+    def in_degrees(self, pixels_per_degree: float) -> "Recording":
+        """Positions converted from screen pixels to degrees of visual angle."""
+        ppd = check_real("pixels_per_degree", pixels_per_degree, low=0, low_open=True)
+        if self.position_unit not in ("", "px"):
+            raise ParameterError(
+                f"pixels_per_degree: got {ppd:g}; the positions of {self.source} are in "
+                f"{self.position_unit!r}, expected pixels ('px')"
+            )
+        return self.scaled(1.0 / ppd, "deg")

@@ -1,0 +1,154 @@
+"""Velocity of a recording: a Savitzky-Golay smoothing differentiator, run by run.
+
+The differentiator fits a polynomial of degree ``polyorder`` to a window of samples centred on
+each sample and takes its slope (``scipy.signal.savgol_filter(..., deriv=1)``). The window is
+given in seconds and turned into samples at the recording's rate, so the same default smooths
+over the same time span whatever the sampling rate:
+
+=====================  =========  ==========  =============================================
+data                   window     polyorder   samples at typical rates
+=====================  =========  ==========  =============================================
+eye (saccades)         0.02 s     2           5 at 250 Hz, 11 at 500 Hz, 21 at 1000 Hz
+hand / arm / stylus    0.05 s     2           5 at 100 Hz, 11 at 200 Hz, 25 at 500 Hz
+=====================  =========  ==========  =============================================
+
+The number of samples is the odd number nearest to ``window * rate``, and at least
+``polyorder + 3`` (5 for the default quadratic), so there is always some smoothing. A quadratic
+(or any polynomial of degree <= polyorder) is differentiated exactly, edges included.
+
+Nothing is differentiated across a gap: each run of valid, evenly sampled samples
+(:meth:`Recording.runs`) is filtered on its own, and samples of runs shorter than the window get
+NaN velocity.
+"""
+
+import math
+
+import numpy as np
+
+from .._checks import check_int, check_real
+from .recording import DEFAULT_GAP_FACTOR, Recording
+
+__all__ = [
+    "EYE_WINDOW",
+    "HAND_WINDOW",
+    "DEFAULT_POLYORDER",
+    "window_samples",
+    "savgol_derivative",
+    "differentiate",
+    "tangential_speed",
+]
+
+#: Default differentiator window for eye movements, s.
+EYE_WINDOW = 0.02
+#: Default differentiator window for hand, arm and stylus movements, s.
+HAND_WINDOW = 0.05
+#: Default polynomial degree of the differentiator.
+DEFAULT_POLYORDER = 2
+
+
+def window_samples(window: float, sample_rate: float, *, polyorder: int = DEFAULT_POLYORDER) -> int:
+    """Samples in a differentiator window of ``window`` s at ``sample_rate`` Hz.
+
+    The odd number nearest to ``window * sample_rate``, at least ``polyorder + 3`` (rounded up
+    to odd).
+
+    Examples
+    --------
+    >>> window_samples(0.02, 250.0), window_samples(0.02, 1000.0), window_samples(0.05, 100.0)
+    (5, 21, 5)
+    """
+    window = check_real("window", window, low=0, low_open=True)
+    rate = check_real("sample_rate", sample_rate, low=0, low_open=True)
+    polyorder = check_int("polyorder", polyorder, low=1, high=5)
+    n = 2 * math.floor(window * rate / 2) + 1  # odd neighbours of window * rate: n and n + 2
+    if abs(n + 2 - window * rate) < abs(n - window * rate):
+        n += 2
+    least = polyorder + 3 + (polyorder + 3 + 1) % 2
+    return max(n, least)
+
+
+def savgol_derivative(position, sample_interval: float, *, window_length: int,
+                      polyorder: int = DEFAULT_POLYORDER, deriv: int = 1) -> np.ndarray:
+    """Savitzky-Golay derivative of evenly sampled positions.
+
+    Parameters
+    ----------
+    position : array_like, shape (n,) or (n, d)
+        Positions at interval ``sample_interval`` (s); every value finite.
+    sample_interval : float
+        s, > 0.
+    window_length : int
+        Odd number of samples, > polyorder; must not exceed n.
+    polyorder : int
+        Polynomial degree.
+    deriv : int
+        0 smooths the positions, 1 gives velocity (unit/s), 2 acceleration (unit/s^2).
+
+    Returns
+    -------
+    ndarray, same shape as ``position``
+    """
+    from scipy.signal import savgol_filter
+
+    position = np.asarray(position, dtype=float)
+    return savgol_filter(position, window_length, polyorder, deriv=deriv,
+                         delta=sample_interval, axis=0, mode="interp")
+
+
+def differentiate(recording: Recording, *, window: float = EYE_WINDOW,
+                  polyorder: int = DEFAULT_POLYORDER, gap_factor: float = DEFAULT_GAP_FACTOR,
+                  deriv: int = 1) -> np.ndarray:
+    """Velocity (or smoothed position, ``deriv=0``) of a recording, run by run.
+
+    Parameters
+    ----------
+    recording : Recording
+    window : float
+        Differentiator window, s (see the module table for the defaults per kind of data).
+    polyorder : int
+        Polynomial degree, 1..5.
+    gap_factor : float
+        An interval longer than this many nominal intervals is a gap.
+    deriv : int
+        0, 1 or 2.
+
+    Returns
+    -------
+    ndarray, shape (n, d)
+        Velocity in ``recording.position_unit`` per s; NaN at invalid samples and in runs shorter
+        than the window.
+    """
+    deriv = check_int("deriv", deriv, low=0, high=2)
+    n_win = window_samples(window, recording.sample_rate, polyorder=polyorder)
+    out = np.full(recording.position.shape, np.nan)
+    for start, stop in recording.runs(gap_factor=gap_factor):
+        if stop - start < n_win:
+            continue
+        # each run gets its own interval, so a recording whose clock drifts stays exact
+        dt = (recording.t[stop - 1] - recording.t[start]) / (stop - start - 1)
+        out[start:stop] = savgol_derivative(recording.position[start:stop], dt,
+                                            window_length=n_win, polyorder=polyorder, deriv=deriv)
+    return out
+
+
+def tangential_speed(velocity) -> np.ndarray:
+    """Speed: the Euclidean norm of velocity over its coordinates.
+
+    Parameters
+    ----------
+    velocity : array_like, shape (n,) or (n, d)
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        |v| for 1-D input, sqrt(sum_j v_j^2) for 2-D/3-D; NaN where any coordinate is NaN.
+
+    Examples
+    --------
+    >>> tangential_speed([[3.0, 4.0], [-1.0, 0.0]])
+    array([5., 1.])
+    """
+    v = np.asarray(velocity, dtype=float)
+    if v.ndim == 1:
+        return np.abs(v)
+    return np.sqrt(np.sum(v * v, axis=1))

@@ -1,0 +1,148 @@
+"""Segmentation of synthetic recordings made from simulated movements plus noise."""
+
+import numpy as np
+import pytest
+
+import rapidmove
+from rapidmove.errors import ParameterError
+from rapidmove.recordings import Recording, SegmentOptions, segment
+
+RATE = 500.0
+NOISE = 5e-6  # m, a good motion-capture system
+
+
+def simulated(xp=0.1, d=0.1, xs=0.02):
+    return rapidmove.simulate(rapidmove.PulseStep(xp, d, xs), sample_interval=0.002)
+
+
+def recording_of(movements, *, rest=0.3, noise=NOISE, seed=0, direction=None):
+    """Movements one after the other, each from where the last ended, with rest between,
+    sampled evenly at RATE; returns the recording and each movement's onset time."""
+    rng = np.random.default_rng(seed)
+    ts, xs, onsets = [np.arange(0, rest, 1 / RATE)], [np.zeros(int(round(rest * RATE)))], []
+    t0, x0 = rest, 0.0
+    for m, sign in movements:
+        tr = m.trajectory
+        tt = np.arange(0, tr.t[-1] + rest, 1 / RATE)
+        xx = x0 + sign * np.interp(tt, tr.t, tr.x)  # held at its last value after the end
+        onsets.append(t0)
+        ts.append(t0 + tt)
+        xs.append(xx)
+        t0, x0 = t0 + tt[-1] + 1 / RATE, xx[-1]
+    t = np.concatenate(ts)
+    x = np.concatenate(xs) + rng.normal(0, noise, t.size)
+    pos = x[:, None] if direction is None else np.outer(x, direction)
+    return Recording(t=t, position=pos, valid=np.ones(t.size, bool), position_unit="m",
+                     source="synthetic", columns=("x", "y")[: pos.shape[1]]), onsets
+
+
+# onset just above the noise, termination at the paper's 0.005 m/s: the model's own rule
+PAPER = SegmentOptions.for_unit("m", onset_threshold=0.01, termination_threshold=0.005,
+                               window=0.02)
+
+
+def test_segment_recovers_simulated_metrics():
+    m = simulated()
+    rec, onsets = recording_of([(m, 1)])
+    table = segment(rec, PAPER)
+    assert len(table) == 1
+    row = table.iloc[0]
+    assert row.terminated and row.status == "terminated" and row.reversals == 0
+    assert row.onset_time == pytest.approx(onsets[0], abs=0.004)
+    assert row.termination_time - onsets[0] == pytest.approx(m.termination_time, abs=0.004)
+    assert row.duration == pytest.approx(m.duration, abs=0.006)
+    assert row.amplitude == pytest.approx(m.amplitude, rel=0.01)
+    # the simulated speed has a corner at its peak (the command jumps at t = d), which any
+    # smoothing differentiator rounds off
+    assert row.peak_velocity == pytest.approx(m.peak_velocity, rel=0.04)
+    assert row.onset_time + row.time_to_peak - onsets[0] == pytest.approx(m.peak_time, abs=0.004)
+    assert table.attrs["units"]["peak_velocity"] == "m/s"
+
+
+def test_several_movements_in_two_dimensions_with_defaults():
+    ms = [simulated(xp) for xp in (0.06, 0.08, 0.1)]
+    direction = np.array([0.6, 0.8])
+    rec, onsets = recording_of([(m, s) for m, s in zip(ms, (1, -1, 1), strict=True)],
+                               direction=direction, seed=1)
+    table = segment(rec)  # hand defaults for metres
+    assert len(table) == 3 and table.terminated.all()
+    lag = table.onset_time - onsets  # the 0.05 m/s onset is crossed some ms into the movement
+    assert ((lag > 0) & (lag < 0.04)).all()
+    # the hand default ends at 0.01 m/s, before the model's 0.005 m/s: a little of the slow
+    # tail is left out of the amplitude; the 50 ms window rounds the speed's corner more
+    np.testing.assert_allclose(table.amplitude, [m.amplitude for m in ms], rtol=0.1)
+    np.testing.assert_allclose(table.peak_velocity, [m.peak_velocity for m in ms], rtol=0.1)
+    assert (table.amplitude > 0).all()  # 2-D: a distance
+    assert table.end_y.iloc[1] < table.start_y.iloc[1]
+
+
+def test_one_dimensional_amplitude_is_signed_and_reversals_counted():
+    over = simulated(0.3)  # overshoots and comes back: the model counts 2 reversals
+    rec, _ = recording_of([(simulated(), -1), (over, 1)], rest=1.0)
+    table = segment(rec, PAPER.with_(min_still=0.1))
+    assert len(table) == 2
+    assert table.amplitude.iloc[0] == pytest.approx(-simulated().amplitude, rel=0.01)
+    assert table.reversals.iloc[0] == 0
+    assert table.reversals.iloc[1] >= 1
+
+
+def test_no_segment_spans_a_gap():
+    m = simulated()
+    rec, onsets = recording_of([(m, 1)])
+    valid = rec.valid.copy()
+    i = int(np.searchsorted(rec.t, onsets[0] + 0.08))
+    valid[i:i + 10] = False  # a 20 ms dropout in mid-movement
+    cut = Recording(t=rec.t, position=rec.position, valid=valid, position_unit="m")
+    table = segment(cut, PAPER)
+    assert table.status.tolist() == ["gap", "starts_at_gap"]
+    assert not table.terminated.any()
+    assert np.isnan(table.amplitude).all() and np.isnan(table.duration.iloc[0])
+    assert table.onset_time.iloc[1] >= rec.t[i + 10] - 1e-12
+
+
+def test_noise_at_rest_is_not_a_movement():
+    t = np.arange(0, 5, 1 / RATE)
+    x = np.random.default_rng(2).normal(0, NOISE, t.size)
+    rec = Recording(t=t, position=x, valid=np.ones(t.size, bool), position_unit="m")
+    assert len(segment(rec)) == 0
+
+
+def test_options_validate_and_defaults_need_a_known_unit():
+    with pytest.raises(ParameterError, match="termination_threshold: got 50"):
+        SegmentOptions(onset_threshold=30, termination_threshold=50, min_still=0.01)
+    with pytest.raises(ParameterError, match="position_unit: got 'px'.*pixels_per_degree"):
+        SegmentOptions.for_unit("px")
+    eye = SegmentOptions.for_unit("deg")
+    assert (eye.onset_threshold, eye.termination_threshold, eye.window) == (40, 30, 0.02)
+    assert SegmentOptions.for_unit("mm").onset_threshold == pytest.approx(50.0)
+    assert SegmentOptions.for_unit("px", onset_threshold=800, termination_threshold=600,
+                                   min_still=0.01).onset_threshold == 800
+
+
+def _table(scale, units):
+    import pandas as pd
+
+    amp = np.array([1.0, 2.0, 4.0, 8.0]) * scale
+    table = pd.DataFrame({"amplitude": amp, "peak_velocity": 30 * amp + scale,
+                          "duration": 0.01 * np.log(amp / scale) + 0.03, "terminated": True,
+                          "reversals": 0})
+    table.attrs["units"] = units
+    return table
+
+
+def test_main_sequence_plot_overlays_a_model_in_other_units(tmp_path):
+    from rapidmove.plots.main_sequence import plot_main_sequence
+    from rapidmove.recordings.tables import read_movement_table, write_movement_table
+
+    eye = _table(1.0, {"amplitude": "deg", "peak_velocity": "deg/s", "duration": "s"})
+    path = write_movement_table(eye, tmp_path / "eye.csv")
+    back = read_movement_table(path)
+    assert back.attrs["units"]["amplitude"] == "deg"
+    model = _table(0.01, {"amplitude": "m", "peak_velocity": "m/s", "duration": "s"})
+    fig = plot_main_sequence(back, model=model)
+    labels = {ax.get_xlabel() for ax in fig.axes} | {ax.get_ylabel() for ax in fig.axes}
+    assert {"amplitude |A| (deg)", "peak velocity (deg/s)", "model amplitude |A| (m)",
+            "model peak velocity (m/s)", "duration (s)"} <= labels
+    assert fig.main_sequence_fits["model"]["linear"]["slope"] == pytest.approx(30.0)
+    same = plot_main_sequence(back, model=back)
+    assert len(same.axes) == 2  # same units: the same axes

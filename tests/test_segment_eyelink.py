@@ -1,0 +1,52 @@
+"""Real data: segmenting a 250 Hz EyeLink recording finds the saccades the tracker found."""
+
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from rapidmove.cli import main
+from rapidmove.recordings import compare_movements, read_recording, segment
+
+DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "eyelink"
+ASC = DATA / "example_eyelink_events.asc"
+PIXELS_PER_DEGREE = 21.75  # the file's README: median px per tracker degree
+
+pytestmark = pytest.mark.skipif(
+    not ASC.is_file(), reason=f"the EyeLink recording is not there ({ASC.name} under "
+    "../shared/data/eyelink beside the repository)")
+
+
+@pytest.fixture(scope="module")
+def recording():
+    return read_recording(ASC, pixels_per_degree=PIXELS_PER_DEGREE)
+
+
+def test_segments_match_the_trackers_saccades(recording):
+    found = segment(recording)
+    tracker = recording.events.saccade_table()
+    assert len(tracker) == 213
+    c = compare_movements(found, tracker, tolerance=0.008, min_amplitude=1.0)
+    print(c)  # shown with pytest -s: the numbers quoted in the README
+    assert c["matched_fraction"] >= 0.90
+    assert c["median_relative_amplitude_difference"] <= 0.10
+    assert c["peak_velocity_correlation"] >= 0.9
+    assert c["unmatched_fraction"] <= 0.15
+
+
+def test_cli_segment_then_fit_and_plot(tmp_path, capsys):
+    out = tmp_path / "movements.csv"
+    assert main(["segment", str(ASC), "--pixels-per-degree", str(PIXELS_PER_DEGREE),
+                 "--out", str(out), "--tracker-saccades", str(tmp_path / "tracker.csv")]) == 0
+    table = pd.read_csv(out)
+    assert {"source", "segment", "onset_time", "termination_time", "duration", "amplitude",
+            "peak_velocity", "time_to_peak", "reversals", "terminated"} <= set(table.columns)
+    assert (tmp_path / "movements.units.json").read_text().count('"deg/s"') == 1
+    capsys.readouterr()
+    assert main(["fit", str(out), "--format", "json"]) == 0
+    assert '"linear"' in capsys.readouterr().out
+    fig = tmp_path / "fig.png"
+    assert main(["plot-main-sequence", str(out), "--model", str(tmp_path / "tracker.csv"),
+                 "--out", str(fig)]) == 0
+    assert fig.stat().st_size > 10_000
+    assert "R^2" in capsys.readouterr().out
