@@ -32,9 +32,13 @@ _SAFETY = 0.9
 _MIN_FACTOR = 0.2
 _MAX_FACTOR = 10.0
 _ERROR_EXPONENT = -1.0 / 8.0
+# Smallest step reduction after a rejected step that starts from rest (v = 0).
+_MIN_REJECT_FROM_REST = 1e-4
 # Implicit steps are taken once h times the damping's slope exceeds this (DOP853 is stable
-# to about 6 on the negative real axis; well below that it is the cheaper method).
-_STIFF_LIMIT = 3.0
+# to about 6 on the negative real axis; well below that it is the cheaper method). Not 3: an
+# object creeping at |v| ~ 1e-13 m/s under a sub-threshold pulse held DOP853's error control at
+# h * slope ~ 1.9 with h ~ 2e-10 s, which took millions of steps to cross the pulse.
+_STIFF_LIMIT = 1.0
 
 # What a located event is a root of.
 _EV_VELOCITY = 0  # v(tau) = 0
@@ -237,6 +241,10 @@ def simulate_kernel(
     h = 0.01 / omega
     rejected = False
     entered = False
+    # The last accepted explicit step since the last restart (0: none), for the predictive
+    # step-size control below.
+    h_acc = 0.0
+    err_acc = 0.0
     if not in_pulse and inside_invariant_set(x, v, c, beta, kappa, p, thr):
         entered = True
         stop_time = 0.0
@@ -271,8 +279,14 @@ def simulate_kernel(
             exponent = _ERROR_EXPONENT
         steps += 1
         if not (err <= 1.0):  # also catches NaN
-            factor = _SAFETY * err**exponent if err == err else _MIN_FACTOR
-            h = hh * max(_MIN_FACTOR, min(1.0, factor))
+            if v == 0.0 and not stiff:
+                # From rest the damping's |v|^p makes the error grow only about linearly in h,
+                # not like h^8: shrink as for order 1, or it takes ~20 rejections to get there.
+                factor = _SAFETY / err if err == err else _MIN_FACTOR
+                h = hh * max(_MIN_REJECT_FROM_REST, min(1.0, factor))
+            else:
+                factor = _SAFETY * err**exponent if err == err else _MIN_FACTOR
+                h = hh * max(_MIN_FACTOR, min(1.0, factor))
             rejected = True
             continue
         if stiff:
@@ -387,15 +401,26 @@ def simulate_kernel(
         factor = min(_MAX_FACTOR, max(_MIN_FACTOR, factor))
         if rejected:
             factor = min(1.0, factor)
+        if h_acc > 0.0:
+            # Gustafsson's predictive control, as in Hairer's RADAU5: approaching a reversal
+            # the error grows from step to step at a fixed h, and the plain controller then
+            # rejects every other step. Taking the smaller of the two factors prevents that.
+            e1 = max(err, 1e-6)
+            gus = _SAFETY * (hh / h_acc) * (max(err_acc, 1e-6) / (e1 * e1)) ** (-_ERROR_EXPONENT)
+            factor = min(factor, max(_MIN_FACTOR, gus))
         rejected = False
         h = hh * factor
+        h_acc = hh
+        err_acc = err
         if reversal:
             h = min(h, tau_end)
+            h_acc = 0.0  # the error history before a reversal says nothing about after it
 
         if in_pulse and t >= d:
             in_pulse = False
             c = step_amplitude
             a = accel(x, v, c, beta, kappa, p)
+            h_acc = 0.0
         if not in_pulse and not entered and inside_invariant_set(x, v, c, beta, kappa, p, thr):
             entered = True
             stop_time = t

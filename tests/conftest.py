@@ -1,0 +1,178 @@
+"""Shared constants and helpers of the test suite.
+
+The independent reference solutions (``reference.py``) are the slow part of the suite: they are
+computed once per session through the ``reference`` fixture and shared by every test module. The
+worst errors against them that the tests measured are printed in the terminal summary.
+"""
+
+import math
+
+import pytest
+from reference import reference_metrics
+
+from rapidmove import Plant, PulseStep, simulate
+
+#: The paper's plant (Wu et al. 1990) and threshold.
+DEFAULT_PLANT = {"mass": 1.0, "damping": 4.0, "stiffness": 60.0, "exponent": 0.2}
+DEFAULT_THRESHOLD = 0.005
+#: The documented typical movement.
+TYPICAL_COMMAND = {"pulse_amplitude": 0.1, "pulse_duration": 0.1, "step_amplitude": 0.02}
+#: Its metrics, from the issue (independent solution), to the precision quoted there.
+REFERENCE = {
+    "peak_velocity": 0.29466148633,
+    "termination_time": 0.19739290697,
+    "termination_position": 0.03079336501,
+}
+#: Required agreement with the converged solution at the default rtol:
+#: peak_velocity relative, termination_time in s, termination_position in m.
+TOLERANCE = {"peak_velocity": 1e-7, "termination_time": 1e-7, "termination_position": 1e-8}
+#: Rounding of the quoted REFERENCE values (half a unit of the 11th decimal) plus TOLERANCE.
+QUOTED_TOLERANCE = {name: tol + 5e-12 for name, tol in TOLERANCE.items()}
+
+PARAMETER_NAMES = (
+    "mass", "damping", "stiffness", "exponent",
+    "pulse_amplitude", "pulse_duration", "step_amplitude", "threshold",
+)
+FLAGS = {name: "--" + name.replace("_", "-") for name in PARAMETER_NAMES}
+
+
+def params(**overrides):
+    """The eight parameters by column name: the paper's plant and the typical command,
+    with ``overrides``."""
+    unknown = set(overrides) - set(PARAMETER_NAMES)
+    if unknown:
+        raise KeyError(f"not a parameter: {sorted(unknown)}")
+    out = dict(DEFAULT_PLANT, **TYPICAL_COMMAND, threshold=DEFAULT_THRESHOLD)
+    out.update({k: float(v) for k, v in overrides.items()})
+    return out
+
+
+def plant_of(p):
+    return Plant(p["mass"], p["damping"], p["stiffness"], p["exponent"])
+
+
+def command_of(p):
+    return PulseStep(p["pulse_amplitude"], p["pulse_duration"], p["step_amplitude"])
+
+
+def run(p, **options):
+    """``rapidmove.simulate`` of a params dict; ``options`` go to ``simulate``."""
+    return simulate(command_of(p), plant_of(p), threshold=p["threshold"], **options)
+
+
+def metric_errors(movement, ref):
+    """Errors of a movement against a reference dict: peak velocity relative, times in s,
+    positions in m."""
+    return {
+        "peak_velocity": abs(movement.peak_velocity - ref["peak_velocity"]) / ref["peak_velocity"],
+        "termination_time": abs(movement.termination_time - ref["termination_time"]),
+        "termination_position": abs(movement.termination_position - ref["termination_position"]),
+    }
+
+
+# ---------------------------------------------------------------------------------------------
+# The reference cases: (id, parameters, brute-force horizon of the reference in s, status).
+# The horizon is several times the termination time: the reference judges "remains below" the
+# paper's way, by simulating on.
+# ---------------------------------------------------------------------------------------------
+_T = "terminated"
+CASES = [
+    # direct movements of the paper's plant (main-sequence range of DESIGN.md section 6)
+    ("typical", params(), 3.0, _T),
+    ("direct-small", params(pulse_amplitude=0.045), 3.0, _T),
+    ("direct-large", params(pulse_amplitude=0.115), 3.0, _T),
+    ("direct-short-pulse", params(pulse_amplitude=0.2, pulse_duration=0.05, step_amplitude=0.05),
+     3.0, _T),
+    # reversals
+    ("reversal-1", params(pulse_amplitude=0.2), 5.0, _T),
+    ("reversals-2", params(pulse_amplitude=0.3), 5.0, _T),
+    ("reversals-3", params(pulse_amplitude=0.5), 6.0, _T),
+    ("reversals-4", params(damping=1.0, pulse_amplitude=0.3, pulse_duration=0.05,
+                           step_amplitude=0.05), 8.0, _T),
+    ("reversals-5", params(pulse_amplitude=1.0), 10.0, _T),
+    # negative direction
+    ("negative-direct", params(pulse_amplitude=-0.1, step_amplitude=-0.02), 3.0, _T),
+    ("negative-reversals", params(pulse_amplitude=-0.3, step_amplitude=-0.02), 5.0, _T),
+    ("mixed-signs", params(pulse_amplitude=-0.1, pulse_duration=0.05, step_amplitude=0.05),
+     6.0, _T),
+    # pure step, zero pulse, pure pulse
+    ("pure-step", params(pulse_amplitude=0.0, pulse_duration=0.0, step_amplitude=0.05), 4.0, _T),
+    ("pure-step-ignores-xp", params(pulse_amplitude=0.3, pulse_duration=0.0, step_amplitude=0.1),
+     4.0, _T),
+    ("zero-pulse", params(pulse_amplitude=0.0, pulse_duration=0.1, step_amplitude=0.05), 4.0, _T),
+    ("pure-pulse", params(step_amplitude=0.0), 4.0, _T),
+    ("pure-pulse-reversals", params(pulse_amplitude=0.3, step_amplitude=0.0), 6.0, _T),
+    # linear viscosity and other exponents
+    ("linear", params(exponent=1.0), 8.0, _T),
+    ("linear-overdamped", params(exponent=1.0, damping=20.0), 6.0, _T),
+    ("exponent-0.1", params(exponent=0.1), 4.0, _T),
+    ("exponent-0.35", params(exponent=0.35), 5.0, _T),
+    ("exponent-0.5", params(exponent=0.5, pulse_amplitude=0.2), 6.0, _T),
+    # other plants
+    ("light-mass", params(mass=0.2), 4.0, _T),
+    ("heavy-mass", params(mass=5.0, pulse_duration=0.3), 8.0, _T),
+    ("low-damping", params(damping=0.5, step_amplitude=0.05), 10.0, _T),
+    ("high-damping", params(damping=20.0, pulse_amplitude=0.3), 6.0, _T),
+    ("soft", params(stiffness=10.0, pulse_duration=0.25), 8.0, _T),
+    ("stiff", params(stiffness=400.0, pulse_duration=0.04), 4.0, _T),
+    ("eye-like", params(mass=0.2, damping=0.8, stiffness=400.0, pulse_amplitude=0.02,
+                        pulse_duration=0.02, step_amplitude=0.01, threshold=0.01), 4.0, _T),
+    # never above the threshold
+    ("below-threshold", params(pulse_amplitude=1e-4, step_amplitude=1e-4), 3.0,
+     "below_threshold"),
+    ("below-threshold-step", params(pulse_duration=0.0, step_amplitude=2e-4), 3.0,
+     "below_threshold"),
+    # b = 0 never settles (small horizon)
+    ("undamped", params(damping=0.0), 2.0, "not_settled"),
+]
+CASE_IDS = [c[0] for c in CASES]
+CASE_BY_ID = {c[0]: c for c in CASES}
+
+
+class ReferenceCache:
+    """Reference solutions computed once per session, keyed by parameters, horizon and rtol."""
+
+    def __init__(self):
+        self._cache = {}
+
+    def __call__(self, p, horizon, rtol=1e-13):
+        key = (tuple(p[n] for n in PARAMETER_NAMES), float(horizon), float(rtol))
+        if key not in self._cache:
+            self._cache[key] = reference_metrics(p, horizon=horizon, rtol=rtol)
+        return self._cache[key]
+
+    def case(self, case_id, rtol=1e-13):
+        _, p, horizon, _ = CASE_BY_ID[case_id]
+        return self(p, horizon, rtol)
+
+
+_REFERENCE_CACHE = ReferenceCache()
+#: metric -> (worst error, case id), filled by ``record_errors``.
+WORST_ERRORS = {}
+
+
+def record_errors(case_id, errors):
+    """Keep the worst error per metric (shown in the terminal summary)."""
+    for name, err in errors.items():
+        if not math.isnan(err) and err >= WORST_ERRORS.get(name, (-1.0, ""))[0]:
+            WORST_ERRORS[name] = (err, case_id)
+
+
+@pytest.fixture(scope="session")
+def reference():
+    """``reference(params, horizon, rtol=1e-13)`` or ``reference.case(case_id)``: cached."""
+    return _REFERENCE_CACHE
+
+
+def pytest_terminal_summary(terminalreporter):
+    if not WORST_ERRORS:
+        return
+    units = {"peak_velocity": "(relative)", "termination_time": "s", "termination_position": "m"}
+    terminalreporter.section("worst errors against the reference solution (default rtol)")
+    for name in TOLERANCE:
+        if name in WORST_ERRORS:
+            err, case_id = WORST_ERRORS[name]
+            terminalreporter.write_line(
+                f"{name:22s} {err:.3e} {units[name]:10s} (case {case_id}; "
+                f"required {TOLERANCE[name]:g})"
+            )
