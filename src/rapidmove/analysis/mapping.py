@@ -21,7 +21,7 @@ __all__ = ["MapCriteria", "main_sequence_map", "map_summary", "DEFAULT_MAP"]
 DEFAULT_MAP = {
     "pulse_duration": "0.02:0.4:20",
     "step_amplitude": "0:0.1:21",
-    "pulse_amplitude": "0.02:0.3:29",
+    "pulse_amplitude": "0.005:0.3:60",
 }
 
 
