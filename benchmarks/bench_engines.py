@@ -278,7 +278,7 @@ def run_diffrax(cols, rtol=1e-9, tail=3.0, dt_save=1e-3):
         sol = diffrax.diffeqsolve(
             diffrax.ODETerm(f), diffrax.Dopri8(), 0.0, t1, None, y0,
             stepsize_controller=controller, saveat=diffrax.SaveAt(ts=ts, t1=True),
-            event=diffrax.Event(cond) if settle else None, max_steps=200_000,
+            event=diffrax.Event(cond) if settle else None, max_steps=200_000, throw=False,
         )
         return sol
 
@@ -383,7 +383,9 @@ def main(argv=None) -> int:
         worker(args.worker, args.params, args.result)
         return 0
 
-    cols = movements(args.n, args.seed)
+    # The batch engine's speed may be measured on more movements; the first --n are shared.
+    full = movements(max(args.n, args.batch_n or 0), args.seed)
+    cols = {k: v[: args.n].copy() for k, v in full.items()}
     print(f"tight reference: rapidmove reference engine, rtol 1e-13, {args.n} movements",
           file=sys.stderr)
     ref, _ = run_rapidmove(cols, "reference", rtol=1e-13)
@@ -397,13 +399,13 @@ def main(argv=None) -> int:
             if engine == "batch" and args.batch_n and args.batch_n != args.n:
                 n = args.batch_n
                 p = os.path.join(tmp, "params_batch.npz")
-                np.savez(p, **movements(n, args.seed))  # the first --n rows are the same
+                np.savez(p, **full)
             result = os.path.join(tmp, f"{engine}.npz")
             print(f"{engine} ...", file=sys.stderr)
             proc = subprocess.run([sys.executable, __file__, "--worker", engine, "--params", p,
                                    "--result", result], capture_output=True, text=True)
             if proc.returncode != 0:
-                reason = (proc.stderr.strip().splitlines() or ["failed"])[-1]
+                reason = (proc.stderr.strip().splitlines() or [f"exit {proc.returncode}"])[-1]
                 rows.append((engine, None, None, None, reason))
                 print(proc.stderr[-2000:], file=sys.stderr)
                 continue
