@@ -5,7 +5,9 @@ computed once per session through the ``reference`` fixture and shared by every 
 worst errors against them that the tests measured are printed in the terminal summary.
 """
 
+import contextlib
 import math
+import signal
 
 import pytest
 from reference import reference_metrics
@@ -70,6 +72,26 @@ def metric_errors(movement, ref):
     }
 
 
+@contextlib.contextmanager
+def time_limit(seconds):
+    """Fail (TimeoutError) instead of hanging when the block runs longer than ``seconds``
+    (main thread, POSIX; elsewhere no limit)."""
+    if not hasattr(signal, "SIGALRM"):
+        yield
+        return
+
+    def expire(signum, frame):
+        raise TimeoutError(f"took longer than {seconds} s")
+
+    previous = signal.signal(signal.SIGALRM, expire)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+
+
 # ---------------------------------------------------------------------------------------------
 # The reference cases: (id, parameters, brute-force horizon of the reference in s, status).
 # The horizon is several times the termination time: the reference judges "remains below" the
@@ -113,7 +135,8 @@ CASES = [
     ("heavy-mass", params(mass=5.0, pulse_duration=0.3), 8.0, _T),
     ("low-damping", params(damping=0.5, step_amplitude=0.05), 10.0, _T),
     ("high-damping", params(damping=20.0, pulse_amplitude=0.3), 6.0, _T),
-    ("soft", params(stiffness=10.0, pulse_duration=0.25), 8.0, _T),
+    ("soft", params(stiffness=10.0, pulse_amplitude=0.5, pulse_duration=0.3, step_amplitude=0.1),
+     4.0, _T),
     ("stiff", params(stiffness=400.0, pulse_duration=0.04), 4.0, _T),
     ("eye-like", params(mass=0.2, damping=0.8, stiffness=400.0, pulse_amplitude=0.02,
                         pulse_duration=0.02, step_amplitude=0.01, threshold=0.01), 4.0, _T),

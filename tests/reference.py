@@ -34,6 +34,8 @@ def reference_metrics(params, *, horizon, rtol=1e-13):
     scale_x = max(abs(xp), abs(xs))
     if scale_x == 0.0:
         return {"terminated": False, "status": "below_threshold"}
+    if not horizon > d:
+        raise ValueError(f"horizon {horizon} must exceed the pulse duration {d}")
     scale_v = scale_x * math.sqrt(k / m)
     atol = [1e-3 * rtol * scale_x, 1e-3 * rtol * scale_v]
 
@@ -71,7 +73,10 @@ def reference_metrics(params, *, horizon, rtol=1e-13):
         ]
         tau0 = 0.0
         span = t1 - t0
-        for method in ("DOP853", "LSODA"):
+        # already stuck at the start of the segment: the stiff solver from the outset
+        methods = ("LSODA",) if ev_stuck(0.0, y) < 0 else ("DOP853", "LSODA")
+        from_rest = y[1] == 0.0
+        for method in methods:
             if method == "DOP853":
                 options = {"rtol": rtol, "events": events + [ev_stuck]}
             else:  # the stiff drift: implicit, with the (large but finite) Jacobian
@@ -81,7 +86,8 @@ def reference_metrics(params, *, horizon, rtol=1e-13):
             )
             assert sol.status in (0, 1), sol.message
             pieces.append((t0, tau0, sol.t[-1], sol.sol))
-            reversal_times += [t0 + t for t in sol.t_events[0] if t > 0.0 or y[1] != 0.0]
+            # (starting from rest, v = 0 at the start is no reversal)
+            reversal_times += [t0 + t for t in sol.t_events[0] if not (from_rest and t < 1e-12)]
             for idx in (1, 2):
                 for t in sol.t_events[idx]:
                     vv = sol.sol(t)[1]

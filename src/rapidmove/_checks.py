@@ -26,7 +26,9 @@ def range_text(low=None, high=None, *, low_open=False, high_open=False):
 
 
 def _fail(name, value, valid):
-    if isinstance(value, numbers.Real) and not isinstance(value, bool | numbers.Integral):
+    if isinstance(value, numbers.Integral) and not isinstance(value, bool):
+        value = int(value)  # numpy scalars: show 2, not np.int64(2)
+    elif isinstance(value, numbers.Real) and not isinstance(value, bool):
         value = float(value)  # numpy scalars: show 0.5, not np.float64(0.5)
     raise ParameterError(f"{name}: got {value!r}; expected {valid}")
 

@@ -6,6 +6,7 @@ Heavy modules (numpy, scipy, matplotlib, numba) are imported by the commands whe
 
 import argparse
 import importlib
+import re
 import sys
 
 __all__ = ["main"]
@@ -30,6 +31,14 @@ class UsageError(Exception):
 
 
 class _Parser(argparse.ArgumentParser):
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        # A negative number in any float spelling (-1e-3, -inf) is a value, not a flag
+        # (argparse's own pattern knows only -1 and -0.5).
+        self._negative_number_matcher = re.compile(
+            r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|infinity|nan)$", re.IGNORECASE
+        )
+
     def error(self, message):  # one line, no usage dump: the message names the flag
         raise UsageError(f"{self.prog}: {message}")
 

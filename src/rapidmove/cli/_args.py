@@ -24,7 +24,8 @@ def real(spec=None, *, low=None, low_open=False):
             if spec is not None:
                 spec.check(value)
             elif low is not None and (value < low or (low_open and value == low)):
-                raise ValueError(f"x: expected a number {'>' if low_open else '>='} {low:g}")
+                relation = ">" if low_open else ">="
+                raise ValueError(f"x: got {value!r}; expected a number {relation} {low:g}")
         except ValueError as exc:
             raise argparse.ArgumentTypeError(f"got {text!r};{str(exc).split(';', 1)[1]}") from None
         return value

@@ -1,0 +1,229 @@
+"""Exact relations of DESIGN.md section 5 (Hypothesis), and the sampled trajectory."""
+
+import math
+
+import numpy as np
+import pytest
+from conftest import CASE_BY_ID, TOLERANCE, params, time_limit
+from conftest import run as _run
+from hypothesis import HealthCheck, assume, event, given, settings
+from hypothesis import strategies as st
+
+from rapidmove import Status
+
+
+def run(p, **options):
+    """Simulate, failing rather than hanging (see test_termination's sampled-drift test)."""
+    with time_limit(10):
+        return _run(p, **options)
+
+
+_SETTINGS = settings(
+    max_examples=40, deadline=None, suppress_health_check=[HealthCheck.filter_too_much]
+)
+
+
+@st.composite
+def movements(draw):
+    """Parameters of a movement in either direction, most of them above the threshold.
+
+    Amplitudes are drawn relative to D* = b thr^p / k (below it the object sticks at once) and
+    rounded to 0.1 mm (no subnormal or absurdly small commands)."""
+    sign = draw(st.sampled_from([1.0, -1.0]))
+    mass = draw(st.floats(0.5, 2.0))
+    damping = draw(st.floats(1.0, 10.0))
+    stiffness = draw(st.floats(20.0, 200.0))
+    exponent = draw(st.one_of(st.sampled_from([0.2, 1.0]), st.floats(0.2, 1.0)))
+    d_star = damping / stiffness * 0.005**exponent
+    pulse = draw(st.floats(2.0, 40.0)) * d_star
+    duration = draw(st.one_of(st.just(0.0), st.floats(0.05, 0.3), st.floats(0.05, 0.3)))
+    if duration == 0:  # a pure step: its amplitude alone moves the object
+        step = draw(st.floats(2.0, 40.0)) * d_star
+    else:
+        step = draw(st.floats(-0.2, 1.0)) * pulse
+    return params(
+        mass=mass, damping=damping, stiffness=stiffness, exponent=exponent,
+        pulse_amplitude=sign * round(pulse, 4),
+        pulse_duration=duration,
+        step_amplitude=sign * round(step, 4),
+    )
+
+
+def _robust(p):
+    """The movement of ``p``, after ``assume``-ing it is no knife-edge case: its peak is not
+    within 2% of the threshold, and moving the threshold by 2% changes neither the status nor
+    the number of reversals (no reversal or final lobe barely reaching the threshold)."""
+    movement = run(p)
+    assume(movement.status in (Status.TERMINATED, Status.BELOW_THRESHOLD))
+    thr = p["threshold"]
+    if movement.terminated:
+        assume(abs(movement.peak_velocity / thr - 1.0) > 0.02)
+    for factor in (0.98, 1.02):
+        other = run(dict(p, threshold=thr * factor))
+        assume(other.status is movement.status and other.reversals == movement.reversals)
+    event(f"{movement.status.value}, {movement.reversals} reversals")
+    return movement
+
+
+@_SETTINGS
+@given(movements())
+def test_mirror(p):
+    """Negating X_p and X_s negates x(t); V_m, T_t and the reversals are unchanged."""
+    movement = _robust(p)
+    q = dict(p, pulse_amplitude=-p["pulse_amplitude"], step_amplitude=-p["step_amplitude"])
+    mirrored = run(q)
+    assert mirrored.status is movement.status
+    assert mirrored.reversals == movement.reversals
+    if not movement.terminated:
+        return
+    assert mirrored.peak_velocity == pytest.approx(movement.peak_velocity, rel=1e-12)
+    assert mirrored.termination_time == pytest.approx(movement.termination_time, abs=1e-12)
+    assert mirrored.termination_position == pytest.approx(-movement.termination_position,
+                                                          abs=1e-14)
+    a = run(p, sample_interval=0.01).trajectory
+    b = run(q, sample_interval=0.01).trajectory
+    np.testing.assert_array_equal(a.t, b.t)
+    np.testing.assert_allclose(b.x, -a.x, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(b.v, -a.v, rtol=0, atol=1e-13)
+    np.testing.assert_array_equal(b.x_eq, -a.x_eq)
+
+
+@_SETTINGS
+@given(movements(), st.floats(0.1, 10.0), st.floats(0.25, 4.0))
+def test_scaling(p, alpha, beta):
+    """y(s) = alpha x(s / beta) solves the movement with
+    (m beta^2, b alpha^(1-p) beta^p, k, p, alpha X_p, beta d, alpha X_s, threshold alpha/beta)."""
+    movement = _robust(p)
+    e = p["exponent"]
+    q = dict(
+        p,
+        mass=p["mass"] * beta**2,
+        damping=p["damping"] * alpha ** (1 - e) * beta**e,
+        pulse_amplitude=alpha * p["pulse_amplitude"],
+        pulse_duration=beta * p["pulse_duration"],
+        step_amplitude=alpha * p["step_amplitude"],
+        threshold=p["threshold"] * alpha / beta,
+    )
+    scaled = run(q)
+    assert scaled.status is movement.status
+    assert scaled.reversals == movement.reversals
+    if not movement.terminated:
+        return
+    assert scaled.peak_velocity == pytest.approx(
+        movement.peak_velocity * alpha / beta, rel=TOLERANCE["peak_velocity"])
+    assert scaled.termination_time == pytest.approx(
+        movement.termination_time * beta, abs=TOLERANCE["termination_time"] * beta)
+    assert scaled.termination_position == pytest.approx(
+        movement.termination_position * alpha, abs=TOLERANCE["termination_position"] * alpha)
+
+
+@_SETTINGS
+@given(movements())
+def test_energy_never_grows_after_the_pulse(p):
+    """For t >= d, E = m v^2 / 2 + k (x - X_s)^2 / 2 is non-increasing, also after the stop."""
+    movement = run(p, sample_interval=0.005, until=p["pulse_duration"] + 2.0)
+    event(movement.status.value)
+    traj = movement.trajectory
+    after = traj.t >= p["pulse_duration"]
+    energy = (p["mass"] * traj.v[after] ** 2 / 2
+              + p["stiffness"] * (traj.x[after] - p["step_amplitude"]) ** 2 / 2)
+    # up to the step tolerance, relative to the energy scale of the command
+    scale = p["stiffness"] * max(abs(p["pulse_amplitude"]), abs(p["step_amplitude"])) ** 2 / 2
+    growth = np.diff(energy)
+    assert np.all(growth <= 1e-10 * scale), growth.max() / scale
+
+
+# ---------------------------------------------------------------------------------------------
+# The sampled trajectory
+# ---------------------------------------------------------------------------------------------
+
+_TRAJECTORY_CASES = ["typical", "reversals-3", "negative-reversals", "pure-step", "zero-pulse",
+                     "pure-pulse", "linear", "eye-like"]
+
+
+def _index(t, value):
+    hits = np.flatnonzero(t == value)
+    assert hits.size == 1, f"{value!r} is not sampled exactly once"
+    return int(hits[0])
+
+
+@pytest.mark.parametrize("case_id", _TRAJECTORY_CASES)
+def test_trajectory_contains_the_event_points(case_id):
+    p = CASE_BY_ID[case_id][1]
+    plain = run(p)
+    movement = run(p, sample_interval=0.01)
+    traj = movement.trajectory
+    # the metrics do not depend on sampling
+    for name in ("peak_velocity", "peak_time", "termination_time", "termination_position",
+                 "reversals", "status", "stop_time"):
+        assert getattr(movement, name) == getattr(plain, name), name
+
+    t = traj.t
+    assert t[0] == 0.0 and traj.x[0] == 0.0 and traj.v[0] == 0.0
+    assert np.all(np.diff(t) > 0)
+    assert all(a.shape == t.shape for a in (traj.x, traj.v, traj.x_eq))
+    assert np.all(np.isfinite(traj.x)) and np.all(np.isfinite(traj.v))
+    np.testing.assert_array_equal(traj.x_eq, movement.command.x_eq(t))
+    # the uniform grid is there too, and by default it runs past the termination
+    grid = np.arange(0.0, t[-1], 0.01)
+    assert np.isin(np.round(grid, 12), np.round(t, 12)).all()
+    assert t[-1] >= max(movement.stop_time, 1.5 * movement.termination_time) - 1e-12
+
+    if p["pulse_duration"] > 0:
+        _index(t, p["pulse_duration"])
+    i_peak = _index(t, movement.peak_time)
+    assert abs(traj.v[i_peak]) == pytest.approx(movement.peak_velocity, rel=1e-12)
+    assert np.max(np.abs(traj.v)) <= movement.peak_velocity * (1 + 1e-12)
+    i_t = _index(t, movement.termination_time)
+    assert traj.x[i_t] == pytest.approx(movement.termination_position, rel=1e-12, abs=1e-15)
+    assert abs(traj.v[i_t]) == pytest.approx(movement.threshold, rel=1e-9)
+
+
+def test_trajectory_until():
+    p = params()
+    movement = run(p, sample_interval=0.001, until=0.5)
+    t = movement.trajectory.t
+    assert t[-1] == 0.5
+    events = [0.1, movement.peak_time, movement.termination_time]
+    assert movement.peak_time == 0.1  # the typical movement is fastest at the pulse end
+    np.testing.assert_array_equal(t, np.unique(np.concatenate([np.arange(501) * 0.001, events])))
+    stop = run(p, sample_interval=0.05, until=movement.stop_time).trajectory
+    assert stop.t[-1] == movement.stop_time
+
+
+def test_trajectory_frame_columns():
+    frame = run(params(), sample_interval=0.01).trajectory.to_frame()
+    assert list(frame.columns) == ["t_s", "x_m", "v_m_per_s", "x_eq_m"]
+    assert frame["t_s"].iloc[0] == 0.0
+
+
+def test_trajectory_of_a_movement_that_never_starts():
+    p = params(pulse_amplitude=1e-4, step_amplitude=1e-4)
+    movement = run(p, sample_interval=0.01, until=0.3)
+    traj = movement.trajectory
+    assert movement.status is Status.BELOW_THRESHOLD
+    assert traj.t[-1] == 0.3
+    assert np.max(np.abs(traj.v)) < p["threshold"]
+
+
+def test_trajectory_of_an_unsettled_movement_runs_to_the_horizon():
+    movement = run(params(damping=0.0), horizon=1.0, sample_interval=0.01)
+    traj = movement.trajectory
+    assert movement.status is Status.NOT_SETTLED
+    assert traj.t[-1] == pytest.approx(1.0)
+    # undamped: the energy after the pulse is conserved (to the step tolerance)
+    after = traj.t >= 0.1
+    energy = traj.v[after] ** 2 / 2 + 60.0 * (traj.x[after] - 0.02) ** 2 / 2
+    assert np.ptp(energy) <= 1e-8 * energy[0]
+    assert math.isnan(movement.termination_time)
+
+
+@pytest.mark.parametrize("pulse_amplitude", [-0.3, 0.3, 100.0])
+def test_pure_step_ignores_the_pulse_amplitude(pulse_amplitude):
+    """With d = 0 the pulse amplitude is never commanded (it only enters the tolerances)."""
+    a = run(params(pulse_amplitude=0.0, pulse_duration=0.0, step_amplitude=0.1))
+    b = run(params(pulse_amplitude=pulse_amplitude, pulse_duration=0.0, step_amplitude=0.1))
+    assert b.reversals == a.reversals and b.status is a.status
+    assert b.peak_velocity == pytest.approx(a.peak_velocity, rel=1e-10)
+    assert b.termination_time == pytest.approx(a.termination_time, abs=1e-10)
+    assert b.termination_position == pytest.approx(a.termination_position, abs=1e-11)
