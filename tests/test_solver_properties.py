@@ -33,7 +33,7 @@ def movements(draw):
     mass = draw(st.floats(0.5, 2.0))
     damping = draw(st.floats(1.0, 10.0))
     stiffness = draw(st.floats(20.0, 200.0))
-    exponent = draw(st.one_of(st.sampled_from([0.2, 1.0]), st.floats(0.2, 1.0)))
+    exponent = draw(st.one_of(st.sampled_from([0.2, 1.0]), st.floats(0.1, 1.0)))
     d_star = damping / stiffness * 0.005**exponent
     pulse = draw(st.floats(2.0, 40.0)) * d_star
     duration = draw(st.one_of(st.just(0.0), st.floats(0.05, 0.3), st.floats(0.05, 0.3)))

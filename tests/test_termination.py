@@ -194,8 +194,6 @@ def test_pulse_is_simulated_whole_even_beyond_the_horizon():
     assert movement.peak_velocity == run(p).peak_velocity  # the peak lies in the pulse
 
 
-@pytest.mark.xfail(reason="kernel leaves stop_time NaN when not settled; Movement documents "
-                   "'entry into the invariant set, or the horizon'", strict=False)
 @pytest.mark.parametrize("options", [{"horizon": 2.0}, {"max_steps": 10}])
 def test_stop_time_of_an_unsettled_movement(options):
     movement = run(params(damping=0.0), **options)
@@ -220,15 +218,11 @@ def test_status_values_and_messages():
         assert status.message and "\n" not in status.message
 
 
-@pytest.mark.xfail(reason="kernel: amplitudes <= ~1e-70 m with a pulse grind to the step limit "
-                   "instead of reporting below_threshold", strict=False)
 def test_absurdly_small_command_never_starts():
     movement = run(params(pulse_amplitude=1e-100, step_amplitude=1e-100), max_steps=20_000)
     assert movement.status is Status.BELOW_THRESHOLD
 
 
-@pytest.mark.xfail(reason="kernel: a subnormal amplitude makes atol_x = 0 and the error norm "
-                   "divides by zero", strict=False)
 def test_subnormal_command_never_starts():
     movement = run(params(pulse_amplitude=5e-324, step_amplitude=0.0), max_steps=20_000)
     assert movement.status is Status.BELOW_THRESHOLD
@@ -240,9 +234,6 @@ simulate(PulseStep(0.2997, 0.05, 0.0033), Plant(0.5, 6.859375, 20.0, 0.15625), s
 """
 
 
-@pytest.mark.xfail(reason="kernel: sampling past the stop, a stuck drift chatters about v = 0 "
-                   "(reversal cut, DOP853 restart from v = 0, no step limit after entry): hangs",
-                   strict=False)
 def test_sampling_a_stuck_drift_finishes():
     # in a subprocess: the bug is an endless loop
     subprocess.run([sys.executable, "-c", _HANG], timeout=5, check=True)

@@ -215,6 +215,9 @@ def simulate_kernel(
     x_down = nan
     rev_down = 0
     reversals = 0
+    # Sign of the last non-zero velocity (0 at rest): a reversal is a change of it, also when
+    # the velocity passes through an exact zero at a step end.
+    last_sign = 0.0
     steps = 0
     status = -1
     stop_time = nan
@@ -233,8 +236,16 @@ def simulate_kernel(
             grid_v[j] = 0.0
         return nan, nan, nan, nan, -1, BELOW_THRESHOLD, 0.0, 0
 
-    atol_x = rtol * scale_x
-    atol_v = rtol * min(scale_x * omega, thr)
+    # Energy bound: E about X_p never grows during the pulse, so |v| <= omega |X_p| and
+    # |x(d)| <= 2 |X_p|; after it E about X_s bounds |v| the same way. A command too small to
+    # reach the threshold even so needs no integration (and tiny amplitudes would underflow
+    # the tolerances).
+    xp = abs(pulse_amplitude) if d > 0.0 else 0.0
+    v_bound = omega * math.sqrt(xp * xp + (2.0 * xp + abs(step_amplitude)) ** 2)
+    if v_bound <= thr and n_grid == 0:
+        return nan, nan, nan, nan, -1, BELOW_THRESHOLD, 0.0, 0
+    atol_x = max(rtol * scale_x, 1e-300)
+    atol_v = max(rtol * min(scale_x * omega, thr), 1e-300)
     in_pulse = d > 0.0
     c = pulse_amplitude if in_pulse else step_amplitude
     a = accel(x, v, c, beta, kappa, p)
@@ -245,32 +256,38 @@ def simulate_kernel(
     # step-size control below.
     h_acc = 0.0
     err_acc = 0.0
-    if not in_pulse and inside_invariant_set(x, v, c, beta, kappa, p, thr):
-        entered = True
+    if v_bound <= thr or (not in_pulse and inside_invariant_set(x, v, c, beta, kappa, p, thr)):
+        entered = True  # proven from the start: integrate only for the samples
         stop_time = 0.0
 
     while True:
-        if entered and (ig >= n_grid or t >= t_last):
-            break
+        if entered and (ig >= n_grid or t >= t_last or steps >= max_steps):
+            break  # after entry only samples are wanted; the metrics are final
         if not entered:
             if steps >= max_steps:
                 status = STEP_LIMIT
+                stop_time = t
                 break
             if not in_pulse and t >= horizon:
                 status = NOT_SETTLED
+                stop_time = t
                 break
         hh = h
         if in_pulse and t + hh >= d:
             hh = d - t
         elif entered and t + hh > t_last:
             hh = t_last - t
+        elif not entered and not in_pulse and t + hh > horizon:
+            hh = horizon - t  # the horizon, like the pulse end, is reached exactly
         # A stuck object drifting inside the invariant set makes the equation stiff (the
         # damping's slope b p |v|^(p-1) is huge at tiny |v|): take implicit steps there.
-        stiff = (
-            v != 0.0
-            and hh * beta * p * abs(v) ** (p - 1.0) > _STIFF_LIMIT
-            and inside_invariant_set(x, v, c, beta, kappa, p, thr)
-        )
+        # At v = 0 that slope is infinite (p < 1): a stuck object whose tiny drift velocity
+        # rounds through zero must not restart explicit steps from rest again and again.
+        if v == 0.0:
+            slope = math.inf if p < 1.0 else beta
+        else:
+            slope = beta * p * abs(v) ** (p - 1.0)
+        stiff = hh * slope > _STIFF_LIMIT and inside_invariant_set(x, v, c, beta, kappa, p, thr)
         if stiff:
             x1, v1, a1, err = stiff_step(x, v, hh, c, beta, kappa, p, atol_x, atol_v, rtol)
             exponent = -0.5
@@ -297,8 +314,11 @@ def simulate_kernel(
                 grid_x[ig] = xs if tau > 0.0 else x
                 grid_v[ig] = vs if tau > 0.0 else v
                 ig += 1
-            if not entered and (v1 > 0.0) != (v > 0.0):
-                reversals += 1
+            if v1 != 0.0:
+                sign1 = 1.0 if v1 > 0.0 else -1.0
+                if last_sign != 0.0 and sign1 != last_sign and not entered:
+                    reversals += 1
+                last_sign = sign1
             t = d if (in_pulse and hh == d - t) else t + hh
             x = x1
             v = v1
@@ -329,6 +349,7 @@ def simulate_kernel(
             v1 = 0.0
             a1 = accel(x1, v1, c, beta, kappa, p)
             reversal = True
+            last_sign = -s  # counted below; the motion goes on the other way
 
         # An interior extremum of |v| splits the step into monotone pieces.
         tau_mid = -1.0
@@ -396,6 +417,8 @@ def simulate_kernel(
         a = a1
         if reversal and not entered:
             reversals += 1
+        elif v1 != 0.0:
+            last_sign = 1.0 if v1 > 0.0 else -1.0
 
         factor = _SAFETY * err**_ERROR_EXPONENT if err > 0.0 else _MAX_FACTOR
         factor = min(_MAX_FACTOR, max(_MIN_FACTOR, factor))
