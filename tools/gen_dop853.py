@@ -62,6 +62,41 @@ def main():
         "    return x_new, v_new, a_new, err",
         "",
     ]
+    lines += [
+        "",
+        "",
+        "def dop853_step_w(t, x, w, h, c, beta, kappa, q, atol_t, atol_x, rtol):",
+        '    """The same step for t and x as functions of w = sign(v)|v|^p (q = 1/p), over dw = h.',
+        "",
+        "    dt/dw = q |w|^(q-1) / a and dx/dw = v dt/dw with a = -(beta w + kappa (x - c)): smooth",
+        "    through v = 0 (polynomial for p = 1/5), where the equation in time is not.",
+        "    Returns (t1, x1, err).",
+        '    """',
+    ]
+    for i in range(N):
+        wi = f"w + {float(co.C[i])!r} * h" if i else "w"
+        xi = f"x + h * ({lincomb('k', co.A[i, :i])})" if i else "x"
+        lines.append(f"    x{i} = {xi}")
+        lines.append(f"    w{i} = {wi}")
+        lines.append(f"    m{i} = q * abs(w{i}) ** (q - 1.0) / -(beta * w{i} + kappa * (x{i} - c))")
+        lines.append(f"    k{i} = math.copysign(abs(w{i}) ** q, w{i}) * m{i}")
+    lines.append(f"    t_new = t + h * ({lincomb('m', co.B)})")
+    lines.append(f"    x_new = x + h * ({lincomb('k', co.B)})")
+    lines.append(f"    e5t = {lincomb('m', co.E5[:N])}")
+    lines.append(f"    e5x = {lincomb('k', co.E5[:N])}")
+    lines.append(f"    e3t = {lincomb('m', co.E3[:N])}")
+    lines.append(f"    e3x = {lincomb('k', co.E3[:N])}")
+    lines += [
+        "    st = atol_t",
+        "    sx = atol_x + rtol * max(abs(x), abs(x_new))",
+        "    e5 = (e5t / st) ** 2 + (e5x / sx) ** 2",
+        "    e3 = (e3t / st) ** 2 + (e3x / sx) ** 2",
+        "    if e5 == 0.0 and e3 == 0.0:",
+        "        return t_new, x_new, 0.0",
+        "    err = abs(h) * e5 / math.sqrt((e5 + 0.01 * e3) * 2.0)",
+        "    return t_new, x_new, err",
+        "",
+    ]
     text = "\n".join(lines)
     OUT.write_text(text)
 

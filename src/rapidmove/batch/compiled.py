@@ -38,6 +38,7 @@ _KERNEL_FUNCTIONS = (
     "stiff_step",
     "_event_value",
     "locate",
+    "locate_time_w",
     "simulate_kernel",
 )
 
@@ -58,6 +59,7 @@ def _compile_kernel():
     """The kernel's functions compiled by numba, sharing one rebound globals namespace."""
     g = dict(kernel.__dict__)
     g["dop853_step"] = numba.njit(_dop853.dop853_step)
+    g["dop853_step_w"] = numba.njit(_dop853.dop853_step_w)
     for name in _KERNEL_FUNCTIONS:
         f = getattr(kernel, name)
         clone = types.FunctionType(f.__code__, g, f.__name__, f.__defaults__)

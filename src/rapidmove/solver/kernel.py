@@ -21,7 +21,7 @@ Method (see DESIGN.md sections 3 and 4):
 
 import math
 
-from ._dop853 import dop853_step
+from ._dop853 import dop853_step, dop853_step_w
 
 TERMINATED = 0
 BELOW_THRESHOLD = 1
@@ -38,6 +38,8 @@ _MIN_REJECT_FROM_REST = 1e-4
 # to about 6 on the negative real axis; well below that it is the cheaper method). Not 3: an
 # object creeping at |v| ~ 1e-13 m/s under a sub-threshold pulse held DOP853's error control at
 # h * slope ~ 1.9 with h ~ 2e-10 s, which took millions of steps to cross the pulse.
+# w-mode is used below this speed, as a fraction of (command amplitude) x (natural frequency).
+_W_SPEED = 0.1
 _STIFF_LIMIT = 1.0
 
 # What a located event is a root of.
@@ -134,8 +136,9 @@ def locate(kind, x, v, a, lo, hi, f_lo, f_hi, s, c, beta, kappa, p, threshold, a
 
     ``f_lo`` and ``f_hi`` bracket the root (opposite signs). Returns (tau, x, v, a) at the root.
     """
-    # The time resolution asked of a located event: a few ulps of the step.
-    tol = 4.0 * 2.220446049250313e-16 * max(hi, 1e-300) + 1e-300
+    # The time resolution asked of a located event: 1e-12 of the step, far below what the
+    # metrics need, yet above the rounding noise in which Newton would otherwise wander.
+    tol = 1e-12 * max(hi, 1e-300)
     tau = lo - f_lo * (hi - lo) / (f_hi - f_lo)
     xr = x
     vr = v
@@ -162,15 +165,41 @@ def locate(kind, x, v, a, lo, hi, f_lo, f_hi, s, c, beta, kappa, p, threshold, a
             break
         step = f / df if df != 0.0 else math.inf
         tau_new = tau - step
-        if abs(tau_new - tau) <= 0.25 * tol and lo < tau_new < hi:
-            tau = tau_new
-            xr, vr, ar, _err = dop853_step(x, v, a, tau, c, beta, kappa, p, atol_x, atol_v, rtol)
-            return tau, xr, vr, ar
+        if abs(tau_new - tau) <= tol:
+            return tau, xr, vr, ar  # the root is within tol of this evaluated point
         tau = tau_new
     if best_tau != tau:
         tau = best_tau
         xr, vr, ar, _err = dop853_step(x, v, a, tau, c, beta, kappa, p, atol_x, atol_v, rtol)
     return tau, xr, vr, ar
+
+
+def locate_time_w(t, x, w, hh, target, c, beta, kappa, q, atol_t, atol_x, rtol):
+    """The w-step ``sigma`` in (0, hh) (hh signed) at which t reaches ``target``; Newton on
+    the re-integrated w-step, safeguarded by the bracket. Returns (sigma, t, x)."""
+    lo = 0.0
+    hi = hh
+    sigma = 0.5 * hh
+    t_s = t
+    x_s = x
+    for _ in range(60):
+        t_s, x_s, _err = dop853_step_w(t, x, w, sigma, c, beta, kappa, q, atol_t, atol_x, rtol)
+        f = t_s - target
+        if f == 0.0:
+            break
+        if f < 0.0:
+            lo = sigma
+        else:
+            hi = sigma
+        ws = w + sigma
+        dtdw = q * abs(ws) ** (q - 1.0) / -(beta * ws + kappa * (x_s - c))
+        new = sigma - f / dtdw if dtdw != 0.0 else 0.5 * (lo + hi)
+        if not ((lo < new < hi) or (hi < new < lo)):
+            new = 0.5 * (lo + hi)
+        if abs(new - sigma) <= 1e-13 * abs(hh):
+            break
+        sigma = new
+    return sigma, t_s, x_s
 
 
 def simulate_kernel(
@@ -252,6 +281,21 @@ def simulate_kernel(
     h = 0.01 / omega
     rejected = False
     entered = False
+    # w-mode (see module notes): t and x as functions of w = sign(v)|v|^p through the
+    # neighbourhood of v = 0, where the spring dominates the damping.
+    q = 1.0 / p
+    # Only where t(w) and x(w) are smooth enough for 8th-order steps: dt/dw ~ |w|^(q-1) is a
+    # polynomial for odd q (p = 1/3, 1/5) and at least C^4 for q >= 5 (p <= 0.2).
+    use_w = beta > 0.0 and (q >= 5.0 - 1e-9 or abs(q - 3.0) < 1e-9)
+    atol_t = rtol / omega
+    w_thr = thr**p
+    w_cap = (_W_SPEED * scale_x * omega) ** p
+    wmode = False
+    w = 0.0
+    hw = 0.0
+    s_a = 0.0
+    w_target = 0.0
+    w_block = 0
     # The last accepted explicit step since the last restart (0: none), for the predictive
     # step-size control below.
     h_acc = 0.0
@@ -272,6 +316,97 @@ def simulate_kernel(
                 status = NOT_SETTLED
                 stop_time = t
                 break
+        # Enter from rest, or while decelerating away from x_eq towards a reversal: there the
+        # spring and the damping act together, |a| >= k |x - x_eq| / m, and t(w) is smooth.
+        if (use_w and not wmode and not entered and w_block == 0 and x != c
+                and (v == 0.0 or (v * a < 0.0 and v * (x - c) > 0.0))):
+            w_now = math.copysign(abs(v) ** p, v)
+            if abs(w_now) < 0.9 * w_cap:
+                wmode = True
+                w = w_now
+                s_a = 1.0 if a > 0.0 else -1.0
+                # after the reversal the damping opposes the spring: leave w-mode well
+                # before it could cancel it
+                w_target = s_a * min(w_cap, kappa * abs(x - c) / (1.5 * beta))
+                hw = s_a * 0.25 * (abs(w_target) if v == 0.0 else abs(w_now))
+        if w_block > 0:
+            w_block -= 1
+        if wmode:
+            w_next = w + hw
+            # End the w-step exactly at the events it reaches: the downward threshold
+            # crossing, the reversal, the upward crossing, the way out of w-mode.
+            for e in (-s_a * w_thr, 0.0, s_a * w_thr, w_target):
+                if s_a * (e - w) > 0.0 and s_a * (w_next - e) >= 0.0:
+                    w_next = e
+                    break
+            hh = w_next - w
+            t1, x1, err = dop853_step_w(t, x, w, hh, c, beta, kappa, q, atol_t, atol_x, rtol)
+            steps += 1
+            if not (err <= 1.0):
+                factor = _SAFETY * err**_ERROR_EXPONENT if err == err else _MIN_FACTOR
+                hw = hh * max(_MIN_FACTOR, min(1.0, factor))
+                continue
+            a_end = -(beta * w_next + kappa * (x1 - c))
+            if a_end * s_a <= 0.0 or (
+                w_next * s_a > 0.0 and kappa * abs(x1 - c) < 1.2 * beta * abs(w_next)
+            ):
+                # the damping catches up with the spring: back to steps in time from here
+                wmode = False
+                w_block = 3
+                v = math.copysign(abs(w) ** q, w)
+                a = accel(x, v, c, beta, kappa, p)
+                continue
+            w_prev = w
+            pulse_end = in_pulse and t1 >= d
+            if pulse_end:
+                sigma, t1, x1 = locate_time_w(t, x, w, hh, d, c, beta, kappa, q, atol_t, atol_x, rtol)
+                w_next = w + sigma
+                t1 = d
+            while ig < n_grid and grid[ig] <= t1:
+                if grid[ig] <= t:
+                    grid_x[ig] = x
+                    grid_v[ig] = math.copysign(abs(w) ** q, w)
+                elif grid[ig] >= t1:
+                    grid_x[ig] = x1
+                    grid_v[ig] = math.copysign(abs(w_next) ** q, w_next)
+                else:
+                    sigma, _ts, xs = locate_time_w(
+                        t, x, w, w_next - w, grid[ig], c, beta, kappa, q, atol_t, atol_x, rtol
+                    )
+                    grid_x[ig] = xs
+                    grid_v[ig] = math.copysign(abs(w + sigma) ** q, w + sigma)
+                ig += 1
+            t = t1
+            x = x1
+            w = w_next
+            v = math.copysign(abs(w) ** q, w)
+            if not entered:
+                if w == 0.0 and w_prev != 0.0:
+                    reversals += 1
+                    last_sign = s_a
+                    w_target = s_a * min(w_cap, kappa * abs(x - c) / (1.5 * beta))
+                elif v != 0.0:
+                    last_sign = 1.0 if v > 0.0 else -1.0
+                if w == -s_a * w_thr and abs(w_prev) > w_thr:
+                    t_down = t
+                    x_down = x
+                    rev_down = reversals
+                if abs(v) > peak:
+                    peak = abs(v)
+                    t_peak = t
+            factor = _SAFETY * err**_ERROR_EXPONENT if err > 0.0 else _MAX_FACTOR
+            hw = hh * min(_MAX_FACTOR, max(_MIN_FACTOR, factor))
+            if pulse_end or w == w_target:
+                wmode = False
+                h = min(h, 0.05 / omega)
+            if pulse_end:
+                in_pulse = False
+                c = step_amplitude
+            a = accel(x, v, c, beta, kappa, p)
+            if not in_pulse and not entered and inside_invariant_set(x, v, c, beta, kappa, p, thr):
+                entered = True
+                stop_time = t
+            continue
         hh = h
         if in_pulse and t + hh >= d:
             hh = d - t
