@@ -78,8 +78,9 @@ def main():
         xi = f"x + h * ({lincomb('k', co.A[i, :i])})" if i else "x"
         lines.append(f"    x{i} = {xi}")
         lines.append(f"    w{i} = {wi}")
-        lines.append(f"    m{i} = q * abs(w{i}) ** (q - 1.0) / -(beta * w{i} + kappa * (x{i} - c))")
-        lines.append(f"    k{i} = math.copysign(abs(w{i}) ** q, w{i}) * m{i}")
+        lines.append(f"    p{i} = abs(w{i}) ** (q - 1.0)")
+        lines.append(f"    m{i} = q * p{i} / -(beta * w{i} + kappa * (x{i} - c))")
+        lines.append(f"    k{i} = w{i} * p{i} * m{i}")  # v dt/dw: sign(w)|w|^q = w |w|^(q-1)
     lines.append(f"    t_new = t + h * ({lincomb('m', co.B)})")
     lines.append(f"    x_new = x + h * ({lincomb('k', co.B)})")
     lines.append(f"    e5t = {lincomb('m', co.E5[:N])}")

@@ -296,6 +296,8 @@ def simulate_kernel(
     s_a = 0.0
     w_target = 0.0
     w_block = 0
+    hw_acc = 0.0
+    err_acc_w = 0.0
     # The last accepted explicit step since the last restart (0: none), for the predictive
     # step-size control below.
     h_acc = 0.0
@@ -323,12 +325,17 @@ def simulate_kernel(
             w_now = math.copysign(abs(v) ** p, v)
             if abs(w_now) < 0.9 * w_cap:
                 wmode = True
+                hw_acc = 0.0
+                err_acc_w = 0.0
                 w = w_now
                 s_a = 1.0 if a > 0.0 else -1.0
                 # after the reversal the damping opposes the spring: leave w-mode well
                 # before it could cancel it
                 w_target = s_a * min(w_cap, kappa * abs(x - c) / (1.5 * beta))
-                hw = s_a * 0.25 * (abs(w_target) if v == 0.0 else abs(w_now))
+                if v == 0.0:
+                    hw = s_a * 0.25 * abs(w_target)
+                else:  # about as long in time as the last step: dw = dt |a| / (q |w|^(q-1))
+                    hw = s_a * min(abs(w_now), h * abs(a) / (q * abs(w_now) ** (q - 1.0)))
         if w_block > 0:
             w_block -= 1
         if wmode:
@@ -395,7 +402,16 @@ def simulate_kernel(
                     peak = abs(v)
                     t_peak = t
             factor = _SAFETY * err**_ERROR_EXPONENT if err > 0.0 else _MAX_FACTOR
-            hw = hh * min(_MAX_FACTOR, max(_MIN_FACTOR, factor))
+            factor = min(_MAX_FACTOR, max(_MIN_FACTOR, factor))
+            if hw_acc != 0.0:
+                # predictive control, as in time (below): leaving a reversal, the error grows
+                # step by step towards the speed extremum, where dt/dw = q|w|^(q-1)/a blows up
+                e1 = max(err, 1e-6)
+                gus = _SAFETY * (hh / hw_acc) * (max(err_acc_w, 1e-6) / (e1 * e1)) ** (-_ERROR_EXPONENT)
+                factor = min(factor, max(_MIN_FACTOR, gus))
+            hw_acc = hh
+            err_acc_w = err
+            hw = hh * factor
             if pulse_end or w == w_target:
                 wmode = False
                 h = min(h, 0.05 / omega)
