@@ -55,13 +55,14 @@ def _version():
 def build_parser():
     parser = _Parser(
         prog="rapidmove",
+        allow_abbrev=False,
         description="Rapid movements of nonlinear muscle models (Karniel & Inbar 1999). "
         "All model quantities are SI: m, s, kg, N/m.",
     )
     parser.add_argument("--version", action="version", version=f"rapidmove {_version()}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name, module, help_text in COMMANDS:
-        p = sub.add_parser(name, help=help_text, description=help_text)
+        p = sub.add_parser(name, help=help_text, description=help_text, allow_abbrev=False)
         p.set_defaults(_module=module)
         importlib.import_module(f"{__name__}.{module}").add_arguments(p)
     return parser
@@ -86,6 +87,8 @@ def main(argv=None) -> int:
         message = _as_flags(str(exc)) if isinstance(exc, ParameterError) else str(exc)
         print(f"error: {message.splitlines()[0] if message else type(exc).__name__}", file=sys.stderr)
         return 2
+    except SystemExit as exc:  # --help and --version end argparse with exit status 0
+        return exc.code if isinstance(exc.code, int) else 0
     except KeyboardInterrupt:
         print("error: interrupted", file=sys.stderr)
         return 130

@@ -25,8 +25,9 @@ def run(args):
     from ..plots.save import FIGURE_SUFFIXES
     from ..workflows.single import simulate_to_files
 
-    trajectory = check_output_path("--trajectory", args.trajectory, (".csv",)) if args.trajectory else None
-    plot = check_output_path("--plot", args.plot, FIGURE_SUFFIXES) if args.plot else None
+    trajectory = (check_output_path("--trajectory", args.trajectory, (".csv",))
+                  if args.trajectory is not None else None)
+    plot = check_output_path("--plot", args.plot, FIGURE_SUFFIXES) if args.plot is not None else None
     movement = simulate_to_files(
         {name: getattr(args, name) for name in _PARAMETER_NAMES},
         rtol=args.rtol,

@@ -14,12 +14,13 @@ __all__ = ["atomic_output", "check_output_path"]
 def check_output_path(name, path, suffixes=None):
     """Check that ``path`` can be written (its folder exists and is writable, and its extension
     is one of ``suffixes``); return it as a Path. ``name`` is the option, for the message."""
+    raw = str(path)
     path = Path(path)
     if suffixes is not None:
         suffix = path.suffix.lower()
         if suffix not in suffixes:
             raise ParameterError(
-                f"{name}: got {str(path)!r}; expected a file name ending in "
+                f"{name}: got {raw!r}; expected a file name ending in "
                 + ", ".join(suffixes)
             )
     folder = path.parent if str(path.parent) else Path(".")
@@ -44,6 +45,10 @@ def atomic_output(path, mode="wb"):
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent or ".")
     os.close(fd)
     tmp = Path(tmp)
+    # mkstemp makes the file private (0600); the finished file follows the umask like any other
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o666 & ~umask)
     try:
         yield tmp
         os.replace(tmp, path)
