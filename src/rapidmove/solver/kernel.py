@@ -12,6 +12,14 @@ Method (see DESIGN.md sections 3 and 4):
   reversal, located by re-integration, and the next one starts from v = 0 exactly. The
   damping is only Hoelder-continuous there, so the step-size control shrinks the steps that
   start at a reversal and nowhere else.
+* Better still, where the spring keeps the acceleration away from zero, the neighbourhood of
+  v = 0 (the start from rest, each reversal) is crossed in w-mode: t and x are integrated as
+  functions of w = sign(v)|v|^p, in which they are smooth (dt/dw = q|w|^(q-1)/a with q = 1/p,
+  a polynomial over a for p = 1/5). A reversal is then the step end w = 0 and a threshold
+  crossing the step end |w| = threshold^p, both exact. Only for p <= 0.2 and p = 1/3, where
+  |w|^(q-1) is smooth enough for 8th-order steps; other exponents keep the cut at reversals.
+* Where the object is stuck and drifts (inside the invariant set, |v| tiny) the equation is
+  stiff; implicit (extrapolated Euler) steps are taken there.
 * Events (reversal, extremum of |v|, crossings of |v| = threshold) are located by a safeguarded
   Newton iteration on the re-integrated step ``tau -> step(y0, tau)``: the located points are
   as accurate as the steps themselves, with no interpolant in between.

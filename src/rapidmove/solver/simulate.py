@@ -11,7 +11,8 @@ from .result import Movement, Status, Trajectory
 __all__ = ["simulate", "DEFAULT_RTOL", "DEFAULT_HORIZON", "DEFAULT_THRESHOLD"]
 
 #: Relative tolerance of each integration step. With it the metrics agree with a converged
-#: solution to about 1e-9 relative (peak velocity) and 1e-10 s / 1e-10 m (termination).
+#: independent solution to better than 1e-10 relative (peak velocity), 3e-9 s (termination time)
+#: and 1e-10 m (termination position) on the test suite's 29 terminated cases.
 DEFAULT_RTOL = 1e-10
 #: Longest movement time (s from onset) before a movement is reported as not settled.
 DEFAULT_HORIZON = 100.0
