@@ -22,7 +22,7 @@ from pathlib import Path
 import numba
 import numpy as np
 
-from ..solver import _dop853, kernel
+from ..solver import _dop853, dynamics, events, kernel, stiff
 
 __all__ = ["run_compiled", "compiled_kernel", "CHUNK"]
 
@@ -49,7 +49,7 @@ _compiled = {}
 def _sources_hash():
     """Hash of the source files whose code is compiled into the driver."""
     h = hashlib.sha256()
-    for module in (kernel, _dop853, __import__(__name__, fromlist=["_"])):
+    for module in (kernel, _dop853, dynamics, events, stiff, __import__(__name__, fromlist=["_"])):
         h.update(Path(module.__file__).read_bytes())
     h.update(numba.__version__.encode())
     return h.hexdigest()

@@ -30,6 +30,23 @@ Method (see DESIGN.md sections 3 and 4):
 import math
 
 from ._dop853 import dop853_step, dop853_step_w
+from .dynamics import accel, inside_invariant_set
+from .events import (
+    _EV_ACCEL,
+    _EV_THRESHOLD,
+    _EV_VELOCITY,
+    _event_value,
+    locate,
+    locate_time_w,
+)
+from .stiff import _implicit_euler, stiff_step
+
+# compiled.py rebinds these names when it compiles the kernel for the batch engine
+__all__ = [
+    "simulate_kernel", "accel", "inside_invariant_set", "locate", "locate_time_w", "stiff_step",
+    "_implicit_euler", "_event_value", "dop853_step", "dop853_step_w",
+    "_EV_ACCEL", "_EV_THRESHOLD", "_EV_VELOCITY",
+]
 
 TERMINATED = 0
 BELOW_THRESHOLD = 1
@@ -49,166 +66,6 @@ _MIN_REJECT_FROM_REST = 1e-4
 # w-mode is used below this speed, as a fraction of (command amplitude) x (natural frequency).
 _W_SPEED = 0.1
 _STIFF_LIMIT = 1.0
-
-# What a located event is a root of.
-_EV_VELOCITY = 0  # v(tau) = 0
-_EV_ACCEL = 1  # s * a(tau) = 0 (extremum of |v|)
-_EV_THRESHOLD = 2  # s * v(tau) - threshold = 0
-
-
-def accel(x, v, c, beta, kappa, p):
-    """Acceleration of eq. 2 divided through by the mass."""
-    return -(beta * math.copysign(abs(v) ** p, v) + kappa * (x - c))
-
-
-def inside_invariant_set(x, v, c, beta, kappa, p, threshold):
-    """True when (x, v) lies in I u J for the constant command c (DESIGN.md section 3)."""
-    d = x - c
-    if v * v + kappa * d * d <= threshold * threshold:  # J: E <= m thr^2 / 2
-        return True
-    if beta <= 0.0 or abs(v) > threshold:
-        return False
-    g = abs(d)
-    if v * d > 0.0:  # moving away from c: add the distance it can still travel
-        g += abs(v) ** (2.0 - p) / (beta * (2.0 - p))
-    return g <= (beta / kappa) * threshold**p
-
-
-def _implicit_euler(x, v, h, c, beta, kappa, p):
-    """One implicit Euler step; the new velocity solves a scalar monotone equation.
-
-    Solved for u = sign(w)|w|^p (the damping force over b), in which the equation
-    ``sign(u)|u|^(1/p) (1 + h^2 kappa) + h beta u + h kappa (x - c) - v = 0`` is smooth and
-    strictly increasing, by Newton's method safeguarded with a bracket.
-    """
-    q = 1.0 / p
-    gain = 1.0 + h * h * kappa
-    rest = h * kappa * (x - c) - v
-    # Bracket: at u = 0 the left side is `rest`; the root has the opposite sign of it.
-    if rest == 0.0:
-        return x, 0.0
-    sgn = -1.0 if rest > 0.0 else 1.0
-    lo = 0.0
-    hi = min(abs(rest) / (h * beta), (abs(rest) / gain) ** p) if beta > 0.0 else (abs(rest) / gain) ** p
-    u = hi
-    for _ in range(100):
-        w = u ** q
-        f = w * gain + h * beta * u - abs(rest)
-        if f > 0.0:
-            hi = u
-        else:
-            lo = u
-        df = q * u ** (q - 1.0) * gain + h * beta if u > 0.0 else math.inf
-        u_new = u - f / df
-        if not (lo < u_new < hi):
-            u_new = 0.5 * (lo + hi)
-        if abs(u_new - u) <= 1e-15 * u or hi - lo <= 1e-16 * hi:
-            u = u_new
-            break
-        u = u_new
-    w = sgn * u**q
-    return x + h * w, w
-
-
-def stiff_step(x, v, h, c, beta, kappa, p, atol_x, atol_v, rtol):
-    """Extrapolated implicit Euler (order 2, L-stable) with its error estimate.
-
-    Used only for the slow, stiff drift of a stuck object (|v| tiny, d(damping)/dv huge), where an
-    explicit step would be held to the stability limit. Same return as ``dop853_step``.
-    """
-    xf, vf = _implicit_euler(x, v, h, c, beta, kappa, p)
-    xh, vh = _implicit_euler(x, v, 0.5 * h, c, beta, kappa, p)
-    xh, vh = _implicit_euler(xh, vh, 0.5 * h, c, beta, kappa, p)
-    x1 = 2.0 * xh - xf
-    v1 = 2.0 * vh - vf
-    if (v1 > 0.0) != (vh > 0.0):  # keep the sign of the stable half-step solution
-        v1 = vh
-    sx = atol_x + rtol * max(abs(x), abs(x1))
-    sv = atol_v + rtol * max(abs(v), abs(v1))
-    err = math.sqrt((((xh - xf) / sx) ** 2 + ((vh - vf) / sv) ** 2) * 0.5)
-    return x1, v1, accel(x1, v1, c, beta, kappa, p), err
-
-
-def _event_value(kind, x, v, a, s, threshold, beta, kappa, p):
-    """The function whose root is sought, and its time derivative."""
-    if kind == _EV_VELOCITY:
-        return v, a
-    if kind == _EV_THRESHOLD:
-        return s * v - threshold, s * a
-    jerk = -(beta * p * abs(v) ** (p - 1.0) * a + kappa * v) if v != 0.0 else 0.0
-    return s * a, s * jerk
-
-
-def locate(kind, x, v, a, lo, hi, f_lo, f_hi, s, c, beta, kappa, p, threshold, atol_x, atol_v, rtol):
-    """Root in (lo, hi) of an event function along the step from (x, v) of length tau.
-
-    ``f_lo`` and ``f_hi`` bracket the root (opposite signs). Returns (tau, x, v, a) at the root.
-    """
-    # The time resolution asked of a located event: 1e-12 of the step, far below what the
-    # metrics need, yet above the rounding noise in which Newton would otherwise wander.
-    tol = 1e-12 * max(hi, 1e-300)
-    tau = lo - f_lo * (hi - lo) / (f_hi - f_lo)
-    xr = x
-    vr = v
-    ar = a
-    best_tau = lo
-    best_f = math.inf
-    for _ in range(60):
-        if not (lo < tau < hi):
-            tau = 0.5 * (lo + hi)
-        xr, vr, ar, _err = dop853_step(x, v, a, tau, c, beta, kappa, p, atol_x, atol_v, rtol)
-        f, df = _event_value(kind, xr, vr, ar, s, threshold, beta, kappa, p)
-        if abs(f) < best_f:
-            best_f = abs(f)
-            best_tau = tau
-        if f == 0.0:
-            return tau, xr, vr, ar
-        if (f > 0.0) == (f_lo > 0.0):
-            lo = tau
-            f_lo = f
-        else:
-            hi = tau
-            f_hi = f
-        if hi - lo <= tol:
-            break
-        step = f / df if df != 0.0 else math.inf
-        tau_new = tau - step
-        if abs(tau_new - tau) <= tol:
-            return tau, xr, vr, ar  # the root is within tol of this evaluated point
-        tau = tau_new
-    if best_tau != tau:
-        tau = best_tau
-        xr, vr, ar, _err = dop853_step(x, v, a, tau, c, beta, kappa, p, atol_x, atol_v, rtol)
-    return tau, xr, vr, ar
-
-
-def locate_time_w(t, x, w, hh, target, c, beta, kappa, q, atol_t, atol_x, rtol):
-    """The w-step ``sigma`` in (0, hh) (hh signed) at which t reaches ``target``; Newton on
-    the re-integrated w-step, safeguarded by the bracket. Returns (sigma, t, x)."""
-    lo = 0.0
-    hi = hh
-    sigma = 0.5 * hh
-    t_s = t
-    x_s = x
-    for _ in range(60):
-        t_s, x_s, _err = dop853_step_w(t, x, w, sigma, c, beta, kappa, q, atol_t, atol_x, rtol)
-        f = t_s - target
-        if f == 0.0:
-            break
-        if f < 0.0:
-            lo = sigma
-        else:
-            hi = sigma
-        ws = w + sigma
-        dtdw = q * abs(ws) ** (q - 1.0) / -(beta * ws + kappa * (x_s - c))
-        new = sigma - f / dtdw if dtdw != 0.0 else 0.5 * (lo + hi)
-        if not ((lo < new < hi) or (hi < new < lo)):
-            new = 0.5 * (lo + hi)
-        if abs(new - sigma) <= 1e-13 * abs(hh):
-            break
-        sigma = new
-    return sigma, t_s, x_s
-
 
 def simulate_kernel(
     mass,

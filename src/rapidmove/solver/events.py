@@ -1,0 +1,91 @@
+"""Locating events on the continuous solution by re-integrating a step (kernel code)."""
+
+import math
+
+from ._dop853 import dop853_step, dop853_step_w
+
+# What a located event is a root of.
+_EV_VELOCITY = 0  # v(tau) = 0
+_EV_ACCEL = 1  # s * a(tau) = 0 (extremum of |v|)
+_EV_THRESHOLD = 2  # s * v(tau) - threshold = 0
+
+
+def _event_value(kind, x, v, a, s, threshold, beta, kappa, p):
+    """The function whose root is sought, and its time derivative."""
+    if kind == _EV_VELOCITY:
+        return v, a
+    if kind == _EV_THRESHOLD:
+        return s * v - threshold, s * a
+    jerk = -(beta * p * abs(v) ** (p - 1.0) * a + kappa * v) if v != 0.0 else 0.0
+    return s * a, s * jerk
+
+
+def locate(kind, x, v, a, lo, hi, f_lo, f_hi, s, c, beta, kappa, p, threshold, atol_x, atol_v, rtol):
+    """Root in (lo, hi) of an event function along the step from (x, v) of length tau.
+
+    ``f_lo`` and ``f_hi`` bracket the root (opposite signs). Returns (tau, x, v, a) at the root.
+    """
+    # The time resolution asked of a located event: 1e-12 of the step, far below what the
+    # metrics need, yet above the rounding noise in which Newton would otherwise wander.
+    tol = 1e-12 * max(hi, 1e-300)
+    tau = lo - f_lo * (hi - lo) / (f_hi - f_lo)
+    xr = x
+    vr = v
+    ar = a
+    best_tau = lo
+    best_f = math.inf
+    for _ in range(60):
+        if not (lo < tau < hi):
+            tau = 0.5 * (lo + hi)
+        xr, vr, ar, _err = dop853_step(x, v, a, tau, c, beta, kappa, p, atol_x, atol_v, rtol)
+        f, df = _event_value(kind, xr, vr, ar, s, threshold, beta, kappa, p)
+        if abs(f) < best_f:
+            best_f = abs(f)
+            best_tau = tau
+        if f == 0.0:
+            return tau, xr, vr, ar
+        if (f > 0.0) == (f_lo > 0.0):
+            lo = tau
+            f_lo = f
+        else:
+            hi = tau
+            f_hi = f
+        if hi - lo <= tol:
+            break
+        step = f / df if df != 0.0 else math.inf
+        tau_new = tau - step
+        if abs(tau_new - tau) <= tol:
+            return tau, xr, vr, ar  # the root is within tol of this evaluated point
+        tau = tau_new
+    if best_tau != tau:
+        tau = best_tau
+        xr, vr, ar, _err = dop853_step(x, v, a, tau, c, beta, kappa, p, atol_x, atol_v, rtol)
+    return tau, xr, vr, ar
+
+
+def locate_time_w(t, x, w, hh, target, c, beta, kappa, q, atol_t, atol_x, rtol):
+    """The w-step ``sigma`` in (0, hh) (hh signed) at which t reaches ``target``; Newton on
+    the re-integrated w-step, safeguarded by the bracket. Returns (sigma, t, x)."""
+    lo = 0.0
+    hi = hh
+    sigma = 0.5 * hh
+    t_s = t
+    x_s = x
+    for _ in range(60):
+        t_s, x_s, _err = dop853_step_w(t, x, w, sigma, c, beta, kappa, q, atol_t, atol_x, rtol)
+        f = t_s - target
+        if f == 0.0:
+            break
+        if f < 0.0:
+            lo = sigma
+        else:
+            hi = sigma
+        ws = w + sigma
+        dtdw = q * abs(ws) ** (q - 1.0) / -(beta * ws + kappa * (x_s - c))
+        new = sigma - f / dtdw if dtdw != 0.0 else 0.5 * (lo + hi)
+        if not ((lo < new < hi) or (hi < new < lo)):
+            new = 0.5 * (lo + hi)
+        if abs(new - sigma) <= 1e-13 * abs(hh):
+            break
+        sigma = new
+    return sigma, t_s, x_s
