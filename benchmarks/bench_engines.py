@@ -8,11 +8,16 @@ Engines and peers, each in its own child process (so that its peak resident memo
   constant-command segment in its own local time, events for reversals, extrema of |v|, the
   threshold crossings, and a terminal event on entry into the invariant set I u J
   (DESIGN.md section 3); metrics on the dense output at the located events.
-* ``cyrk``: CyRK's compiled ``pysolve_ivp`` (DOP853, rtol 1e-9, the right-hand side in Python):
-  its event support did not report the reversals in our trial, so the events are found on its
-  dense output between steps, and the settle test is checked at the steps (windows of 1 s).
+* ``cyrk``: CyRK's compiled ``pysolve_ivp`` (DOP853, rtol 1e-9, right-hand side and events in
+  Python) with its scipy-style events, set up exactly as the scipy peer.
 * ``diffrax``: JAX/diffrax ``Dopri8`` (rtol 1e-9), ``vmap`` over the movements on the CPU, a
-  terminal ``diffrax.Event`` on entry into J (energy), metrics from 1 ms samples.
+  terminal ``diffrax.Event`` on entry into J (energy; diffrax has no non-terminal events), a
+  3 s tail after the pulse, metrics from 1 ms samples (so its errors are sampling errors).
+
+Both event-based peers add the settle instant as the last downward crossing when the state
+enters I through |v| = thr itself: the solver stops at the terminal event and drops the threshold
+event at the same instant (the cause of the earlier scipy mismatches), and both check the state
+at t = d, where a direction=-1 event would never fire for a state already inside.
 
 The errors are against rapidmove's reference engine at rtol 1e-13 (run once, in this process).
 
@@ -100,8 +105,14 @@ def _settle_function(m, b, k, p, thr, c):
     return f
 
 
-def _metrics_from_events(pieces, thr):
-    """Metrics from segments ``(t0, t1, sol, events)`` with events {kind: local times}."""
+def _metrics_from_events(pieces, thr, settle=None):
+    """Metrics from segments ``(t0, t1, sol, events)`` with events {kind: local times}.
+
+    ``settle`` is ``(t, x, v)`` at the located entry into I u J. When the state enters I
+    through the threshold itself (|v| = thr there, the common case), that entry *is* the last
+    downward crossing; the solver stops at its terminal event and drops the threshold event
+    that lies (to root-finding tolerance) at the same instant, so it is added here.
+    """
     peak = 0.0
     down = []
     reversals = []
@@ -112,6 +123,11 @@ def _metrics_from_events(pieces, thr):
             down.append((t0 + t, sol(t)[0]))
         reversals += [t0 + t for t in ev["rev"] if t > 0.0]
         peak = max(peak, *(abs(sol(t)[1]) for t in ev["ends"]))
+    if settle is not None:
+        ts, xs_, vs = settle
+        down = [(t, x) for t, x in down if t <= ts]
+        if abs(vs) >= thr * (1.0 - 1e-8) and (not down or down[-1][0] < ts):
+            down.append((ts, xs_))
     if peak <= thr or not down:
         return math.nan, math.nan, math.nan, -1, False
     t_term, x_term = down[-1]
@@ -130,7 +146,13 @@ def scipy_movement(m, b, k, p, xp, d, xs, thr, rtol=1e-9, horizon=100.0):
     y = np.zeros(2)
     pieces = []
     settled = False
+    settle_at = None
     for c, t0, t1 in segments:
+        if t1 == horizon and _settled(y[0], y[1], c, m, b, k, p, thr):
+            # Already inside I u J when the command becomes constant: a direction=-1 event
+            # would never fire, so stop here (a careful user checks the initial state).
+            settled, settle_at = True, (t0, y[0], y[1])
+            break
         def rhs(t, y, c=c):
             return [y[1], -(b * math.copysign(abs(y[1]) ** p, y[1]) + k * (y[0] - c)) / m]
 
@@ -168,7 +190,9 @@ def scipy_movement(m, b, k, p, xp, d, xs, thr, rtol=1e-9, horizon=100.0):
         y = sol.y[:, -1]
         if last:
             settled = sol.status == 1
-    peak, t_term, x_term, rev, ok = _metrics_from_events(pieces, thr)
+            if settled:
+                settle_at = (t0 + sol.t[-1], y[0], y[1])
+    peak, t_term, x_term, rev, ok = _metrics_from_events(pieces, thr, settle_at)
     if not settled:
         return peak, math.nan, math.nan, -1, False
     return peak, t_term, x_term, rev, ok
@@ -181,71 +205,71 @@ def run_scipy(cols):
 # --------------------------------------------------------------------------- CyRK
 
 
-def cyrk_movement(m, b, k, p, xp, d, xs, thr, rtol=1e-9, horizon=100.0, window=1.0):
+def cyrk_movement(m, b, k, p, xp, d, xs, thr, rtol=1e-9, horizon=100.0):
+    """As ``scipy_movement``, with CyRK's ``pysolve_ivp`` and its scipy-style events."""
     from CyRK import pysolve_ivp
-    from scipy.optimize import brentq
 
     scale = max(abs(xp), abs(xs))
-    atol = min(rtol * scale, rtol * min(scale * math.sqrt(k / m), thr))
+    atol = np.array([rtol * scale, rtol * min(scale * math.sqrt(k / m), thr)])
 
     def rhs(dy, t, y, c):
         dy[0] = y[1]
         dy[1] = -(b * math.copysign(abs(y[1]) ** p, y[1]) + k * (y[0] - c)) / m
 
-    def acc(y, c):
+    def ev_rev(t, y, c):
+        return y[1]
+
+    def ev_acc(t, y, c):
         return -(b * math.copysign(abs(y[1]) ** p, y[1]) + k * (y[0] - c)) / m
 
-    segments = [(xp, 0.0, d, False)] if d > 0 else []
+    def ev_thr_pos(t, y, c):
+        return y[1] - thr
+
+    def ev_thr_neg(t, y, c):
+        return y[1] + thr
+
+    ev_thr_pos.direction = -1
+    ev_thr_neg.direction = 1
+    settle = _settle_function(m, b, k, p, thr, xs)
+
+    def ev_settle(t, y, c):
+        return settle(y)
+
+    ev_settle.terminal = True
+    ev_settle.direction = -1
+    segments = [(xp, 0.0, d), (xs, d, horizon)] if d > 0 else [(xs, 0.0, horizon)]
     y = np.zeros(2)
     pieces = []
-    t0 = d if d > 0 else 0.0
-    for c, s0, s1, _ in segments:
-        pieces.append(_cyrk_segment(pysolve_ivp, brentq, rhs, acc, y, c, s0, s1, rtol, atol, thr))
-        y = pieces[-1][3].pop("y_end")
     settled = False
-    while t0 < horizon and not settled:
-        piece = _cyrk_segment(pysolve_ivp, brentq, rhs, acc, y, xs, t0, t0 + window, rtol, atol,
-                              thr, settle=lambda z: _settled(z[0], z[1], xs, m, b, k, p, thr))
-        settled = piece[3].pop("settled")
-        y = piece[3].pop("y_end")
-        pieces.append(piece)
-        t0 = piece[1]
-    peak, t_term, x_term, rev, ok = _metrics_from_events(pieces, thr)
+    settle_at = None
+    for c, t0, t1 in segments:
+        last = t1 == horizon
+        if last and _settled(y[0], y[1], c, m, b, k, p, thr):
+            settled, settle_at = True, (t0, y[0], y[1])
+            break
+        events = [ev_rev, ev_acc, ev_thr_pos, ev_thr_neg] + ([ev_settle] if last else [])
+        res = pysolve_ivp(rhs, (0.0, t1 - t0), np.array(y, float), method="DOP853", args=(c,),
+                          rtol=rtol, atol=atol, dense_output=True, pass_dy_as_arg=True,
+                          events=events)
+        if not res.success:
+            raise RuntimeError(f"CyRK: {res.message}")
+        te = res.t_events
+
+        def sol(t, res=res):
+            return res(np.array([t]))[:, 0]
+
+        ev = {"rev": te[0], "accel": te[1], "thr": np.sort(np.concatenate([te[2], te[3]])),
+              "ends": [0.0, res.t[-1]]}
+        pieces.append((t0, t1, sol, ev))
+        y = res.y[:, -1].copy()
+        if last:
+            settled = bool(res.event_terminated)
+            if settled:
+                settle_at = (t0 + res.t[-1], y[0], y[1])
+    peak, t_term, x_term, rev, ok = _metrics_from_events(pieces, thr, settle_at)
     if not settled:
         return peak, math.nan, math.nan, -1, False
     return peak, t_term, x_term, rev, ok
-
-
-def _cyrk_segment(solve, brentq, rhs, acc, y, c, t0, t1, rtol, atol, thr, settle=None):
-    res = solve(rhs, (0.0, t1 - t0), np.array(y, float), method="DOP853", args=(c,),
-                rtol=rtol, atol=atol, dense_output=True, pass_dy_as_arg=True)
-    ts, ys = res.t, res.y
-    stop = len(ts) - 1
-    if settle is not None:
-        for i in range(len(ts)):
-            if settle(ys[:, i]):
-                stop = i
-                break
-    ev = {"rev": [], "accel": [], "thr": [], "ends": [0.0, ts[stop]]}
-
-    def root(fun, a, b_):
-        return brentq(lambda t: fun(res(np.array([t]))[:, 0]), a, b_, xtol=1e-15, rtol=1e-15)
-
-    fv = ys[1]
-    fa = np.array([acc(ys[:, i], c) for i in range(stop + 1)])
-    for i in range(stop):
-        a, b_ = ts[i], ts[i + 1]
-        if fv[i] != 0.0 and fv[i] * fv[i + 1] <= 0.0:
-            ev["rev"].append(root(lambda z: z[1], a, b_))
-        if fa[i] * fa[i + 1] < 0.0:
-            ev["accel"].append(root(lambda z: acc(z, c), a, b_))
-        w0, w1 = abs(fv[i]) - thr, abs(fv[i + 1]) - thr
-        if w0 > 0.0 >= w1 and fv[i] * fv[i + 1] > 0:
-            ev["thr"].append(root(lambda z: abs(z[1]) - thr, a, b_))
-    ev["y_end"] = ys[:, stop].copy()
-    ev["settled"] = settle is not None and stop < len(ts) - 1 or (
-        settle is not None and settle(ys[:, stop]))
-    return (t0, t0 + ts[stop], res, ev)
 
 
 def run_cyrk(cols):

@@ -75,16 +75,22 @@ def results_frame(cols, peak, t_peak, t_term, x_term, reversals, status):
 
     status = np.asarray(status)
     terminated = status == 0
-    names = np.array([Status.from_code(c).value for c in range(4)], dtype=object)
-    frame = pd.DataFrame({name: cols[name] for name in PARAMETER_COLUMNS})
-    frame["peak_velocity"] = peak
-    frame["peak_time"] = t_peak
-    frame["termination_time"] = t_term
-    frame["termination_position"] = x_term
-    frame["amplitude"] = x_term  # the object starts at x = 0
-    frame["duration"] = t_term  # measured from command onset
-    frame["reversals"] = pd.array(np.where(terminated, reversals, 0), dtype="Int64")
-    frame.loc[~terminated, "reversals"] = pd.NA
-    frame["terminated"] = terminated
-    frame["status"] = pd.Categorical(names[status], categories=list(names))
+    names = [Status.from_code(c).value for c in range(4)]
+    data = {name: cols[name] for name in PARAMETER_COLUMNS}
+    data.update(
+        peak_velocity=peak,
+        peak_time=t_peak,
+        termination_time=t_term,
+        termination_position=x_term,
+        amplitude=x_term,  # the object starts at x = 0
+        duration=t_term,  # measured from command onset
+        # undefined unless terminated: a masked (nullable) integer column
+        reversals=pd.arrays.IntegerArray(
+            np.where(terminated, reversals, 0).astype(np.int64), ~terminated
+        ),
+        terminated=terminated,
+        status=pd.Categorical.from_codes(status.astype(np.int8), categories=names),
+    )
+    # one construction: inserting columns one by one copies the frame each time
+    frame = pd.DataFrame(data, copy=False)
     return frame
