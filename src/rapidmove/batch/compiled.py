@@ -39,6 +39,7 @@ _KERNEL_FUNCTIONS = (
     "_event_value",
     "locate",
     "locate_time_w",
+    "after_step",
     "simulate_kernel",
 )
 

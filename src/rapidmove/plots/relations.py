@@ -8,10 +8,22 @@ from .save import new_axes
 __all__ = ["plot_peak_velocity", "plot_duration"]
 
 
-def _points(table, max_reversals=None):
-    keep = usable_rows(table, max_reversals=max_reversals)
+def _plot_relation(table, column, curve, fit, ax, *, ylabel, xlabel, fit_name, label, marker,
+                   color):
+    """Points of ``column`` against |amplitude| for the usable rows, and the fitted ``curve``."""
+    ax = new_axes(ax)
+    keep = usable_rows(table)
     amp = np.abs(np.asarray(table["amplitude"], dtype=float)[keep])
-    return keep, amp
+    ax.plot(amp, np.asarray(table[column], dtype=float)[keep], marker, color=color, ls="none",
+            label=label)
+    if fit is not None and amp.size:
+        xs = np.linspace(amp.min(), amp.max(), 100)
+        ax.plot(xs, fit["slope"] * curve(xs) + fit["intercept"], "-", color=color,
+                label=f"{fit_name} fit, $R^2$ = {fit['r2']:.4f}")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.legend(fontsize="small")
+    return ax
 
 
 def plot_peak_velocity(table, fit=None, ax=None, *, length_unit="m", time_unit="s",
@@ -33,18 +45,11 @@ def plot_peak_velocity(table, fit=None, ax=None, *, length_unit="m", time_unit="
     -------
     matplotlib Axes
     """
-    ax = new_axes(ax)
-    keep, amp = _points(table)
-    vel = np.asarray(table["peak_velocity"], dtype=float)[keep]
-    ax.plot(amp, vel, marker, color=color, ls="none", label=label)
-    if fit is not None and amp.size:
-        xs = np.linspace(amp.min(), amp.max(), 100)
-        ax.plot(xs, fit["slope"] * xs + fit["intercept"], "-", color=color,
-                label=f"linear fit, $R^2$ = {fit['r2']:.4f}")
-    ax.set_xlabel(f"amplitude ({length_unit})")
-    ax.set_ylabel(f"peak velocity ({length_unit}/{time_unit})")
-    ax.legend(fontsize="small")
-    return ax
+    return _plot_relation(
+        table, "peak_velocity", lambda a: a, fit, ax,
+        ylabel=f"peak velocity ({length_unit}/{time_unit})", xlabel=f"amplitude ({length_unit})",
+        fit_name="linear", label=label, marker=marker, color=color,
+    )
 
 
 def plot_duration(table, fit=None, ax=None, *, length_unit="m", time_unit="s",
@@ -57,15 +62,8 @@ def plot_duration(table, fit=None, ax=None, *, length_unit="m", time_unit="s",
     -------
     matplotlib Axes
     """
-    ax = new_axes(ax)
-    keep, amp = _points(table)
-    dur = np.asarray(table["duration"], dtype=float)[keep]
-    ax.plot(amp, dur, marker, color=color, ls="none", label=label)
-    if fit is not None and amp.size:
-        xs = np.linspace(amp.min(), amp.max(), 100)
-        ax.plot(xs, fit["slope"] * np.log(xs) + fit["intercept"], "-", color=color,
-                label=f"logarithmic fit, $R^2$ = {fit['r2']:.4f}")
-    ax.set_xlabel(f"amplitude ({length_unit})")
-    ax.set_ylabel(f"duration ({time_unit})")
-    ax.legend(fontsize="small")
-    return ax
+    return _plot_relation(
+        table, "duration", np.log, fit, ax,
+        ylabel=f"duration ({time_unit})", xlabel=f"amplitude ({length_unit})",
+        fit_name="logarithmic", label=label, marker=marker, color=color,
+    )

@@ -43,7 +43,7 @@ from .stiff import _implicit_euler, stiff_step
 
 # compiled.py rebinds these names when it compiles the kernel for the batch engine
 __all__ = [
-    "simulate_kernel", "accel", "inside_invariant_set", "locate", "locate_time_w", "stiff_step",
+    "simulate_kernel", "after_step", "accel", "inside_invariant_set", "locate", "locate_time_w", "stiff_step",
     "_implicit_euler", "_event_value", "dop853_step", "dop853_step_w",
     "_EV_ACCEL", "_EV_THRESHOLD", "_EV_VELOCITY",
 ]
@@ -66,6 +66,18 @@ _MIN_REJECT_FROM_REST = 1e-4
 # w-mode is used below this speed, as a fraction of (command amplitude) x (natural frequency).
 _W_SPEED = 0.1
 _STIFF_LIMIT = 1.0
+
+def after_step(t, x, v, in_pulse, c, entered, stop_time, d, step_amplitude, beta, kappa, p, thr):
+    """After an accepted step: switch to the step command at the pulse end, and note the entry
+    into the invariant set. Returns (in_pulse, c, entered, stop_time)."""
+    if in_pulse and t >= d:
+        in_pulse = False
+        c = step_amplitude
+    if not in_pulse and not entered and inside_invariant_set(x, v, c, beta, kappa, p, thr):
+        entered = True
+        stop_time = t
+    return in_pulse, c, entered, stop_time
+
 
 def simulate_kernel(
     mass,
@@ -280,13 +292,10 @@ def simulate_kernel(
             if pulse_end or w == w_target:
                 wmode = False
                 h = min(h, 0.05 / omega)
-            if pulse_end:
-                in_pulse = False
-                c = step_amplitude
+            in_pulse, c, entered, stop_time = after_step(
+                t, x, v, in_pulse, c, entered, stop_time, d, step_amplitude, beta, kappa, p, thr
+            )
             a = accel(x, v, c, beta, kappa, p)
-            if not in_pulse and not entered and inside_invariant_set(x, v, c, beta, kappa, p, thr):
-                entered = True
-                stop_time = t
             continue
         hh = h
         if in_pulse and t + hh >= d:
@@ -343,13 +352,12 @@ def simulate_kernel(
             factor = min(_MAX_FACTOR, max(_MIN_FACTOR, factor))
             h = hh * (min(1.0, factor) if rejected else factor)
             rejected = False
-            if in_pulse and t >= d:
-                in_pulse = False
-                c = step_amplitude
+            c_was = c
+            in_pulse, c, entered, stop_time = after_step(
+                t, x, v, in_pulse, c, entered, stop_time, d, step_amplitude, beta, kappa, p, thr
+            )
+            if c != c_was:
                 a = accel(x, v, c, beta, kappa, p)
-            if not in_pulse and not entered and inside_invariant_set(x, v, c, beta, kappa, p, thr):
-                entered = True
-                stop_time = t
             continue
 
         # The direction of motion in this step; v has one sign throughout after the cut below.
@@ -455,14 +463,13 @@ def simulate_kernel(
             h = min(h, tau_end)
             h_acc = 0.0  # the error history before a reversal says nothing about after it
 
-        if in_pulse and t >= d:
-            in_pulse = False
-            c = step_amplitude
+        was_in_pulse = in_pulse
+        in_pulse, c, entered, stop_time = after_step(
+            t, x, v, in_pulse, c, entered, stop_time, d, step_amplitude, beta, kappa, p, thr
+        )
+        if was_in_pulse and not in_pulse:
             a = accel(x, v, c, beta, kappa, p)
             h_acc = 0.0
-        if not in_pulse and not entered and inside_invariant_set(x, v, c, beta, kappa, p, thr):
-            entered = True
-            stop_time = t
 
     if entered:
         if peak > thr:
