@@ -40,7 +40,7 @@ def plot_map(cells, column="linear_r2", ax=None, *, vmin=0.9):
     jj, ii = np.nonzero(holds.T)
     ax.plot(ds[jj], xs[ii], ".", color="w", ms=3)
     kind = "linear" if column == "linear_r2" else "logarithmic"
-    ax.figure.colorbar(mesh, ax=ax, label=f"$R^2$ of the {kind} fit")
+    ax.figure.colorbar(mesh, ax=ax, extend="min", label=f"$R^2$ of the {kind} fit (darkest: <= {vmin:g})")
     ax.set_xlabel("pulse duration d (s)")
     ax.set_ylabel("step amplitude $X_s$ (m)")
     ax.set_title(("peak velocity vs amplitude" if column == "linear_r2" else "duration vs ln amplitude")
