@@ -40,6 +40,8 @@ class _Parser(argparse.ArgumentParser):
         )
 
     def error(self, message):  # one line, no usage dump: the message names the flag
+        if message.startswith(("unrecognized arguments", "the following arguments are required")):
+            message += f" (the valid flags: {self.prog} --help)"
         raise UsageError(f"{self.prog}: {message}")
 
 
