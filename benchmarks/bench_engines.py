@@ -134,6 +134,20 @@ def _metrics_from_events(pieces, thr, settle=None):
     return peak, t_term, x_term, sum(1 for t in reversals if t < t_term), True
 
 
+def _segment_events(t_events, t_end):
+    """The events dict of one segment from a solver's four ``t_events`` arrays."""
+    return {"rev": t_events[0], "accel": t_events[1],
+            "thr": np.sort(np.concatenate([t_events[2], t_events[3]])), "ends": [0.0, t_end]}
+
+
+def _peer_result(pieces, thr, settle_at):
+    """A peer's metrics; a movement never seen to settle has no termination."""
+    peak, t_term, x_term, rev, ok = _metrics_from_events(pieces, thr, settle_at)
+    if settle_at is None:
+        return peak, math.nan, math.nan, -1, False
+    return peak, t_term, x_term, rev, ok
+
+
 # --------------------------------------------------------------------------- scipy
 
 
@@ -145,13 +159,12 @@ def scipy_movement(m, b, k, p, xp, d, xs, thr, rtol=1e-9, horizon=100.0):
     segments = [(xp, 0.0, d), (xs, d, horizon)] if d > 0 else [(xs, 0.0, horizon)]
     y = np.zeros(2)
     pieces = []
-    settled = False
     settle_at = None
     for c, t0, t1 in segments:
         if t1 == horizon and _settled(y[0], y[1], c, m, b, k, p, thr):
             # Already inside I u J when the command becomes constant: a direction=-1 event
             # would never fire, so stop here (a careful user checks the initial state).
-            settled, settle_at = True, (t0, y[0], y[1])
+            settle_at = (t0, y[0], y[1])
             break
         def rhs(t, y, c=c):
             return [y[1], -(b * math.copysign(abs(y[1]) ** p, y[1]) + k * (y[0] - c)) / m]
@@ -183,19 +196,12 @@ def scipy_movement(m, b, k, p, xp, d, xs, thr, rtol=1e-9, horizon=100.0):
             events.append(ev_settle)
         sol = solve_ivp(rhs, (0.0, t1 - t0), y, method="DOP853", rtol=rtol, atol=atol,
                         dense_output=True, events=events)
-        ev = {"rev": sol.t_events[0], "accel": sol.t_events[1],
-              "thr": np.sort(np.concatenate([sol.t_events[2], sol.t_events[3]])),
-              "ends": [0.0, sol.t[-1]]}
-        pieces.append((t0, t1, sol.sol, ev))
+        pieces.append((t0, t1, sol.sol, _segment_events(sol.t_events, sol.t[-1])))
         y = sol.y[:, -1]
         if last:
-            settled = sol.status == 1
-            if settled:
+            if sol.status == 1:  # stopped by the terminal settle event
                 settle_at = (t0 + sol.t[-1], y[0], y[1])
-    peak, t_term, x_term, rev, ok = _metrics_from_events(pieces, thr, settle_at)
-    if not settled:
-        return peak, math.nan, math.nan, -1, False
-    return peak, t_term, x_term, rev, ok
+    return _peer_result(pieces, thr, settle_at)
 
 
 def run_scipy(cols):
@@ -240,12 +246,11 @@ def cyrk_movement(m, b, k, p, xp, d, xs, thr, rtol=1e-9, horizon=100.0):
     segments = [(xp, 0.0, d), (xs, d, horizon)] if d > 0 else [(xs, 0.0, horizon)]
     y = np.zeros(2)
     pieces = []
-    settled = False
     settle_at = None
     for c, t0, t1 in segments:
         last = t1 == horizon
         if last and _settled(y[0], y[1], c, m, b, k, p, thr):
-            settled, settle_at = True, (t0, y[0], y[1])
+            settle_at = (t0, y[0], y[1])
             break
         events = [ev_rev, ev_acc, ev_thr_pos, ev_thr_neg] + ([ev_settle] if last else [])
         res = pysolve_ivp(rhs, (0.0, t1 - t0), np.array(y, float), method="DOP853", args=(c,),
@@ -258,18 +263,12 @@ def cyrk_movement(m, b, k, p, xp, d, xs, thr, rtol=1e-9, horizon=100.0):
         def sol(t, res=res):
             return res(np.array([t]))[:, 0]
 
-        ev = {"rev": te[0], "accel": te[1], "thr": np.sort(np.concatenate([te[2], te[3]])),
-              "ends": [0.0, res.t[-1]]}
-        pieces.append((t0, t1, sol, ev))
+        pieces.append((t0, t1, sol, _segment_events(te, res.t[-1])))
         y = res.y[:, -1].copy()
         if last:
-            settled = bool(res.event_terminated)
-            if settled:
+            if res.event_terminated:
                 settle_at = (t0 + res.t[-1], y[0], y[1])
-    peak, t_term, x_term, rev, ok = _metrics_from_events(pieces, thr, settle_at)
-    if not settled:
-        return peak, math.nan, math.nan, -1, False
-    return peak, t_term, x_term, rev, ok
+    return _peer_result(pieces, thr, settle_at)
 
 
 def run_cyrk(cols):
