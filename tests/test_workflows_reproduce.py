@@ -2,6 +2,7 @@
 
 import json
 
+import numpy as np
 import pandas as pd
 import pytest
 
@@ -16,11 +17,22 @@ SMALL_MAP = ["--pulse-duration", "0.05,0.1", "--step-amplitude", "0,0.02,0.05",
 
 @pytest.fixture(scope="module")
 def reproduction(tmp_path_factory):
+    from rapidmove.analysis.claims import FamilySpec
     from rapidmove.workflows.reproduce import reproduce
 
     out = tmp_path_factory.mktemp("repro")
     spec = {"pulse_duration": "0.05,0.1", "step_amplitude": "0,0.02", "pulse_amplitude": "0.02:0.16:15"}
-    result = reproduce(out, engine="reference", jobs=2, map_spec=spec)
+    dimensionless = {"d_omega": "0.5,1.5", "xs_over_dstar": "0,0.5,1.5", "xp_over_dstar": "0.2:8:16"}
+    families = {
+        "pulse-amplitude": FamilySpec("pulse-amplitude", tuple(np.linspace(0.02, 0.2, 8)),
+                                      (("pulse_duration", 0.1), ("step_amplitude", 0.02))),
+        "pulse-duration": FamilySpec("pulse-duration", tuple(np.linspace(0.03, 0.2, 8)),
+                                     (("pulse_amplitude", 0.1), ("step_amplitude", 0.02))),
+        "target-scaled": FamilySpec("target-scaled", tuple(np.linspace(0.005, 0.1, 8)),
+                                    (("pulse_duration", 0.1), ("pulse_ratio", 2.0))),
+    }
+    result = reproduce(out, jobs=2, map_spec=spec, dimensionless_spec=dimensionless,
+                       families=families, sensitivity_n=8)
     return out, result
 
 
@@ -30,8 +42,15 @@ def test_reproduce_writes_every_file(reproduction):
                  "strategy-duration-figure5", "map/map-linear-r2", "map/map-log-r2"):
         for suffix in (".png", ".svg"):
             assert (out / f"{stem}{suffix}").stat().st_size > 1000, stem
+    for stem in ("claims/claims-figure4", "claims/claims-figure5", "claims/claims-profiles",
+                 "dimensionless/power-law-linear-r2", "dimensionless/critically-damped-log-r2",
+                 "sensitivity/sensitivity"):
+        assert (out / f"{stem}.png").stat().st_size > 1000, stem
     for name in ("movements.csv", "fits.json", "strategy-duration-movements.csv",
-                 "strategy-duration-fits.json", "report.md", "map/map.csv", "map/summary.json"):
+                 "strategy-duration-fits.json", "report.md", "map/map.csv", "map/summary.json",
+                 "forms.json", "claims/claims.csv", "claims/claims.json", "claims/claims-movements.csv",
+                 "dimensionless/summary.json", "dimensionless/power-law-cells.csv",
+                 "sensitivity/sobol.csv", "sensitivity/oat.csv", "sensitivity/sensitivity.json"):
         assert (out / name).stat().st_size > 0
     assert not list(out.rglob("*.part"))
 
@@ -67,6 +86,35 @@ def test_report_names_the_scenario_and_numbers(reproduction):
     assert "d = 0.1 s" in report and "X_s = 0.02 m" in report
     assert f"{result['amplitude_fits']['linear']['r2']:.5f}" in report
     assert "fraction of all cells where they hold" in report
+    # the report states the numbers it computed for the claims, the null model and the map
+    claims = json.loads((out / "claims" / "claims.json").read_text())
+    null = next(e for e in claims["summary"]
+                if e["model"] == "critically-damped" and e["family"] == "target-scaled")
+    assert f"logarithmic duration R^2 = {null['duration_paper_r2']:.3f}" in report
+    dim = json.loads((out / "dimensionless" / "summary.json").read_text())
+    paper = dim["models"]["power-law"]["summary"]
+    assert f"{100 * paper['fraction_holds']:.1f}% of the cells" in report
+    assert f"They hold in {paper['boundary']['n_holds_below']} of" in report
+    for model in ("power-law", "linear-viscosity", "critically-damped"):
+        for family in ("pulse-amplitude", "pulse-duration", "target-scaled"):
+            assert f"| {model} | {family} |" in report
+
+
+def test_dimensionless_summary_counts_match_the_cells(reproduction):
+    out, _ = reproduction
+    dim = json.loads((out / "dimensionless" / "summary.json").read_text())
+    for name, entry in dim["models"].items():
+        cells = pd.read_csv(out / "dimensionless" / f"{name}-cells.csv")
+        s = entry["summary"]
+        assert s["n_cells"] == len(cells) == 6
+        assert s["n_holds"] == int(cells["holds"].sum())
+        below = cells["xs_over_dstar"] < 1
+        assert s["boundary"]["n_holds_below"] == int((cells["holds"] & below).sum())
+        for floor in s["by_r2_floor"]:
+            k = (cells["testable"] & (cells["linear_r2"] >= floor["min_r2"])
+                 & (cells["log_r2"] >= floor["min_r2"]))
+            assert floor["n_holds"] == int(k.sum())
+        assert s["form_criterion"]["n_holds"] == int(cells["form_holds"].sum())
 
 
 def test_small_map_cells():
@@ -78,6 +126,7 @@ def test_small_map_cells():
         sub = movements[(movements.step_amplitude == cell.step_amplitude)
                         & movements.terminated & (movements.reversals == 0)]
         assert cell.n_direct == len(sub)
+        assert cell.xs_over_dstar == pytest.approx(cell.step_amplitude / (4 / 60 * 0.005**0.2))
         if cell.testable:
             fits = fit_main_sequence(sub)
             assert cell.linear_r2 == pytest.approx(fits["linear"]["r2"])
@@ -95,3 +144,41 @@ def test_cli_map(tmp_path, capsys):
     assert summary["n_cells"] == 6
     assert summary["fraction_holds"] == pytest.approx(cells["holds"].mean())
     assert (out / "map-linear-r2.png").stat().st_size > 1000
+
+
+@pytest.mark.parametrize("family, flags, n", [
+    ("pulse-duration", ["--pulse-amplitude", "0.05,0.1", "--step-amplitude", "0.02",
+                        "--pulse-duration", "0.02:0.2:12"], 2),
+    ("target-scaled", ["--pulse-duration", "0.1", "--pulse-ratio", "1.5,2,3",
+                       "--step-amplitude", "0.005:0.06:12"], 3),
+])
+def test_cli_map_of_other_families(tmp_path, family, flags, n):
+    out = tmp_path / "m"
+    assert main(["map", "--family", family, *flags, "--out", str(out), "--quiet"]) == 0
+    cells = pd.read_csv(out / "map.csv")
+    assert len(cells) == n
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["family"] == family and summary["n_cells"] == n
+
+
+def test_cli_dimensionless_map(tmp_path):
+    out = tmp_path / "d"
+    assert main(["map", "--dimensionless", "--d-omega", "0.5,1", "--xs-over-dstar", "0,0.5",
+                 "--xp-over-dstar", "0.2:8:12", "--exponent", "1", "--damping", "15.49",
+                 "--forms", "--out", str(out), "--quiet"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["models"]["map"]["scales"]["pi"] == pytest.approx(60**0.5 / 15.49)
+    assert len(pd.read_csv(out / "map-cells.csv")) == 4
+
+
+@pytest.mark.parametrize("argv, word", [
+    (["map", "--family", "target-scaled", "--pulse-amplitude", "0.1"], "--pulse-amplitude: not used"),
+    (["map", "--dimensionless", "--family", "pulse-duration"], "--dimensionless: only with"),
+    (["map", "--d-omega", "1"], "--d-omega: only with --dimensionless"),
+])
+def test_cli_map_bad_combinations(tmp_path, capsys, argv, word):
+    out = tmp_path / "x"
+    assert main([*argv, "--out", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert word in err and len(err.strip().splitlines()) == 1
+    assert not out.exists()

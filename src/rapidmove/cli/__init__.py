@@ -19,6 +19,8 @@ COMMANDS = [
     ("sweep", "sweep_cmd", "simulate a grid of parameters into a movement table"),
     ("fit", "fit_cmd", "fit the main-sequence relations to a movement table"),
     ("map", "map_cmd", "map where in command space the main-sequence relations hold"),
+    ("sensitivity", "sensitivity_cmd",
+     "global (Sobol) and one-at-a-time sensitivity of the main-sequence fits to the parameters"),
     ("reproduce", "reproduce_cmd", "reproduce the paper end to end: figures, tables, map, report"),
     ("segment", "segment_cmd", "cut a recording (EyeLink .asc, CSV) into rapid movements"),
     ("plot-main-sequence", "plot_main_sequence_cmd",

@@ -1,23 +1,56 @@
-"""``rapidmove map``: where in (d, X_s) the main-sequence relations hold."""
+"""``rapidmove map``: where in command space the main-sequence relations hold."""
 
 from ._args import add_solver_flags
 
+#: Cell axes (the family's fixed parameters, x axis first) and the swept values, per family.
+FAMILY_DEFAULTS = {
+    "pulse-amplitude": {"pulse_duration": "0.02:0.4:20", "step_amplitude": "0:0.1:21",
+                        "pulse_amplitude": "0.005:0.3:60"},
+    "pulse-duration": {"pulse_amplitude": "0.02:0.3:15", "step_amplitude": "0:0.1:21",
+                       "pulse_duration": "0.02:0.4:39"},
+    "target-scaled": {"pulse_duration": "0.02:0.4:20", "pulse_ratio": "1:4:13",
+                      "step_amplitude": "0.005:0.1:40"},
+}
+_UNITS = {"pulse_duration": "s", "step_amplitude": "m", "pulse_amplitude": "m", "pulse_ratio": "1"}
+_DIMENSIONLESS = ("d_omega", "xs_over_dstar", "xp_over_dstar")
+
 
 def add_arguments(parser):
-    from ..analysis.mapping import DEFAULT_MAP
+    from ..analysis.families import FAMILIES
+    from ..analysis.mapping import DEFAULT_DIMENSIONLESS_MAP
+    from ..model.parameters import PARAMETERS
+    from ._args import real
 
-    for name, help_text in (("pulse_duration", "cells: pulse durations d [s]"),
-                            ("step_amplitude", "cells: step amplitudes X_s [m]"),
-                            ("pulse_amplitude", "swept in each cell: pulse amplitudes X_p [m]")):
-        parser.add_argument("--" + name.replace("_", "-"), dest=name, default=DEFAULT_MAP[name],
-                            metavar="VALUES",
-                            help=f"{help_text}; a list or start:stop:num (default {DEFAULT_MAP[name]})")
+    parser.add_argument("--family", choices=tuple(FAMILIES), default="pulse-amplitude",
+                        help="command family: its two fixed parameters are the cells, its varied one "
+                             "is swept in each (default pulse-amplitude)")
+    axes = parser.add_argument_group(
+        "cells and sweep (a list a,b,c or start:stop:num); defaults per family: "
+        + "; ".join(f"{f}: " + ", ".join(f"--{k.replace('_', '-')} {v}" for k, v in d.items())
+                    for f, d in FAMILY_DEFAULTS.items()))
+    for name in ("pulse_duration", "step_amplitude", "pulse_amplitude", "pulse_ratio"):
+        axes.add_argument("--" + name.replace("_", "-"), dest=name, default=None, metavar="VALUES",
+                          help=f"{name.replace('_', ' ')} [{_UNITS[name]}]")
+    dim = parser.add_argument_group(
+        "dimensionless map (pulse-amplitude family, in the plant's own units)")
+    dim.add_argument("--dimensionless", action="store_true",
+                     help="cells over d*omega and X_s/D*, X_p/D* swept (D* = (b/k) threshold^p)")
+    for name in _DIMENSIONLESS:
+        dim.add_argument("--" + name.replace("_", "-"), dest=name, default=None, metavar="VALUES",
+                         help=f"(default {DEFAULT_DIMENSIONLESS_MAP[name]})")
+    plant = parser.add_argument_group("plant and threshold (SI units; one value each)")
+    for name in ("mass", "damping", "stiffness", "exponent", "threshold"):
+        spec = PARAMETERS[name]
+        plant.add_argument(spec.flag, dest=name, type=real(spec), default=spec.default,
+                           metavar="VALUE", help=f"{spec.help} [{spec.unit}] (default {spec.default:g})")
     parser.add_argument("--min-movements", type=int, default=8,
                         help="direct movements needed to test a cell (default 8)")
     parser.add_argument("--min-amplitude-ratio", type=float, default=3.0,
                         help="needed max/min amplitude of them (default 3)")
     parser.add_argument("--min-r2", type=float, default=0.95,
                         help="both R^2 at least this for the relations to hold (default 0.95)")
+    parser.add_argument("--forms", action="store_true",
+                        help="also compare the competing forms in each cell (AICc); slower")
     add_solver_flags(parser)
     parser.add_argument("--out", required=True, metavar="DIR", help="output folder")
     parser.add_argument("--engine", choices=("batch", "reference"), default="batch")
@@ -30,19 +63,50 @@ def run(args):
 
     from ..analysis.grid import parse_values
     from ..analysis.mapping import MapCriteria
-    from ..workflows.mapping import map_to_folder
+    from ..model import Plant
+    from . import UsageError
     from ._outdir import check_output_folder
     from ._progress import ProgressBar
 
-    out = check_output_folder("--out", args.out)
     criteria = MapCriteria(args.min_movements, args.min_amplitude_ratio, args.min_r2)
-    axes = {n: parse_values(n, getattr(args, n))
-            for n in ("pulse_duration", "step_amplitude", "pulse_amplitude")}
-    summary = map_to_folder(out, axes["pulse_duration"], axes["step_amplitude"],
-                            axes["pulse_amplitude"], criteria=criteria, engine=args.engine,
-                            jobs=args.jobs, rtol=args.rtol, horizon=args.horizon,
-                            progress=None if args.quiet else ProgressBar())
+    plant = Plant(args.mass, args.damping, args.stiffness, args.exponent)
+    common = {"engine": args.engine, "jobs": args.jobs, "rtol": args.rtol, "horizon": args.horizon,
+              "progress": None if args.quiet else ProgressBar()}
+    names = FAMILY_DEFAULTS[args.family]
+    wrong = [n for n in ("pulse_duration", "step_amplitude", "pulse_amplitude", "pulse_ratio")
+             if getattr(args, n) is not None and (args.dimensionless or n not in names)]
+    if args.dimensionless and args.family != "pulse-amplitude":
+        raise UsageError("--dimensionless: only with --family pulse-amplitude")
+    if wrong:
+        mode = "--dimensionless" if args.dimensionless else f"--family {args.family}"
+        raise UsageError(f"--{wrong[0].replace('_', '-')}: not used by {mode}")
+    if not args.dimensionless:
+        given = [n for n in _DIMENSIONLESS if getattr(args, n) is not None]
+        if given:
+            raise UsageError(f"--{given[0].replace('_', '-')}: only with --dimensionless")
+    out = check_output_folder("--out", args.out)
+    if args.dimensionless:
+        from ..analysis.claims import ModelSpec
+        from ..workflows.claims import dimensionless_maps_to_folder
+
+        axes = {n: getattr(args, n) for n in _DIMENSIONLESS if getattr(args, n) is not None}
+        for n, text in axes.items():
+            parse_values(n, text)  # a bad spec fails before anything is written
+        model = ModelSpec("map", plant, "the plant given on the command line")
+        result = dimensionless_maps_to_folder(out, {"map": model}, axes=axes, criteria=criteria,
+                                              forms=args.forms, **common)
+        summary = result["models"]["map"]["summary"]
+        files = "map-cells.csv, heat maps and summary.json"
+    else:
+        from ..workflows.mapping import family_map_to_folder
+
+        values = {n: parse_values(n, getattr(args, n) or d) for n, d in names.items()}
+        varied = list(names)[2]
+        summary = family_map_to_folder(out, args.family, {n: values[n] for n in list(names)[:2]},
+                                       values[varied], criteria=criteria, plant=plant,
+                                       threshold=args.threshold, forms=args.forms, **common)
+        files = "map.csv, heat maps and summary.json"
     print(json.dumps({k: summary[k] for k in ("n_cells", "n_testable", "n_holds",
                                                "fraction_holds", "fraction_untestable")}))
-    print(f"wrote {out}/map.csv, heat maps and summary.json")
+    print(f"wrote {out}/{files}")
     return 0

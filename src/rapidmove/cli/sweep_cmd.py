@@ -4,6 +4,7 @@ from ._args import TYPICAL_COMMAND, add_solver_flags
 
 
 def add_arguments(parser):
+    from ..analysis.families import FAMILIES
     from ..model.parameters import PARAMETERS
 
     group = parser.add_argument_group(
@@ -12,8 +13,13 @@ def add_arguments(parser):
     )
     for name, spec in PARAMETERS.items():
         default = spec.default if spec.default is not None else TYPICAL_COMMAND[name]
-        group.add_argument(spec.flag, dest=name, default=f"{default:g}", metavar="VALUES",
+        group.add_argument(spec.flag, dest=name, default=None, metavar="VALUES",
                            help=f"{spec.help} [{spec.unit}] (default {default:g})")
+    group.add_argument("--pulse-ratio", dest="pulse_ratio", default=None, metavar="VALUES",
+                       help="r = X_p / X_s [1], with --family target-scaled (default 2)")
+    parser.add_argument("--family", choices=tuple(FAMILIES), default=None,
+                        help="command family: adds a 'family' column; target-scaled sets "
+                             "X_p = r X_s (give --pulse-ratio, not --pulse-amplitude)")
     add_solver_flags(parser)
     parser.add_argument("--out", required=True, metavar="FILE",
                         help="movement table to write: .csv or .parquet")
@@ -29,12 +35,27 @@ def run(args):
     from ..io.tables import TABLE_SUFFIXES, write_table
     from ..model.parameters import PARAMETERS
     from ..workflows.sweep import sweep
+    from . import UsageError
     from ._progress import ProgressBar
 
     out = check_output_path("--out", args.out, TABLE_SUFFIXES)
-    values = {name: parse_values(name, getattr(args, name)) for name in PARAMETERS}
+    given = {name: getattr(args, name) for name in (*PARAMETERS, "pulse_ratio")}
+    scaled = args.family == "target-scaled"
+    if scaled and given["pulse_amplitude"] is not None:
+        raise UsageError("--pulse-amplitude: not with --family target-scaled, which sets X_p = r X_s; "
+                         "give --pulse-ratio")
+    if not scaled and given["pulse_ratio"] is not None:
+        raise UsageError("--pulse-ratio: only with --family target-scaled")
+    if scaled:
+        given["pulse_amplitude"] = None
+        given["pulse_ratio"] = given["pulse_ratio"] or "2"
+    for name, spec in PARAMETERS.items():
+        if given[name] is None and not (scaled and name == "pulse_amplitude"):
+            default = spec.default if spec.default is not None else TYPICAL_COMMAND[name]
+            given[name] = f"{default:g}"
+    values = {name: parse_values(name, text) for name, text in given.items() if text is not None}
     table = sweep(
-        values, engine=args.engine, jobs=args.jobs, rtol=args.rtol, horizon=args.horizon,
+        values, family=args.family, engine=args.engine, jobs=args.jobs, rtol=args.rtol, horizon=args.horizon,
         progress=None if args.quiet else ProgressBar(),
     )
     write_table(table, out)

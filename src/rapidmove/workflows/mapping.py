@@ -1,39 +1,73 @@
-"""The main-sequence map to files: map.csv, heat maps, summary.json."""
+"""The main-sequence map to files: the cell table, heat maps of both R^2, summary.json."""
 
-import json
 from pathlib import Path
 
-from ..analysis.mapping import MapCriteria, main_sequence_map, map_summary
-from ..io.atomic import atomic_output
+from ..analysis.families import get_family
+from ..analysis.mapping import MapCriteria, family_map, map_summary
+from ..io.jsonio import write_json
 from ..io.tables import write_table
 
-__all__ = ["map_to_folder"]
+__all__ = ["map_to_folder", "family_map_to_folder", "AXIS_LABELS"]
+
+#: Axis labels of the cell columns a map can have.
+AXIS_LABELS = {
+    "pulse_duration": "pulse duration d (s)",
+    "step_amplitude": "step amplitude $X_s$ (m)",
+    "pulse_amplitude": "pulse amplitude $X_p$ (m)",
+    "pulse_ratio": "pulse ratio $r = X_p / X_s$ (1)",
+}
 
 
-def write_json(obj, path):
-    with atomic_output(path) as tmp:
-        tmp.write_text(json.dumps(obj, indent=2) + "\n")
+def family_map_to_folder(out, family, axes, values, *, criteria=None, plant=None, **options):
+    """Run :func:`rapidmove.analysis.mapping.family_map` and write ``map.csv``,
+    ``map-linear-r2``/``map-log-r2`` heat maps (.png, .svg) and ``summary.json`` into the folder
+    ``out``; return the summary.
+
+    Parameters
+    ----------
+    family : str
+    axes : dict
+        The two cell axes (the family's fixed parameters), name -> values; the first is drawn
+        on the x axis.
+    values : array-like
+        The varied parameter's values swept in each cell.
+    """
+    from ..model import Plant
+    from ..model.scales import plant_scales
+    from ..plots.map import plot_map
+    from ..plots.save import save_figure
+
+    fam = get_family(family)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    criteria = criteria or MapCriteria()
+    cells, _movements = family_map(fam, axes, values, criteria=criteria, plant=plant, **options)
+    boundary = None
+    if "step_amplitude" in axes:
+        plant_obj = plant if isinstance(plant, Plant) else Plant(**(plant or {}))
+        scales = plant_scales(plant_obj, options.get("threshold", 0.005))
+        cells.insert(len(axes), "xs_over_dstar", cells["step_amplitude"] / scales.sticking_distance)
+        boundary = scales.sticking_distance if list(axes)[1] == "step_amplitude" else None
+    cells = cells.rename(columns={"n_fitted": "n_direct"})
+    write_table(cells, out / "map.csv")
+    x, y = list(axes)
+    for column, name in (("linear_r2", "map-linear-r2"), ("log_r2", "map-log-r2")):
+        relation = "peak velocity vs amplitude" if column == "linear_r2" else "duration vs ln amplitude"
+        ax = plot_map(cells, column, x=x, y=y, xlabel=AXIS_LABELS[x], ylabel=AXIS_LABELS[y],
+                      boundary=boundary, min_r2=criteria.min_r2, title=f"{fam.label}: {relation}")
+        for suffix in (".png", ".svg"):
+            save_figure(ax.figure, out / f"{name}{suffix}")
+    summary = map_summary(cells, criteria)
+    summary["family"] = fam.name
+    summary[f"{fam.varied}_sweep"] = [float(min(values)), float(max(values)), len(values)]
+    write_json(summary, out / "summary.json")
+    return summary
 
 
 def map_to_folder(out, pulse_durations, step_amplitudes, pulse_amplitudes, *, criteria=None,
                   **options):
-    """Run :func:`main_sequence_map` and write ``map.csv``, ``map-linear-r2``/``map-log-r2``
-    heat maps (.png, .svg) and ``summary.json`` into the folder ``out``; return the summary."""
-    from ..plots.map import plot_map
-    from ..plots.save import save_figure
-
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    criteria = criteria or MapCriteria()
-    cells, _movements = main_sequence_map(pulse_durations, step_amplitudes, pulse_amplitudes,
-                                          criteria=criteria, **options)
-    write_table(cells, out / "map.csv")
-    for column, name in (("linear_r2", "map-linear-r2"), ("log_r2", "map-log-r2")):
-        ax = plot_map(cells, column)
-        for suffix in (".png", ".svg"):
-            save_figure(ax.figure, out / f"{name}{suffix}")
-    summary = map_summary(cells, criteria)
-    summary["pulse_amplitude_sweep_m"] = [float(min(pulse_amplitudes)), float(max(pulse_amplitudes)),
-                                          len(pulse_amplitudes)]
-    write_json(summary, out / "summary.json")
-    return summary
+    """The pulse-amplitude family's map over (d, X_s) cells into folder ``out`` (see
+    :func:`family_map_to_folder`); return the summary."""
+    return family_map_to_folder(
+        out, "pulse-amplitude", {"pulse_duration": pulse_durations, "step_amplitude": step_amplitudes},
+        pulse_amplitudes, criteria=criteria, **options)

@@ -1,0 +1,190 @@
+"""Which model, under which command family, produces which main sequence: the paper's claim tested.
+
+Three plants (the paper's one-fifth power law; linear viscosity with the paper's b; a critically
+damped linear plant, the null model), each under the three command families of
+:mod:`rapidmove.analysis.families`, each family over a stated range. For every model x family the
+competing forms of :mod:`rapidmove.analysis.forms` are fitted to the terminated movements, and the
+table reports the AICc-best form, the R^2 of the paper's forms (also on the direct movements
+alone), the range of durations, the reversals, how far the movements land from the target X_s,
+and the shape of their speed profiles.
+"""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..model import Plant
+from .cells import MapCriteria, fit_cells, simulate_cells
+from .families import get_family
+
+__all__ = ["ModelSpec", "MODELS", "FamilySpec", "DEFAULT_FAMILIES", "family_movements",
+           "claims_table"]
+
+
+@dataclass(frozen=True)
+class ModelSpec:
+    """A named plant, with the words a report uses for it."""
+
+    name: str
+    plant: Plant
+    description: str
+
+
+#: The paper's plant and two linear rivals: the same b with p = 1, and b = 2 sqrt(m k).
+MODELS = {
+    m.name: m
+    for m in (
+        ModelSpec("power-law", Plant(), "the paper's plant: m = 1 kg, b = 4 N (s/m)^0.2, "
+                  "k = 60 N/m, p = 1/5"),
+        ModelSpec("linear-viscosity", Plant(exponent=1.0),
+                  "linear viscosity with the paper's b: b = 4 N s/m, p = 1 (zeta = 0.26)"),
+        ModelSpec("critically-damped", Plant(damping=2.0 * math.sqrt(60.0), exponent=1.0),
+                  "the null model: linear, critically damped, b = 2 sqrt(m k) = 15.5 N s/m"),
+    )
+}
+
+
+@dataclass(frozen=True)
+class FamilySpec:
+    """One instance of a command family: the varied values and the fixed parameters (SI)."""
+
+    family: str
+    values: tuple[float, ...]
+    fixed: tuple[tuple[str, float], ...]
+
+    @property
+    def range_text(self) -> str:
+        fam = get_family(self.family)
+        unit = "s" if fam.varied == "pulse_duration" else "m"
+        fixed = ", ".join(f"{k} = {v:g}" for k, v in self.fixed)
+        return (f"{fam.varied} from {min(self.values):g} to {max(self.values):g} {unit} "
+                f"({len(self.values)} values); {fixed}")
+
+
+def _spec(family, start, stop, num, **fixed):
+    return FamilySpec(family, tuple(np.linspace(start, stop, num).tolist()), tuple(fixed.items()))
+
+
+#: The default range of each family: wide enough to leave the paper's window, so that a
+#: relation found here is not a property of a hand-picked range.
+DEFAULT_FAMILIES = {
+    s.family: s
+    for s in (
+        _spec("pulse-amplitude", 0.005, 0.3, 60, pulse_duration=0.1, step_amplitude=0.02),
+        _spec("pulse-duration", 0.02, 0.4, 39, pulse_amplitude=0.1, step_amplitude=0.02),
+        _spec("target-scaled", 0.005, 0.1, 20, pulse_duration=0.1, pulse_ratio=2.0),
+    )
+}
+
+
+def family_movements(spec: FamilySpec, models=None, *, threshold=0.005, engine="batch",
+                     jobs=None, **solver_options):
+    """The movements of one family instance for every model (one batch), with a ``model`` column."""
+    models = MODELS if models is None else models
+    names = list(models)
+    plants = [models[n].plant for n in names]
+    cells = {name: [getattr(p, name) for p in plants]
+             for name in ("mass", "damping", "stiffness", "exponent")}
+    cells.update({k: np.full(len(plants), v) for k, v in spec.fixed})
+    cells["threshold"] = threshold
+    table = simulate_cells(spec.family, cells, spec.values, engine=engine, jobs=jobs,
+                           **solver_options)
+    table.insert(0, "model", np.asarray(names, dtype=object)[table["cell"].to_numpy()])
+    table.insert(1, "family", spec.family)
+    return table
+
+
+def _summarise(rows, fitted_all, fitted_direct, shapes):
+    from .fits import usable_rows
+    from .forms import PAPER_FORMS, compare_forms
+
+    out = {}
+    term = rows[rows["terminated"].to_numpy(bool)]
+    keep = usable_rows(rows)
+    amp = np.abs(rows["amplitude"].to_numpy(float)[keep])
+    out["n_movements"] = len(rows)
+    out["n_started"] = int((rows["status"] != "below_threshold").sum())
+    out["n_terminated"] = len(term)
+    out["n_direct"] = int((term["reversals"] == 0).sum())
+    out["max_reversals"] = int(term["reversals"].max()) if len(term) else None
+    out["amplitude_range_m"] = [float(amp.min()), float(amp.max())] if amp.size else None
+    dur = term["duration"].to_numpy(float)
+    out["duration_range_s"] = [float(dur.min()), float(dur.max())] if dur.size else None
+    landing = np.abs(term["termination_position"] - term["step_amplitude"]).to_numpy(float)
+    out["landing_error_median_m"] = float(np.median(landing)) if landing.size else None
+    out["landing_error_max_m"] = float(landing.max()) if landing.size else None
+    for relation, column in (("peak_velocity", "peak_velocity"), ("duration", "duration")):
+        y = rows[column].to_numpy(float)[keep]
+        ranked = [f for f in compare_forms(amp, y, relation) if f.ok] if amp.size >= 3 else []
+        paper = [f for f in ranked if f.form == PAPER_FORMS[relation]]
+        out[f"{relation}_best_form"] = ranked[0].form if ranked else None
+        out[f"{relation}_forms_by_aicc"] = [f.form for f in ranked]
+        out[f"{relation}_paper_r2"] = paper[0].r2 if paper else None
+        out[f"{relation}_paper_delta_aicc"] = paper[0].delta_aicc if paper else None
+        out[f"{relation}_best_r2"] = ranked[0].r2 if ranked else None
+    out["direct_linear_r2"] = _none_if_nan(fitted_direct["linear_r2"])
+    out["direct_log_r2"] = _none_if_nan(fitted_direct["log_r2"])
+    out["all_linear_r2"] = _none_if_nan(fitted_all["linear_r2"])
+    out["all_log_r2"] = _none_if_nan(fitted_all["log_r2"])
+    ratio, skew = shapes["time_to_peak_fraction"].dropna(), shapes["skewness"].dropna()
+    out["time_to_peak_fraction_median"] = float(ratio.median()) if len(ratio) else None
+    out["time_to_peak_fraction_range"] = [float(ratio.min()), float(ratio.max())] if len(ratio) else None
+    out["skewness_median"] = float(skew.median()) if len(skew) else None
+    out["skewness_range"] = [float(skew.min()), float(skew.max())] if len(skew) else None
+    at_d = np.isclose(term["peak_time"], term["pulse_duration"], rtol=0, atol=1e-9)
+    out["fraction_peak_at_pulse_end"] = float(at_d.mean()) if len(term) else None
+    return out
+
+
+def _none_if_nan(value):
+    value = float(value)
+    return None if math.isnan(value) else value
+
+
+def claims_table(models=None, families=None, *, threshold=0.005, profile_samples=256,
+                 engine="batch", jobs=None, **solver_options):
+    """Every model under every command family, summarised.
+
+    Parameters
+    ----------
+    models : dict of str to ModelSpec, optional
+        Default :data:`MODELS`.
+    families : dict of str to FamilySpec, optional
+        Default :data:`DEFAULT_FAMILIES`.
+    threshold : float
+        m/s.
+    profile_samples : int
+        Samples per movement of the trajectories from which the profile shapes are measured.
+
+    Returns
+    -------
+    summary : list of dict
+        One entry per model x family (see the module docstring; units in the key names).
+    movements : pandas.DataFrame
+        Every movement, with ``model``, ``family``, ``time_to_peak_fraction`` and ``skewness``.
+    """
+    import pandas as pd
+
+    from .profiles import profile_shapes
+
+    models = MODELS if models is None else models
+    families = DEFAULT_FAMILIES if families is None else families
+    # the paper's forms are fitted to every terminated movement, reversals included, and to
+    # the direct ones alone; a line needs 3 rows over amplitudes that differ by at least 3x
+    loose = MapCriteria(min_movements=3, min_amplitude_ratio=1.0)
+    summary, tables = [], []
+    for spec in families.values():
+        table = family_movements(spec, models, threshold=threshold, engine=engine, jobs=jobs,
+                                 **solver_options)
+        shapes = profile_shapes(table, samples=profile_samples)
+        table = pd.concat([table, shapes], axis=1)
+        fit_all = fit_cells(table, criteria=loose, rows="terminated")
+        fit_direct = fit_cells(table, criteria=loose, rows="direct")
+        for i, name in enumerate(models):
+            rows = table[table["cell"] == i]
+            entry = {"model": name, "family": spec.family, "range": spec.range_text}
+            entry.update(_summarise(rows, fit_all.iloc[i], fit_direct.iloc[i], rows))
+            summary.append(entry)
+        tables.append(table.drop(columns="cell"))
+    return summary, pd.concat(tables, ignore_index=True)

@@ -1,0 +1,115 @@
+"""The shape of a speed profile: where its peak lies and how skewed it is.
+
+Measured saccades and reaching movements have bell-shaped speed profiles, nearly symmetric for
+small movements and skewed to the right (peak early) for large ones. Two numbers describe the
+shape of a profile |v(t)| over the movement, onset t_0 to termination t_1:
+
+* the time to peak as a fraction of the duration, (t_peak - t_0) / (t_1 - t_0) (0.5 when
+  symmetric);
+* the skewness of |v| read as a density over time,
+  gamma = mu_3 / mu_2^(3/2), mu_j = int (t - tbar)^j |v| dt / int |v| dt (0 when symmetric,
+  > 0 when the profile has a long tail after its peak).
+"""
+
+import numpy as np
+
+from ..errors import DataError
+
+__all__ = ["speed_profile_shape", "movement_profile_shape", "profile_shapes"]
+
+
+def speed_profile_shape(t, speed, *, start=None, end=None) -> dict:
+    """Time-to-peak fraction and skewness of a sampled speed profile.
+
+    Parameters
+    ----------
+    t : array-like, shape (n,)
+        Sample times (s), increasing.
+    speed : array-like, shape (n,)
+        |v| at those times (any unit; only the shape matters).
+    start, end : float, optional
+        The movement's onset and termination (s); default the first and last sample. Samples
+        outside are ignored; the integrals use the trapezoidal rule on the samples, so include
+        the exact onset, peak and end among them.
+
+    Returns
+    -------
+    dict
+        ``time_to_peak_fraction`` and ``skewness`` (dimensionless), ``peak_time`` (s).
+
+    Examples
+    --------
+    >>> t = np.linspace(0.0, 1.0, 2001)
+    >>> shape = speed_profile_shape(t, t**2 * (1 - t)**2)  # minimum-jerk: symmetric
+    >>> round(shape["time_to_peak_fraction"], 6), abs(round(shape["skewness"], 6))
+    (0.5, 0.0)
+    """
+    t = np.asarray(t, dtype=float)
+    s = np.abs(np.asarray(speed, dtype=float))
+    if t.shape != s.shape or t.ndim != 1:
+        raise DataError(f"speed profile: t and speed must be 1-D of one length; got {t.shape} and "
+                        f"{s.shape}")
+    start = t[0] if start is None else float(start)
+    end = t[-1] if end is None else float(end)
+    inside = (t >= start) & (t <= end) & np.isfinite(s)
+    t, s = t[inside], s[inside]
+    if t.size < 3 or not end > start:
+        raise DataError(f"speed profile: {t.size} samples between {start} and {end} s; at least 3 "
+                        "are needed")
+    mass = np.trapezoid(s, t)
+    if not mass > 0:
+        raise DataError("speed profile: the speed is zero throughout")
+    mean = np.trapezoid(t * s, t) / mass
+    var = np.trapezoid((t - mean) ** 2 * s, t) / mass
+    third = np.trapezoid((t - mean) ** 3 * s, t) / mass
+    peak_time = float(t[np.argmax(s)])
+    return {"time_to_peak_fraction": float((peak_time - start) / (end - start)),
+            "skewness": float(third / var**1.5), "peak_time": peak_time}
+
+
+def movement_profile_shape(movement) -> dict:
+    """:func:`speed_profile_shape` of a simulated movement from onset (t = 0) to T_t.
+
+    The movement needs a trajectory (``simulate(..., sample_interval=...)``) and must have
+    terminated; the peak time is the located one, not a sample's.
+    """
+    if movement.trajectory is None or not movement.terminated:
+        raise DataError("movement: needs a trajectory and a termination to measure its profile")
+    tr = movement.trajectory
+    shape = speed_profile_shape(tr.t, tr.v, start=0.0, end=movement.termination_time)
+    shape["time_to_peak_fraction"] = movement.peak_time / movement.termination_time
+    shape["peak_time"] = movement.peak_time
+    return shape
+
+
+def profile_shapes(table, *, samples=256, **solver_options):
+    """Profile shape of every terminated movement of a simulated movement table.
+
+    Each movement is simulated again, with its trajectory sampled at ``samples`` even intervals
+    from onset to T_t, plus the exact pulse end, peak and termination (the trapezoidal moments
+    then agree with a 4096-sample profile to about 1e-3 in skewness).
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``time_to_peak_fraction`` and ``skewness`` for each row of ``table`` (NaN unless
+        terminated), with its index.
+    """
+    import pandas as pd
+
+    from ..model import Plant, PulseStep
+    from ..solver import simulate
+
+    ratio = np.full(len(table), np.nan)
+    skew = np.full(len(table), np.nan)
+    for i, row in enumerate(table.to_dict("records")):
+        if not row.get("terminated"):
+            continue
+        plant = Plant(row["mass"], row["damping"], row["stiffness"], row["exponent"])
+        command = PulseStep(row["pulse_amplitude"], row["pulse_duration"], row["step_amplitude"])
+        mv = simulate(command, plant, threshold=row["threshold"],
+                      sample_interval=row["termination_time"] / samples,
+                      until=row["termination_time"], **solver_options)
+        shape = movement_profile_shape(mv)
+        ratio[i], skew[i] = shape["time_to_peak_fraction"], shape["skewness"]
+    return pd.DataFrame({"time_to_peak_fraction": ratio, "skewness": skew}, index=table.index)

@@ -1,0 +1,128 @@
+"""Figures of the claims: every model under every command family, and their speed profiles."""
+
+import numpy as np
+
+__all__ = ["plot_family_grid", "plot_profiles"]
+
+_RELATIONS = {
+    "peak_velocity": ("peak velocity (m/s)", "Fig. 4: peak velocity vs amplitude"),
+    "duration": ("duration (s)", "Fig. 5: duration vs amplitude"),
+}
+
+
+def plot_family_grid(movements, relation="peak_velocity", *, models=None, families=None,
+                     title=None):
+    """Paper Fig. 4 (or 5) for every model x command family, with the paper's and the best form.
+
+    Parameters
+    ----------
+    movements : pandas.DataFrame
+        The movements of :func:`rapidmove.analysis.claims.claims_table` (columns ``model``,
+        ``family``, the parameters and results; SI units).
+    relation : {"peak_velocity", "duration"}
+    models, families : sequence of str, optional
+        Rows and columns of the grid, in order; default as they appear in ``movements``.
+    title : str, optional
+
+    Returns
+    -------
+    matplotlib Figure
+        Rows: models; columns: families. Filled markers: direct movements; open markers:
+        movements with reversals; the paper's form (solid) and the AICc-best form (dashed,
+        when another) are fitted to all terminated movements.
+    """
+    from matplotlib.figure import Figure
+
+    from ..analysis.families import get_family
+    from ..analysis.fits import usable_rows
+    from ..analysis.forms import PAPER_FORMS, compare_forms
+
+    models = list(dict.fromkeys(movements["model"])) if models is None else list(models)
+    families = list(dict.fromkeys(movements["family"])) if families is None else list(families)
+    ylabel, default_title = _RELATIONS[relation]
+    fig = Figure(figsize=(3.6 * len(families), 2.9 * len(models)), layout="constrained")
+    axes = np.atleast_2d(fig.subplots(len(models), len(families), squeeze=False))
+    for i, model in enumerate(models):
+        for j, family in enumerate(families):
+            ax = axes[i, j]
+            rows = movements[(movements["model"] == model) & (movements["family"] == family)]
+            keep = usable_rows(rows)
+            amp = np.abs(rows["amplitude"].to_numpy(float)[keep])
+            y = rows[relation].to_numpy(float)[keep]
+            direct = (rows["reversals"].to_numpy(float, na_value=np.nan)[keep] == 0)
+            ax.plot(amp[direct], y[direct], "o", ms=3.5, color="C0", label="direct")
+            ax.plot(amp[~direct], y[~direct], "o", ms=3.5, mfc="none", color="C0",
+                    label="with reversals")
+            if amp.size >= 3 and np.ptp(amp) > 0:
+                ranked = [f for f in compare_forms(amp, y, relation) if f.ok]
+                grid = np.linspace(amp.min(), amp.max(), 200)
+                for fit in ranked:
+                    if fit.form == PAPER_FORMS[relation]:
+                        ax.plot(grid, fit.predict(grid), "-", color="C3", lw=1.2,
+                                label=f"paper ({fit.form}) $R^2$={fit.r2:.3f}, "
+                                      f"$\\Delta$AICc={fit.delta_aicc:.1f}")
+                if ranked and ranked[0].form != PAPER_FORMS[relation]:
+                    best = ranked[0]
+                    ax.plot(grid, best.predict(grid), "--", color="k", lw=1.0,
+                            label=f"best: {best.form} $R^2$={best.r2:.3f}")
+            else:
+                ax.text(0.5, 0.5, "fewer than 3 terminated\nmovements", ha="center",
+                        va="center", transform=ax.transAxes, fontsize="small")
+            if i == 0:
+                ax.set_title(get_family(family).label, fontsize="medium")
+            if j == 0:
+                ax.set_ylabel(f"{model}\n{ylabel}")
+            else:
+                ax.set_ylabel(ylabel)
+            ax.set_xlabel("amplitude |A| (m)")
+            ax.legend(fontsize="xx-small", loc="best")
+    fig.suptitle(title or f"{default_title}: every model under every command family")
+    return fig
+
+
+def plot_profiles(movements, *, labels=None, title=None):
+    """Speed profiles of a few movements side by side, one panel each.
+
+    Parameters
+    ----------
+    movements : sequence of Movement
+        Simulated with a trajectory; each panel shows |v| against time, the pulse end t = d,
+        the peak and the termination, with the profile's shape in the legend.
+    labels : sequence of str, optional
+        Panel titles (e.g. the model names).
+    title : str, optional
+
+    Returns
+    -------
+    matplotlib Figure
+    """
+    from matplotlib.figure import Figure
+
+    from ..analysis.profiles import movement_profile_shape
+
+    movements = list(movements)
+    fig = Figure(figsize=(3.8 * len(movements), 3.2), layout="constrained")
+    axes = np.atleast_1d(fig.subplots(1, len(movements), squeeze=False)[0])
+    for k, (ax, mv) in enumerate(zip(axes, movements, strict=True)):
+        tr = mv.trajectory
+        ax.plot(tr.t, np.abs(tr.v), "-", color="C1", label="speed |v|")
+        ax.axvline(mv.command.pulse_duration, color="0.5", ls=":",
+                   label=f"pulse end d = {mv.command.pulse_duration:g} s")
+        ax.axhline(mv.threshold, color="0.7", lw=0.8)
+        if mv.terminated:
+            shape = movement_profile_shape(mv)
+            ax.axvline(mv.termination_time, color="k", lw=0.8, ls="--",
+                       label=f"termination {mv.termination_time:.3f} s")
+            ax.plot([mv.peak_time], [mv.peak_velocity], "o", color="C3",
+                    label=f"peak {mv.peak_velocity:.3f} m/s at {mv.peak_time:.3f} s\n"
+                          f"time to peak / duration = {shape['time_to_peak_fraction']:.2f}\n"
+                          f"skewness = {shape['skewness']:.2f}; {mv.reversals} reversals")
+        ax.set_xlabel("time (s)")
+        ax.set_ylabel("speed (m/s)")
+        if labels is not None:
+            ax.set_title(labels[k], fontsize="medium")
+        ax.legend(fontsize="xx-small", loc="upper right")
+    c = movements[0].command
+    fig.suptitle(title or f"Speed profiles under one command: X_p = {c.pulse_amplitude:g} m, "
+                          f"d = {c.pulse_duration:g} s, X_s = {c.step_amplitude:g} m")
+    return fig

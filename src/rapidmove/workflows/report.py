@@ -1,0 +1,271 @@
+"""report.md of ``rapidmove reproduce``: every sentence from a number computed in the same run."""
+
+__all__ = ["write_report"]
+
+_FORM_WORDS = {"linear": "linear", "proportional": "proportional", "power": "power law",
+               "saturating": "saturating exponential", "logarithmic": "logarithmic"}
+
+
+def _r2(x):
+    return "n/a" if x is None else f"{x:.3f}"
+
+
+def _rng(pair, scale=1.0, fmt=".3g"):
+    return "n/a" if not pair else f"{scale * pair[0]:{fmt}}-{scale * pair[1]:{fmt}}"
+
+
+def _forms_line(forms, relation):
+    ranked = [f for f in forms[relation] if f["ok"]]
+    return ", ".join(f"{f['form']} (ΔAICc {f['delta_aicc']:.1f}, R^2 {f['r2']:.4f}, runs p "
+                     f"{f['runs_pvalue']:.2g})" for f in ranked)
+
+
+def _verdict(r2, delta):
+    if r2 is None:
+        return "cannot be fitted"
+    if r2 >= 0.95 and delta is not None and delta <= 2:
+        return "holds"
+    if r2 >= 0.95:
+        return "R^2 high, but another form fits better"
+    return "fails"
+
+
+def _claims_rows(summary):
+    head = ("| model | family | started / terminated / direct | max reversals | peak velocity: best "
+            "form; paper's linear R^2 (ΔAICc) | duration: best form; paper's log R^2 (ΔAICc) | "
+            "direct only: linear / log R^2 | durations (s) | median landing error (mm) | time to "
+            "peak / duration | skewness | peak at t = d |\n|" + "---|" * 12 + "\n")
+    rows = []
+    for e in summary:
+        def part(rel, e=e):
+            d = e[f"{rel}_paper_delta_aicc"]
+            return (f"{e[f'{rel}_best_form'] or 'n/a'}; {_r2(e[f'{rel}_paper_r2'])} "
+                    f"({'n/a' if d is None else f'{d:.1f}'})")
+        land = e["landing_error_median_m"]
+        ttp, skew, at_d = (e["time_to_peak_fraction_median"], e["skewness_median"],
+                           e["fraction_peak_at_pulse_end"])
+        rows.append(
+            f"| {e['model']} | {e['family']} | {e['n_started']} / {e['n_terminated']} / "
+            f"{e['n_direct']} | {e['max_reversals']} | {part('peak_velocity')} | {part('duration')} | "
+            f"{_r2(e['direct_linear_r2'])} / {_r2(e['direct_log_r2'])} | "
+            f"{_rng(e['duration_range_s'], fmt='.2f')} | "
+            f"{'n/a' if land is None else f'{1000 * land:.2f}'} | "
+            f"{'n/a' if ttp is None else f'{ttp:.2f}'} | {'n/a' if skew is None else f'{skew:.2f}'} | "
+            f"{'n/a' if at_d is None else f'{100 * at_d:.0f}%'} |")
+    return head + "\n".join(rows) + "\n"
+
+
+def _claims_findings(summary):
+    lines = []
+    for e in summary:
+        v = _verdict(e["peak_velocity_paper_r2"], e["peak_velocity_paper_delta_aicc"])
+        d = _verdict(e["duration_paper_r2"], e["duration_paper_delta_aicc"])
+        lines.append(f"- {e['model']}, {e['family']}: linear peak velocity {v}; logarithmic "
+                     f"duration {d} (best forms: {e['peak_velocity_best_form']}, "
+                     f"{e['duration_best_form']}).")
+    return "\n".join(lines)
+
+
+def _map_section(name, m):
+    s, sc = m["summary"], m["scales"]
+    floors = ", ".join(f"{100 * f['fraction_holds']:.1f}% at R^2 >= {f['min_r2']:g} "
+                       f"({100 * f.get('fraction_holds_with_form', float('nan')):.1f}% with the form "
+                       "criterion)" for f in s["by_r2_floor"])
+    b = s["boundary"]
+    reasons = s["untestable_reasons"]
+    return (
+        f"**{name}** (p = {sc['exponent']:g}, Π = {sc['pi']:.3g}, D* = "
+        f"{1000 * sc['sticking_distance_m']:.3g} mm, ω = {sc['omega_rad_per_s']:.3g} rad/s): of "
+        f"{s['n_cells']} cells, {s['n_testable']} are testable and both relations hold in "
+        f"{s['n_holds']} (R^2 >= {s['criteria']['min_r2']:g}): {100 * s['fraction_holds']:.1f}% of all "
+        f"cells, untestable cells counted as not holding; {100 * s['fraction_holds_of_testable']:.1f}% "
+        f"of the testable ones. By floor: {floors}. Paper's forms within ΔAICc <= 2 of the best "
+        f"(any R^2): {100 * s['form_criterion']['fraction_holds']:.1f}% of cells. Untestable: "
+        f"{reasons['too_few_direct_movements']} cells with fewer than "
+        f"{s['criteria']['min_movements']} direct movements (pulses too small to start, or "
+        f"overshooting ones), {reasons['amplitude_range_too_narrow']} whose direct movements span "
+        f"less than a factor {s['criteria']['min_amplitude_ratio']:g} in amplitude. Boundary: the "
+        f"relations hold in {b['n_holds_below']} of {b['n_cells_below']} cells with X_s < D* and "
+        f"in {b['n_holds_above']} of {b['n_cells_above']} cells with X_s >= D* (largest X_s/D* "
+        f"holding: {b['max_xs_over_dstar_holding']}).\n\n"
+    )
+
+
+def write_report(path, r):
+    """Write report.md from the results dict of :func:`rapidmove.workflows.reproduce.reproduce`."""
+    from ..io.atomic import atomic_output
+
+    with atomic_output(path) as tmp:
+        tmp.write_text(report_text(r))
+    return path
+
+
+def report_text(r) -> str:
+    """The text of report.md (see :func:`write_report`)."""
+    mv, amp, dur, maps = r["movement"], r["amplitude_fits"], r["duration_fits"], r["dimensionless"]
+    window, spec, summary = r["window"], r["map_spec"], r["map"]
+    claims = r["claims"]["summary"]
+    wide = next(e for e in claims if e["model"] == "power-law" and e["family"] == "pulse-amplitude")
+    paper_map = maps["models"]["power-law"]["summary"]
+    profile = {p["model"]: p for p in r["claims"]["profiles"]}
+    sens = r["sensitivity"]
+    lin, log = amp["linear"], amp["logarithmic"]
+    return f"""# Reproduction of Karniel & Inbar (1999), and a test of its claim
+
+Written by `rapidmove reproduce` in {r['seconds']:.1f} s. Plant: the paper's m = 1 kg,
+b = 4 N (s/m)^0.2, k = 60 N/m, p = 1/5; termination threshold 0.005 m/s. All numbers below were
+computed in this run; each section states the commands it holds for.
+
+## What holds, in numbers
+
+- **Inside the paper's window** (d = {window['pulse_duration']} s, X_s = {window['step_amplitude']} m,
+  X_p from {window['pulse_amplitude'][0]} to {window['pulse_amplitude'][1]} m, a range we chose
+  because every movement in it is direct): linear peak velocity R^2 = {lin['r2']:.5f}, logarithmic
+  duration R^2 = {log['r2']:.5f}. R^2 does not test the form: ranked by AICc, peak velocity:
+  {_forms_line(r['window_forms'], 'peak_velocity')}; duration:
+  {_forms_line(r['window_forms'], 'duration')}.
+- **Over the whole pulse-amplitude range of the same cell** ({wide['range']}), fitted to every
+  terminated movement: linear R^2 = {_r2(wide['peak_velocity_paper_r2'])}, logarithmic R^2 =
+  {_r2(wide['duration_paper_r2'])}; {wide['n_terminated'] - wide['n_direct']} of
+  {wide['n_terminated']} movements reverse (up to {wide['max_reversals']} times) and durations
+  reach {wide['duration_range_s'][1]:.2f} s. The relations are a property of the direct movements
+  (R^2 {_r2(wide['direct_linear_r2'])} and {_r2(wide['direct_log_r2'])} on those alone).
+- **Where in command space** (dimensionless map of the paper's plant, below): both relations hold
+  (R^2 >= 0.95) in {100 * paper_map['fraction_holds']:.1f}% of the cells and the paper's forms are
+  also the best by AICc in {100 * paper_map['by_r2_floor'][1]['fraction_holds_with_form']:.1f}%.
+  They hold in {paper_map['boundary']['n_holds_below']} of {paper_map['boundary']['n_cells_below']}
+  cells with X_s < D* and in {paper_map['boundary']['n_holds_above']} of
+  {paper_map['boundary']['n_cells_above']} cells beyond: the analytic boundary X_s < D* = (b/k)
+  thr^p ({1000 * maps['models']['power-law']['scales']['sticking_distance_m']:.1f} mm) is where
+  the claim lives. "A large part of the command parameter space" is true only below it.
+- **The null model** (critically damped linear plant) under target-scaled commands:
+  {_claim_of(claims, 'critically-damped', 'target-scaled')} The paper's plant under the same
+  commands: {_claim_of(claims, 'power-law', 'target-scaled')} So a main sequence by itself does
+  not single out the one-fifth power law: which relation a plant shows depends on the command
+  family.
+- **Speed profiles**: in the paper's plant the speed peaks at the end of the pulse (t = d) in
+  {100 * wide['fraction_peak_at_pulse_end']:.0f}% of the pulse-amplitude movements; the typical
+  movement's time to peak is {profile['power-law'].get('time_to_peak_fraction', float('nan')):.2f}
+  of its duration, skewness {profile['power-law'].get('skewness', float('nan')):.2f}: a nearly
+  symmetric, triangular profile with a corner at t = d, not a smooth bell. The linear plants
+  peak early (time to peak {profile['linear-viscosity'].get('time_to_peak_fraction', float('nan')):.2f}
+  and {profile['critically-damped'].get('time_to_peak_fraction', float('nan')):.2f}) with long
+  tails (skewness {profile['linear-viscosity'].get('skewness', float('nan')):.2f} and
+  {profile['critically-damped'].get('skewness', float('nan')):.2f}).
+- **Sensitivity**: {_sensitivity_line(sens)}
+
+## Every model under every command family
+
+Models: {'; '.join(f'**{k}**: {v}' for k, v in r['claims']['models'].items())}. Families
+(literature names in `claims-figure4.png`): {'; '.join(f'{e["family"]}: {e["range"]}'
+                                                     for e in claims[:: len(r['claims']['models'])])}.
+Forms are fitted by least squares to every terminated movement with a non-zero amplitude
+(reversals included) and ranked by AICc; "direct only" refits the paper's two lines to the
+movements without reversal (n/a: fewer than 3).
+
+{_claims_rows(claims)}
+{_claims_findings(claims)}
+
+Figures: `claims/claims-figure4.png`, `claims/claims-figure5.png` (models x families, with the
+paper's form and the best form), `claims/claims-profiles.png` (the three models under X_p = 0.1 m,
+d = 0.1 s, X_s = 0.02 m). Tables: `claims/claims.csv`, `claims/claims-movements.csv`.
+
+## The dimensionless map
+
+Eight parameters and three units leave five groups: p, d ω (ω = sqrt(k/m)), X_s/D*, X_p/D* and
+Π = thr^(1-p) sqrt(m k)/b (1/(2ζ) when p = 1), with D* = (b/k) thr^p. Each map below holds for
+every plant with the same p and Π, not for any plant. Cells: d ω `{maps['axes']['d_omega']}` by
+X_s/D* `{maps['axes']['xs_over_dstar']}`; in each, X_p/D* is swept over
+`{maps['axes']['xp_over_dstar']}` (start:stop:num) and both relations are fitted to the direct
+movements when there are at least {paper_map['criteria']['min_movements']} spanning a factor
+{paper_map['criteria']['min_amplitude_ratio']:g} in amplitude.
+
+{''.join(_map_section(name, m) for name, m in maps['models'].items())}
+Figures: `dimensionless/<model>-linear-r2.png`, `dimensionless/<model>-log-r2.png`; cells in
+`dimensionless/<model>-cells.csv`, numbers in `dimensionless/summary.json`.
+
+## Figs. 2-5 of the paper
+
+The paper gives the plant but not d or X_s behind its Figs. 3-5. Figs. 3-5 here use d =
+{window['pulse_duration']} s and X_s = {window['step_amplitude']} m, with 17 pulse amplitudes from
+{window['pulse_amplitude'][0]} to {window['pulse_amplitude'][1]} m (every movement direct).
+Figure 3 (typical movement, X_p = 0.1 m): peak velocity {mv.peak_velocity:.4f} m/s, termination at
+{mv.termination_time:.4f} s at {1000 * mv.termination_position:.2f} mm ({mv.reversals} reversals).
+
+| strategy | relation | fit | R^2 |
+|---|---|---|---|
+{_fit_rows('pulse amplitude varied (Figs. 4, 5)', amp)}{_fit_rows('pulse duration varied', dur)}
+## The dimensional map of the paper's plant
+
+Cells: pulse duration `{spec['pulse_duration']}` s by step amplitude `{spec['step_amplitude']}` m;
+in each, the pulse amplitude is swept over `{spec['pulse_amplitude']}` m.
+
+- cells: {summary['n_cells']}; testable: {summary['n_testable']}; both relations hold: {summary['n_holds']}
+- fraction of all cells where they hold: {summary['fraction_holds']:.3f}
+- fraction of testable cells where they hold: {summary['fraction_holds_of_testable']:.3f}
+- fraction of cells that cannot be tested: {summary['fraction_untestable']:.3f}
+- cells with X_s < D* where they hold: {summary['boundary']['n_holds_below']} of
+  {summary['boundary']['n_cells_below']}; with X_s >= D*: {summary['boundary']['n_holds_above']} of
+  {summary['boundary']['n_cells_above']}
+
+See `map/map.csv` and `map/map-linear-r2.png`, `map/map-log-r2.png`.
+
+## Sensitivity
+
+{_sensitivity_section(sens)}
+"""
+
+
+def _claim_of(claims, model, family):
+    e = next(x for x in claims if x["model"] == model and x["family"] == family)
+    return (f"{e['n_started']} of {e['n_movements']} commands start; linear peak velocity R^2 = "
+            f"{_r2(e['peak_velocity_paper_r2'])} (best form {e['peak_velocity_best_form']}), "
+            f"logarithmic duration R^2 = {_r2(e['duration_paper_r2'])} (best form "
+            f"{e['duration_best_form']}).")
+
+
+def _fit_rows(name, fits):
+    lin, log = fits["linear"], fits["logarithmic"]
+    return (f"| {name} | peak velocity = a * amplitude + c | a = {lin['slope']:.4g} 1/s (95% CI "
+            f"{lin['slope_ci95'][0]:.4g} to {lin['slope_ci95'][1]:.4g}), c = {lin['intercept']:.3g} m/s "
+            f"| {lin['r2']:.5f} |\n"
+            f"| | duration = a * ln(amplitude / 1 m) + c | a = {log['slope']:.4g} s (95% CI "
+            f"{log['slope_ci95'][0]:.4g} to {log['slope_ci95'][1]:.4g}), c = {log['intercept']:.4g} s "
+            f"| {log['r2']:.5f} |\n")
+
+
+def _sensitivity_line(sens):
+    top = {out: names[0] for out, names in sens["ranking"].items() if names}
+    return (f"ranked by total Sobol index over {sens['n_samples']} parameter samples "
+            f"({sens['n_movements']} movements), the largest influence on the linear slope is "
+            f"{top.get('linear_slope')}, on the logarithmic slope {top.get('log_slope')}, on the two R^2 "
+            f"{top.get('linear_r2')} and {top.get('log_r2')}, and on whether the relations can be "
+            f"tested at all {top.get('fittable')}; "
+            f"{100 * sens['fraction_unfittable']['linear_slope']:.0f}% of the samples cannot be "
+            "fitted (details and caveats below).")
+
+
+def _sensitivity_section(sens):
+    ranges = "; ".join(f"{r['symbol']} {r['low']:g}-{r['high']:g} {r['unit']}"
+                       for r in sens["ranges"].values())
+    rank = "\n".join(f"| {out} | {', '.join(names)} | {100 * sens['fraction_unfittable'][out]:.0f}% | "
+                     f"{sens['blocks_kept'][out]} |" for out, names in sens["ranking"].items())
+    warn = "\n".join(f"- {w}" for w in sens.get("warnings", []))
+    return f"""Sobol indices (SALib, Saltelli sampling, {sens['n']} base samples, seed {sens['seed']}) of the
+main-sequence fits of the pulse-amplitude family ({sens['pulse_amplitudes_m']['num']} pulse amplitudes
+from {sens['pulse_amplitudes_m']['min']:g} to {sens['pulse_amplitudes_m']['max']:g} m per sample,
+direct movements), {sens['sampling']} over: {ranges}. This is a modest sample: the confidence
+intervals in `sensitivity/sobol.csv` are wide; run `rapidmove sensitivity --n 1024` for a
+decisive one.
+
+| output | parameters by total index (largest first) | samples not fittable | Saltelli blocks kept |
+|---|---|---|---|
+{rank}
+
+Samples where a relation cannot be fitted: {sens['nan_rule']}.
+{warn}
+
+The one-at-a-time table (each parameter halved and doubled from the paper's plant, d = 0.1 s,
+X_s = 0.02 m) is `sensitivity/oat.csv`; the indices with their intervals `sensitivity/sobol.csv`
+and `sensitivity/sensitivity.png`.
+"""

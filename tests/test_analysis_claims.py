@@ -1,0 +1,61 @@
+"""The models x families table against direct computations on its own movements, and the null model."""
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from rapidmove.analysis.claims import DEFAULT_FAMILIES, MODELS, FamilySpec, claims_table
+
+
+@pytest.fixture(scope="module")
+def claims():
+    families = {
+        "pulse-amplitude": FamilySpec("pulse-amplitude", tuple(np.linspace(0.02, 0.2, 10)),
+                                      (("pulse_duration", 0.1), ("step_amplitude", 0.02))),
+        "target-scaled": DEFAULT_FAMILIES["target-scaled"],
+    }
+    return claims_table(MODELS, families, profile_samples=128)
+
+
+def test_summary_counts_and_fits_match_the_movements(claims):
+    summary, movements = claims
+    assert len(summary) == 3 * 2
+    for e in summary:
+        rows = movements[(movements["model"] == e["model"]) & (movements["family"] == e["family"])]
+        term = rows[rows["terminated"]]
+        assert e["n_movements"] == len(rows)
+        assert e["n_started"] == int((rows["status"] != "below_threshold").sum())
+        assert e["n_direct"] == int((term["reversals"] == 0).sum())
+        assert e["max_reversals"] == int(term["reversals"].max())
+        fit = term[term["amplitude"] != 0]
+        amp = fit["amplitude"].abs().to_numpy()
+        lin = stats.linregress(amp, fit["peak_velocity"])
+        log = stats.linregress(np.log(amp), fit["duration"])
+        assert e["peak_velocity_paper_r2"] == pytest.approx(lin.rvalue**2, rel=1e-9)
+        assert e["duration_paper_r2"] == pytest.approx(log.rvalue**2, rel=1e-9)
+        landing = np.abs(term["termination_position"] - term["step_amplitude"])
+        assert e["landing_error_median_m"] == pytest.approx(float(np.median(landing)), rel=1e-12)
+        at_d = np.abs(term["peak_time"] - term["pulse_duration"]) < 1e-9
+        assert e["fraction_peak_at_pulse_end"] == pytest.approx(at_d.mean())
+        assert e["duration_range_s"] == pytest.approx([term["duration"].min(), term["duration"].max()])
+
+
+def test_the_null_model_shows_both_relations_under_target_scaled_commands(claims):
+    summary, _ = claims
+    null = next(e for e in summary if e["model"] == "critically-damped" and e["family"] == "target-scaled")
+    paper = next(e for e in summary if e["model"] == "power-law" and e["family"] == "target-scaled")
+    # a linear plant decaying exponentially reaches a fixed speed threshold after tau ln(A/thr) + c
+    assert null["peak_velocity_paper_r2"] > 0.9999 and null["duration_paper_r2"] > 0.9995
+    assert null["n_started"] == null["n_movements"]
+    # the power law acts as a dead band: the smallest commands never start
+    assert paper["n_started"] < paper["n_movements"]
+    assert paper["duration_paper_r2"] < 0.9
+
+
+def test_paper_plant_peaks_at_the_pulse_end(claims):
+    summary, movements = claims
+    e = next(e for e in summary if e["model"] == "power-law" and e["family"] == "pulse-amplitude")
+    assert e["fraction_peak_at_pulse_end"] == 1.0
+    rows = movements[(movements["model"] == "power-law") & movements["terminated"]]
+    assert rows["skewness"].notna().all()
+    assert (rows["time_to_peak_fraction"] == rows["peak_time"] / rows["duration"]).all()
