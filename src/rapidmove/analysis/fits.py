@@ -12,7 +12,7 @@ import numpy as np
 from .._checks import check_int
 from ..errors import DataError
 
-__all__ = ["LineFit", "fit_line", "fit_main_sequence", "usable_rows"]
+__all__ = ["LineFit", "fit_line", "fit_main_sequence", "usable_rows", "require_rows"]
 
 MIN_ROWS = 3
 
@@ -108,6 +108,22 @@ def usable_rows(table, *, max_reversals=None):
     return keep
 
 
+def require_rows(table, need, *, max_reversals=None, purpose=""):
+    """:func:`usable_rows` and their count, or a DataError when fewer than ``need`` are usable.
+
+    ``purpose`` ends the message (e.g. ``" to compare forms by AICc"``).
+    """
+    keep = usable_rows(table, max_reversals=max_reversals)
+    n = int(keep.sum())
+    if n < need:
+        raise DataError(
+            f"fit: {n} usable rows (terminated, non-zero amplitude"
+            + (f", at most {max_reversals} reversals" if max_reversals is not None else "")
+            + f"); at least {need} are needed{purpose}"
+        )
+    return keep, n
+
+
 def fit_main_sequence(table, *, max_reversals=None) -> dict:
     """Fit both main-sequence relations to a movement table.
 
@@ -132,14 +148,7 @@ def fit_main_sequence(table, *, max_reversals=None) -> dict:
     DataError
         Fewer than 3 usable rows, or all at one amplitude.
     """
-    keep = usable_rows(table, max_reversals=max_reversals)
-    n = int(keep.sum())
-    if n < MIN_ROWS:
-        raise DataError(
-            f"fit: {n} usable rows (terminated, non-zero amplitude"
-            + (f", at most {max_reversals} reversals" if max_reversals is not None else "")
-            + f"); at least {MIN_ROWS} are needed"
-        )
+    keep, n = require_rows(table, MIN_ROWS, max_reversals=max_reversals)
     amp = np.abs(np.asarray(table["amplitude"], dtype=float)[keep])
     vel = np.asarray(table["peak_velocity"], dtype=float)[keep]
     dur = np.asarray(table["duration"], dtype=float)[keep]

@@ -18,7 +18,7 @@ import numpy as np
 
 from .._checks import check_choice
 from ..errors import DataError, ParameterError
-from .fits import usable_rows
+from .fits import require_rows
 
 __all__ = ["RELATIONS", "FORMS", "PAPER_FORMS", "FormFit", "fit_form", "compare_forms", "fit_forms",
            "runs_test", "min_rows", "parameter_units"]
@@ -449,15 +449,8 @@ def fit_forms(table, *, forms="all", max_reversals=None) -> dict:
         Fewer usable rows than :func:`min_rows` (k + 3 for the largest k chosen).
     """
     chosen = _selected(forms)
-    keep = usable_rows(table, max_reversals=max_reversals)
-    n = int(keep.sum())
-    need = min_rows(forms)
-    if n < need:
-        raise DataError(
-            f"fit: {n} usable rows (terminated, non-zero amplitude"
-            + (f", at most {max_reversals} reversals" if max_reversals is not None else "")
-            + f"); at least {need} are needed to compare forms by AICc"
-        )
+    keep, n = require_rows(table, min_rows(forms), max_reversals=max_reversals,
+                           purpose=" to compare forms by AICc")
     amp = np.abs(np.asarray(table["amplitude"], dtype=float)[keep])
     out = {"n": n}
     for relation in RELATIONS:
