@@ -32,6 +32,7 @@ def plot_family_grid(movements, relation="peak_velocity", *, models=None, famili
         when another) are fitted to all terminated movements.
     """
     from matplotlib.figure import Figure
+    from matplotlib.ticker import MaxNLocator
 
     from ..analysis.families import get_family
     from ..analysis.fits import usable_rows
@@ -75,6 +76,7 @@ def plot_family_grid(movements, relation="peak_velocity", *, models=None, famili
             else:
                 ax.set_ylabel(ylabel)
             ax.set_xlabel("amplitude |A| (m)")
+            ax.xaxis.set_major_locator(MaxNLocator(4))
             ax.legend(fontsize="xx-small", loc="best")
     fig.suptitle(title or f"{default_title}: every model under every command family")
     return fig

@@ -68,8 +68,8 @@ def plot_map(cells, column="linear_r2", ax=None, *, vmin=0.9, x="pulse_duration"
         ax.plot(xs[jj], ys[ii], "o", mfc="none", mec="k", ms=5, mew=0.7)
     if boundary is not None:
         ax.axhline(boundary, color="C3", lw=1.2, ls="--")
-        ax.text(xs[-1], boundary, " boundary", color="C3", va="bottom", ha="right",
-                fontsize="small")
+        ax.text(xs[-1], boundary, "boundary $X_s = D^*$", color="C3", va="bottom", ha="right",
+                fontsize="small", bbox={"facecolor": "white", "edgecolor": "none", "pad": 1.0})
     kind = "linear" if column == "linear_r2" else "logarithmic"
     ax.figure.colorbar(mesh, ax=ax, extend="min",
                        label=f"$R^2$ of the {kind} fit (darkest: <= {vmin:g})")

@@ -60,7 +60,7 @@ def _strategy(folder, prefix, spec, engine, jobs):
 
 
 def reproduce(out, *, engine="batch", jobs=None, map_spec=None, dimensionless_spec=None,
-              sensitivity_n=32, families=None, progress=None) -> dict:
+              sensitivity_n=64, families=None, progress=None) -> dict:
     """The paper end to end, and a test of its claim, into folder ``out``.
 
     Writes the paper's Figs. 2-5 for both strategies with their tables and fits (and the
