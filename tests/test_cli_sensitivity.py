@@ -106,7 +106,7 @@ def test_unwritable_out(tmp_path, capsys, where):
 
 
 def test_a_failure_leaves_no_file(tmp_path, monkeypatch):
-    """A figure that fails half-way through being written leaves neither it nor a .part file."""
+    """A figure that fails half-way through being written leaves nothing: no folder, no .part."""
     from matplotlib.figure import Figure
 
     calls = []
@@ -123,4 +123,5 @@ def test_a_failure_leaves_no_file(tmp_path, monkeypatch):
         main(["sensitivity", "--n", "4", "--pulse-amplitude", "0.005:0.15:24", "--out", str(out),
               "--quiet", "--no-oat"])
     assert len(calls) == 1
-    assert sorted(p.name for p in out.iterdir()) == ["sobol.csv"]  # complete, written before
+    assert not out.exists()  # the folder appears only complete
+    assert not list(tmp_path.rglob("*.part"))

@@ -11,6 +11,7 @@ import numpy as np
 
 from .._checks import check_int
 from ..errors import DataError
+from ..solver.simulate import MAX_STEPS_LIMIT
 
 __all__ = ["LineFit", "fit_line", "fit_main_sequence", "usable_rows", "require_rows"]
 
@@ -87,23 +88,58 @@ def fit_line(x, y) -> LineFit:
     )
 
 
+def _check_table(table):
+    import pandas as pd
+
+    if not isinstance(table, pd.DataFrame):
+        raise TypeError(f"table: expected a pandas DataFrame (a movement table), got "
+                        f"{type(table).__name__}")
+
+
+def _where(table):
+    """``'fit: FILE'`` when the table knows its file (``table.attrs['source']``), else ``'fit'``."""
+    source = table.attrs.get("source") if hasattr(table, "attrs") else None
+    return f"fit: {source}" if source else "fit"
+
+
+def numeric_column(table, column):
+    """A column of a movement table as floats; a DataError names the column, the first row
+    that is not a number and (if known) the file."""
+    import pandas as pd
+
+    values = table[column]
+    if values.dtype == bool or pd.api.types.is_bool_dtype(values.dtype):
+        return np.asarray(values, dtype=float)
+    numbers = pd.to_numeric(values, errors="coerce")
+    bad = np.asarray(numbers.isna() & values.notna())
+    if bad.any():
+        row = int(np.argmax(bad))
+        raise DataError(f"{_where(table)}: column {column!r} is not numeric (row {row}: "
+                        f"{values.iloc[row]!r})")
+    return np.asarray(numbers, dtype=float)
+
+
 def usable_rows(table, *, max_reversals=None):
     """Boolean mask of the rows a fit uses: terminated, finite non-zero amplitude, finite
     peak velocity and positive duration, and (if given) at most ``max_reversals`` reversals."""
+    _check_table(table)
     for column in ("amplitude", "peak_velocity", "duration"):
         if column not in table.columns:
-            raise DataError(f"fit: the table has no column {column!r}")
-    amp = np.asarray(table["amplitude"], dtype=float)
-    vel = np.asarray(table["peak_velocity"], dtype=float)
-    dur = np.asarray(table["duration"], dtype=float)
+            raise DataError(f"{_where(table)}: the table has no column {column!r}")
+    amp = numeric_column(table, "amplitude")
+    vel = numeric_column(table, "peak_velocity")
+    dur = numeric_column(table, "duration")
     keep = np.isfinite(amp) & (amp != 0) & np.isfinite(vel) & np.isfinite(dur) & (dur > 0)
     if "terminated" in table.columns:
         keep &= np.asarray(table["terminated"].fillna(False), dtype=bool)
     if max_reversals is not None:
-        max_reversals = check_int("max_reversals", max_reversals, low=0)
+        # a movement has fewer reversals than steps: no count can exceed the largest step limit
+        max_reversals = check_int("max_reversals", max_reversals, low=0, high=MAX_STEPS_LIMIT)
         if "reversals" not in table.columns:
-            raise DataError("fit: max_reversals given but the table has no column 'reversals'")
-        rev = np.asarray(table["reversals"].astype("float64").fillna(np.inf), dtype=float)
+            raise DataError(f"{_where(table)}: max_reversals given but the table has no column "
+                            "'reversals'")
+        rev = numeric_column(table, "reversals")
+        rev[np.isnan(rev)] = np.inf
         keep &= rev <= max_reversals
     return keep
 
@@ -145,13 +181,16 @@ def fit_main_sequence(table, *, max_reversals=None) -> dict:
 
     Raises
     ------
+    TypeError
+        ``table`` is not a DataFrame.
     DataError
-        Fewer than 3 usable rows, or all at one amplitude.
+        Fewer than 3 usable rows, all at one amplitude, or a column that is not numeric (the
+        message names it, and the file when ``table.attrs["source"]`` holds it).
     """
     keep, n = require_rows(table, MIN_ROWS, max_reversals=max_reversals)
-    amp = np.abs(np.asarray(table["amplitude"], dtype=float)[keep])
-    vel = np.asarray(table["peak_velocity"], dtype=float)[keep]
-    dur = np.asarray(table["duration"], dtype=float)[keep]
+    amp = np.abs(numeric_column(table, "amplitude")[keep])
+    vel = numeric_column(table, "peak_velocity")[keep]
+    dur = numeric_column(table, "duration")[keep]
     return {
         "n": n,
         "linear": fit_line(amp, vel).to_dict(),

@@ -9,7 +9,11 @@ from ..model.parameters import PARAMETERS
 
 __all__ = ["parse_values", "cartesian_grid"]
 
-MAX_RANGE_POINTS = 100_000_000
+#: Most points of one range start:stop:num, and most combinations of a grid: 10 million
+#: movements are 10 million rows of 16 columns (1.3 GB) and, on the batch engine, minutes of
+#: work; the reference engine takes about 10 ms a movement.
+MAX_RANGE_POINTS = 10_000_000
+MAX_GRID_POINTS = MAX_RANGE_POINTS
 
 
 def parse_values(name, text):
@@ -83,5 +87,10 @@ def cartesian_grid(values: dict):
     arrays = [np.asarray(values[n], dtype=float).ravel() for n in names]
     if not arrays:
         return {}
+    total = math.prod(a.size for a in arrays)  # exact: no overflow however many axes
+    if total > MAX_GRID_POINTS:
+        sizes = " x ".join(f"{n} {a.size}" for n, a in zip(names, arrays, strict=True))
+        raise ParameterError(f"grid: got {total} combinations ({sizes}); expected at most "
+                             f"{MAX_GRID_POINTS} movements (split the sweep)")
     mesh = np.meshgrid(*arrays, indexing="ij")
     return {n: m.ravel() for n, m in zip(names, mesh, strict=True)}

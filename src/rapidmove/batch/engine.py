@@ -18,6 +18,8 @@ from .inputs import movement_parameters
 __all__ = ["run_movements", "ENGINES", "results_frame"]
 
 ENGINES = ("batch", "reference")
+#: Most worker threads or processes (each reference worker is a Python process of ~50 MB).
+MAX_JOBS = 256
 
 def run_movements(
     params,
@@ -35,13 +37,15 @@ def run_movements(
     ----------
     params : mapping or pandas.DataFrame
         The eight parameter columns (arrays of one length, or scalars); see
-        :func:`movement_parameters`.
+        :func:`movement_parameters`: real numbers only, within the magnitude limits of
+        :mod:`rapidmove.model.parameters`; unknown keys and masked entries are errors.
     engine : {"batch", "reference"}
         ``batch`` (compiled, default) or ``reference`` (plain Python).
     rtol, horizon, max_steps
         As for :func:`rapidmove.simulate`.
     jobs : int, optional
-        Worker threads or processes; default all cores.
+        Worker threads or processes, 1 to :data:`MAX_JOBS`; default all cores. The reference
+        engine's worker processes end with the caller (SIGTERM, SIGKILL, Ctrl-C).
     progress : callable, optional
         Called as ``progress(done, total)`` as movements complete.
 
@@ -54,7 +58,10 @@ def run_movements(
     """
     check_choice("engine", engine, ENGINES)
     _threshold, rtol, horizon, max_steps = check_solver_options(0.005, rtol, horizon, max_steps)
-    jobs = os.cpu_count() or 1 if jobs is None else check_int("jobs", jobs, low=1)
+    jobs = (os.cpu_count() or 1) if jobs is None else check_int("jobs", jobs, low=1, high=MAX_JOBS)
+    if progress is not None and not callable(progress):
+        raise TypeError(f"progress: expected a callable progress(done, total), got "
+                        f"{type(progress).__name__}")
     cols = movement_parameters(params)
     if engine == "batch":
         from .compiled import run_compiled

@@ -2,8 +2,9 @@
 
 import numpy as np
 
+from .._checks import check_real_array
 from ..errors import ParameterError
-from ..model.parameters import PARAMETERS
+from ..model.parameters import LIMIT_NOTE, PARAMETERS
 
 __all__ = ["movement_parameters"]
 
@@ -15,15 +16,35 @@ def movement_parameters(params) -> dict:
     ----------
     params : mapping or pandas.DataFrame
         Columns by parameter name; a missing plant parameter or threshold takes its default,
-        a missing command parameter is an error. Scalars broadcast.
+        a missing command parameter is an error, any other key is an error. Scalars broadcast.
+        Values must be real numbers (int or float; strings, bools, complex numbers and dates
+        are not converted) within each parameter's range and magnitude limits
+        (:mod:`rapidmove.model.parameters`). A masked array is accepted only if no entry is
+        masked: a masked entry is an error naming its row, never read as the value under it.
 
     Raises
     ------
+    TypeError
+        ``params`` is not a mapping or DataFrame.
     ParameterError
         Naming the parameter and the first bad row, e.g.
-        ``pulse_duration: row 3: got -0.1; expected a finite number >= 0``, or naming the
-        columns whose lengths differ.
+        ``pulse_duration: row 3: got -0.1; expected a finite number >= 0``, an unknown key, or
+        the columns whose lengths differ.
     """
+    from collections.abc import Mapping
+
+    try:
+        import pandas as pd
+    except ImportError:  # pragma: no cover - pandas is a dependency
+        pd = None
+    if not (isinstance(params, Mapping) or (pd is not None and isinstance(params, pd.DataFrame))):
+        raise TypeError(f"params: expected a mapping or a pandas DataFrame of parameter columns, "
+                        f"got {type(params).__name__}")
+    unknown = [key for key in params if key not in PARAMETERS]
+    if unknown:
+        raise ParameterError(f"params: got unknown key{'s' if len(unknown) > 1 else ''} "
+                             f"{', '.join(repr(k) for k in unknown)}; expected parameter names "
+                             f"among {', '.join(PARAMETERS)}")
     arrays = {}
     for name, spec in PARAMETERS.items():
         if name in params:
@@ -32,13 +53,13 @@ def movement_parameters(params) -> dict:
             value = spec.default
         else:
             raise ParameterError(f"{name}: missing; every movement needs a {name} ({spec.unit})")
-        try:
-            arr = np.asarray(value, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise ParameterError(f"{name}: got non-numeric values; expected {spec.valid}") from None
-        if arr.ndim > 1:
-            raise ParameterError(f"{name}: got an array of shape {arr.shape}; expected one dimension")
-        arrays[name] = arr
+        if pd is not None and isinstance(value, (pd.Series, pd.Index)):
+            value = _from_pandas(name, value)
+        arrays[name] = check_real_array(
+            name, value, low=spec.low, high=spec.high, low_open=spec.low_open,
+            high_open=spec.high_open, tiny=spec.tiny, huge=spec.huge,
+            magnitude_valid=spec.limits, note=LIMIT_NOTE,
+        )
     lengths = {name: arr.size for name, arr in arrays.items() if arr.ndim == 1}
     if len(set(lengths.values())) > 1:
         detail = ", ".join(f"{name} has {n}" for name, n in lengths.items())
@@ -47,18 +68,18 @@ def movement_parameters(params) -> dict:
     out = {}
     for name, arr in arrays.items():
         arr = np.broadcast_to(arr, (n,)) if arr.ndim == 0 else arr
-        _check_column(name, arr)
         out[name] = np.ascontiguousarray(arr)
     return out
 
 
-def _check_column(name, arr):
-    spec = PARAMETERS[name]
-    bad = ~np.isfinite(arr)
-    if spec.low is not None:
-        bad |= (arr <= spec.low) if spec.low_open else (arr < spec.low)
-    if spec.high is not None:
-        bad |= (arr >= spec.high) if spec.high_open else (arr > spec.high)
-    if bad.any():
-        row = int(np.argmax(bad))
-        raise ParameterError(f"{name}: row {row}: got {float(arr[row])!r}; expected {spec.valid}")
+def _from_pandas(name, series):
+    """A pandas column as a NumPy array: numbers as float64 (a missing value becomes NaN and is
+    reported as such); other columns as they are, for the checks to reject."""
+    if series.dtype.kind in "iuf":
+        return series.to_numpy(dtype=np.float64, na_value=np.nan)
+    missing = np.asarray(series.isna())
+    if missing.any():
+        row = int(np.argmax(missing))
+        raise ParameterError(f"{name}: row {row}: got a missing value; expected "
+                             f"{PARAMETERS[name].valid} in every row")
+    return series.to_numpy()

@@ -5,9 +5,12 @@ Heavy modules (numpy, scipy, matplotlib, numba) are imported by the commands whe
 """
 
 import argparse
+import contextlib
 import importlib
 import re
+import signal
 import sys
+import threading
 
 __all__ = ["main"]
 
@@ -32,6 +35,28 @@ class UsageError(Exception):
     """Bad command-line input, reported in one line with exit status 2."""
 
 
+class Terminated(BaseException):
+    """SIGTERM, raised in the main thread so that unfinished outputs are removed on the way out."""
+
+
+def _on_sigterm(signum, frame):
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)  # a second SIGTERM does not cut the clean-up short
+    raise Terminated()
+
+
+@contextlib.contextmanager
+def _sigterm_raises():
+    """Turn SIGTERM into :class:`Terminated` for the block (main thread only; else unchanged)."""
+    if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "SIGTERM"):
+        yield
+        return
+    previous = signal.signal(signal.SIGTERM, _on_sigterm)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
 class _Parser(argparse.ArgumentParser):
     def __init__(self, *args, **kwargs):
         super().__init__(*args, **kwargs)
@@ -40,6 +65,13 @@ class _Parser(argparse.ArgumentParser):
         self._negative_number_matcher = re.compile(
             r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|infinity|nan)$", re.IGNORECASE
         )
+
+    def _subparser(self, name):
+        """The parser of command ``name`` (argparse keeps it in its subparsers action)."""
+        for action in self._actions:
+            if isinstance(action, argparse._SubParsersAction):
+                return action.choices[name]
+        raise KeyError(name)
 
     def error(self, message):  # one line, no usage dump: the message names the flag
         if message.startswith(("unrecognized arguments", "the following arguments are required")):
@@ -73,23 +105,47 @@ def build_parser():
 
 
 def main(argv=None) -> int:
-    """Run the command line; return the exit status (0 success, 2 bad input)."""
+    """Run the command line; return the exit status.
+
+    0 success; 2 bad input or an output that cannot be written (one line on stderr); 130
+    interrupted (SIGINT), 143 terminated (SIGTERM). Interrupted or terminated, no output is
+    left half-written: temporaries are removed and earlier outputs stay as they were.
+    """
     argv = sys.argv[1:] if argv is None else list(argv)
     try:
-        args = build_parser().parse_args(argv)
+        with _sigterm_raises():
+            return _run(argv)
+    except Terminated:
+        print("error: terminated", file=sys.stderr)
+        return 143
+
+
+def _run(argv):
+    try:
+        parser = build_parser()
+        args, extra = parser.parse_known_args(argv)
         if args.command is None:
-            build_parser().print_help()
+            if extra:  # e.g. an unknown flag before any command
+                parser.error(f"unrecognized arguments: {' '.join(extra)}")
+            parser.print_help()
             return 2
+        if extra:  # name the command whose flags were wrong, and point to its own help
+            parser._subparser(args.command).error(f"unrecognized arguments: {' '.join(extra)}")
         module = importlib.import_module(f"{__name__}.{args._module}")
         return int(module.run(args) or 0)
     except UsageError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    except ValueError as exc:  # ParameterError, DataError and friends
+    except ValueError as exc:  # ParameterError, DataError, OutputError and friends
         from ..errors import ParameterError
 
         message = _as_flags(str(exc)) if isinstance(exc, ParameterError) else str(exc)
-        print(f"error: {message.splitlines()[0] if message else type(exc).__name__}", file=sys.stderr)
+        lines = [line for line in message.splitlines() if line.strip()]
+        print(f"error: {lines[0] if lines else type(exc).__name__}", file=sys.stderr)
+        return 2
+    except OSError as exc:  # any other file-system error: one line naming the path
+        where = f"{exc.filename}: " if exc.filename is not None else ""
+        print(f"error: {where}{exc.strerror or exc}", file=sys.stderr)
         return 2
     except SystemExit as exc:  # --help and --version end argparse with exit status 0
         return exc.code if isinstance(exc.code, int) else 0

@@ -46,7 +46,7 @@ def add_parameter_flags(parser, *, type_for=None, defaults=None):
             type=type_for(spec) if type_for else real(spec),
             default=default,
             metavar="VALUE",
-            help=f"{spec.help} [{spec.unit}] (default {default:g}; valid: {spec.valid})",
+            help=f"{spec.help} [{spec.unit}] (default {default:g}; valid: {spec.limits})",
         )
     return group
 

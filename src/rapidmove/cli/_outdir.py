@@ -1,19 +1,15 @@
-"""Output folders for commands that write several files."""
+"""Output folders for commands that write several files.
 
-import os
-from pathlib import Path
+The check lives in :mod:`rapidmove.io.atomic` (a probe, not ``os.access``); how a folder is
+written (staged, then moved into place or merged) in :mod:`rapidmove.io.staging`.
+"""
 
-from ..errors import ParameterError
+from .._checks import check_int
+from ..io.atomic import check_output_folder
+
+__all__ = ["check_output_folder", "check_jobs"]
 
 
-def check_output_folder(name, path):
-    """A folder that exists and is writable, or can be created (its parent is writable)."""
-    path = Path(path)
-    if path.exists() and not path.is_dir():
-        raise ParameterError(f"{name}: got {str(path)!r}; it is a file, expected a folder")
-    probe = path if path.exists() else path.parent if str(path.parent) else Path(".")
-    if not probe.is_dir():
-        raise ParameterError(f"{name}: got {str(path)!r}; its parent folder does not exist")
-    if not os.access(probe, os.W_OK):
-        raise ParameterError(f"{name}: got {str(path)!r}; not writable")
-    return path
+def check_jobs(jobs):
+    """``--jobs``: None (all cores) or a whole number >= 1, checked before anything is written."""
+    return None if jobs is None else check_int("jobs", jobs, low=1)

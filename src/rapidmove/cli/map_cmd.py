@@ -65,9 +65,10 @@ def run(args):
     from ..analysis.mapping import MapCriteria
     from ..model import Plant
     from . import UsageError
-    from ._outdir import check_output_folder
+    from ._outdir import check_jobs, check_output_folder
     from ._progress import ProgressBar
 
+    check_jobs(args.jobs)  # every flag is checked before anything is written
     criteria = MapCriteria(args.min_movements, args.min_amplitude_ratio, args.min_r2)
     plant = Plant(args.mass, args.damping, args.stiffness, args.exponent)
     common = {"engine": args.engine, "jobs": args.jobs, "rtol": args.rtol, "horizon": args.horizon,

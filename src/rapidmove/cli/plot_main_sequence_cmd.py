@@ -38,6 +38,8 @@ def run(args):
     out = check_output_path("--out", args.out, FIGURE_SUFFIXES)
     if args.max_reversals is not None and args.max_reversals < 0:
         raise ValueError(f"--max-reversals: got {args.max_reversals}; expected a whole number >= 0")
+    if args.title is not None:
+        _check_title(args.title)
     table = _units_for(read_movement_table(args.table), args.units)
     model = read_movement_table(args.model) if args.model else None
     fig = plot_main_sequence(table, model=model, max_reversals=args.max_reversals,
@@ -51,3 +53,21 @@ def run(args):
             f"ln|A| {log['intercept']:+.4g} (R^2 = {log['r2']:.3f})\n")
     sys.stdout.write(f"wrote {out}\n")
     return 0
+
+
+def _check_title(title):
+    """A ParameterError for a title matplotlib cannot typeset (unbalanced $...$ mathtext)."""
+    from matplotlib.mathtext import MathTextParser
+
+    from ..errors import ParameterError
+
+    parts = title.replace("\\$", "").split("$")
+    if len(parts) % 2 == 0:  # an odd number of dollars: matplotlib draws the text as it is
+        return
+    parser = MathTextParser("path")
+    for math in parts[1::2]:
+        try:
+            parser.parse(f"${math}$")
+        except ValueError as exc:
+            reason = " ".join(str(exc).split())
+            raise ParameterError(f"--title: got {title!r}; cannot be typeset ({reason})") from None

@@ -11,9 +11,10 @@ def add_arguments(parser):
 
 def run(args):
     from ..workflows.reproduce import reproduce
-    from ._outdir import check_output_folder
+    from ._outdir import check_jobs, check_output_folder
     from ._progress import ProgressBar
 
+    check_jobs(args.jobs)  # every flag is checked before anything is written
     out = check_output_folder("--out", args.out)
     result = reproduce(out, engine=args.engine, jobs=args.jobs,
                        progress=None if args.quiet else ProgressBar("map movements"))

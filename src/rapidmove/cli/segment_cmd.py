@@ -57,13 +57,21 @@ def add_arguments(parser):
 
 def run(args):
     from ..io.atomic import check_output_path
+    from ..io.staging import staged_outputs
     from ..io.tables import TABLE_SUFFIXES
     from ..recordings import SegmentOptions, read_recording, segment
-    from ..recordings.tables import write_movement_table
+    from ..recordings.tables import units_path, write_movement_table
 
     out = check_output_path("--out", args.out, TABLE_SUFFIXES)
     tracker = (check_output_path("--tracker-saccades", args.tracker_saccades, TABLE_SUFFIXES)
                if args.tracker_saccades else None)
+    if tracker is not None and {tracker.resolve(), units_path(tracker).resolve()} & {
+            out.resolve(), units_path(out).resolve()}:
+        raise ValueError(f"--tracker-saccades: got {args.tracker_saccades!r}; it would overwrite "
+                         f"--out {args.out!r} or its units; expected another file name")
+    if tracker is not None and not args.file.lower().endswith(".asc"):
+        raise ValueError(f"--tracker-saccades: got {args.tracker_saccades!r}; the recording "
+                         f"{args.file!r} has no tracker events (only EyeLink .asc files do)")
     table_options = {}
     if args.file.lower().endswith(".asc"):
         given = [f for f, v in (("--time-column", args.time_column), ("--columns", args.columns),
@@ -92,13 +100,14 @@ def run(args):
         window=args.window,
         gap_factor=args.gap_factor,
     )
+    if tracker is not None and rec.events is None:
+        raise ValueError(f"--tracker-saccades: got {args.tracker_saccades!r}; the recording "
+                         f"{args.file!r} has no tracker events (only EyeLink .asc files do)")
     table = segment(rec, options)
-    write_movement_table(table, out)
-    if tracker is not None:
-        if rec.events is None:
-            raise ValueError("--tracker-saccades: the recording has no tracker events "
-                             "(only EyeLink .asc files do)")
-        write_movement_table(rec.events.saccade_table(), tracker)
+    with staged_outputs() as stage:  # the tables and their sidecars appear together, or none
+        write_movement_table(table, stage.file(out))
+        if tracker is not None:
+            write_movement_table(rec.events.saccade_table(), stage.file(tracker))
     info = rec.summary(gap_factor=options.gap_factor)
     unit = rec.position_unit or "unit"
     ok = int(table["terminated"].sum())

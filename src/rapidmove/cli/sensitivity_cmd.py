@@ -113,9 +113,10 @@ def run(args):
     from ..analysis.sensitivity import SENSITIVITY_PARAMETERS, resolve_ranges
     from ..errors import ParameterError
     from ..workflows.sensitivity import sensitivity_to_folder
-    from ._outdir import check_output_folder
+    from ._outdir import check_jobs, check_output_folder
     from ._progress import ProgressBar
 
+    check_jobs(args.jobs)  # every flag is checked before anything is written
     out = check_output_folder("--out", args.out)
     ranges = {name: parse_range(name, getattr(args, name)) for name in SENSITIVITY_PARAMETERS
               if getattr(args, name) is not None}

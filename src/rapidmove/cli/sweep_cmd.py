@@ -36,8 +36,10 @@ def run(args):
     from ..model.parameters import PARAMETERS
     from ..workflows.sweep import sweep
     from . import UsageError
+    from ._outdir import check_jobs
     from ._progress import ProgressBar
 
+    check_jobs(args.jobs)  # every flag is checked before anything is written
     out = check_output_path("--out", args.out, TABLE_SUFFIXES)
     given = {name: getattr(args, name) for name in (*PARAMETERS, "pulse_ratio")}
     scaled = args.family == "target-scaled"

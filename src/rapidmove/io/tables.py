@@ -4,6 +4,7 @@ from pathlib import Path
 
 from ..errors import DataError
 from .atomic import atomic_output
+from .inputs import check_input_file
 
 __all__ = ["read_table", "write_table", "TABLE_SUFFIXES"]
 
@@ -25,15 +26,17 @@ def read_table(path):
     """Read a movement table (.csv or .parquet) into a DataFrame."""
     import pandas as pd
 
-    path = Path(path)
-    if not path.is_file():
-        raise DataError(f"{path}: no such file")
+    path = check_input_file(path, "movement table")
     suffix = path.suffix.lower()
     try:
+        table = None
         if suffix == ".parquet":
-            return pd.read_parquet(path)
-        if suffix in (".csv", ".tsv", ".txt"):
-            return pd.read_csv(path, sep="\t" if suffix == ".tsv" else ",")
+            table = pd.read_parquet(path)
+        elif suffix in (".csv", ".tsv", ".txt"):
+            table = pd.read_csv(path, sep="\t" if suffix == ".tsv" else ",")
     except (ValueError, OSError, pd.errors.ParserError) as exc:
         raise DataError(f"{path}: cannot be read as a table ({exc})") from None
+    if table is not None:
+        table.attrs["source"] = path.name  # fit errors name the file
+        return table
     raise DataError(f"{path}: expected a .csv or .parquet movement table")

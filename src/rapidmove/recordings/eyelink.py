@@ -11,7 +11,6 @@ Binocular files (``xl yl pl xr yr pr``) are read one eye at a time.
 """
 
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
@@ -127,7 +126,10 @@ def read_eyelink(path, *, eye: str | None = None) -> Recording:
 
     if eye is not None:
         check_choice("eye", eye, ("left", "right"))
-    path = Path(path)
+    from ..io.inputs import check_input_file
+    from .readers import check_sampling
+
+    path = check_input_file(path, "EyeLink .asc")
     name = path.name
     try:
         text = path.read_text(encoding="utf-8", errors="replace")
@@ -204,6 +206,7 @@ def read_eyelink(path, *, eye: str | None = None) -> Recording:
         blocks.append((open_block, float("nan")))
     if not times:
         raise DataError(f"{name}: no sample lines (time x y pupil) found")
+    check_sampling(name, times)
 
     events = EyeLinkEvents(
         saccades=pd.DataFrame(sacc, columns=[

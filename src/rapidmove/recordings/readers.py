@@ -9,12 +9,12 @@ False); anything else that is not a number is an error naming the file and the l
 import csv
 import math
 import re
-from pathlib import Path
 
 import numpy as np
 
 from .._checks import check_choice
 from ..errors import DataError, ParameterError
+from ..io.inputs import check_input_file
 from .recording import Recording
 
 __all__ = [
@@ -103,7 +103,7 @@ def read_table_recording(path, *, time_column: str | None = None,
     ParameterError
         An option has an invalid value (e.g. an unknown time unit).
     """
-    path = Path(path)
+    path = check_input_file(path)
     name = path.name
     if time_unit is not None:
         check_choice("time_unit", time_unit, tuple(TIME_UNITS))
@@ -138,7 +138,7 @@ def read_table_recording(path, *, time_column: str | None = None,
         units = {split_unit(c)[1] for c in pcols}
         if len(units) > 1:
             raise DataError(f"{name}: position columns {pcols} have different units; "
-                            "give position_unit")
+                            "give position_unit (--position-unit)")
         p_unit = units.pop()
     index = [header.index(tcol)] + [header.index(c) for c in pcols]
 
@@ -161,6 +161,7 @@ def read_table_recording(path, *, time_column: str | None = None,
                 raise DataError(f"{name}: line {lineno}: column {header[k]!r} is infinite")
     if data.shape[0] == 0:
         raise DataError(f"{name}: no samples after the header")
+    check_sampling(name, data[:, 0])
     return Recording(
         t=data[:, 0] * TIME_UNITS[t_unit],
         position=data[:, 1:],
@@ -169,6 +170,16 @@ def read_table_recording(path, *, time_column: str | None = None,
         source=name,
         columns=tuple(split_unit(c)[0] for c in pcols),
     )
+
+
+def check_sampling(name, t):
+    """A DataError unless the samples have at least two distinct finite times (no sampling
+    rate otherwise, and nothing to differentiate)."""
+    t = np.asarray(t, dtype=float)
+    dt = np.diff(t[np.isfinite(t)])
+    if not np.any(dt > 0):
+        raise DataError(f"{name}: {t.size} sample{'s' if t.size != 1 else ''} at fewer than two "
+                        "distinct times; a sampling rate needs at least two")
 
 
 def _is_number(text):
@@ -185,7 +196,7 @@ def _choose_columns(name, header, time_column, position_columns):
         found = [h for h, b in zip(header, bases, strict=True) if b in _TIME_NAMES]
         if len(found) != 1:
             raise DataError(f"{name}: cannot tell which column is time (columns: "
-                            f"{', '.join(header)}); give time_column")
+                            f"{', '.join(header)}); give time_column (--time-column)")
         time_column = found[0]
     elif time_column not in header:
         raise DataError(f"{name}: no column {time_column!r} (columns: {', '.join(header)})")
@@ -196,12 +207,12 @@ def _choose_columns(name, header, time_column, position_columns):
             position_columns = [h for h in header if h != time_column]
             if not 1 <= len(position_columns) <= 3:
                 raise DataError(f"{name}: cannot tell which columns are positions (columns: "
-                                f"{', '.join(header)}); give position_columns")
+                                f"{', '.join(header)}); give position_columns (--columns)")
     else:
         position_columns = list(position_columns)
         if not 1 <= len(position_columns) <= 3:
-            raise ParameterError(f"position_columns: got {position_columns}; expected 1 to 3 "
-                                 "column names")
+            raise ParameterError(f"position_columns (--columns): got {position_columns}; expected "
+                                 "1 to 3 column names")
         for c in position_columns:
             if c not in header:
                 raise DataError(f"{name}: no column {c!r} (columns: {', '.join(header)})")
@@ -218,19 +229,19 @@ def read_recording(path, *, pixels_per_degree: float | None = None, eye: str | N
     """
     from .eyelink import read_eyelink
 
-    path = Path(path)
+    path = check_input_file(path)
     suffix = path.suffix.lower()
-    if not path.is_file():
-        raise DataError(f"{path}: no such file")
     if suffix == ".asc":
-        if table_options:
-            raise ParameterError(f"{', '.join(table_options)}: not used for EyeLink files")
+        given = [k for k, v in table_options.items() if v is not None]
+        if given:
+            raise ParameterError(f"{', '.join(given)}: not used for EyeLink files")
         rec = read_eyelink(path, eye=eye)
     elif suffix in (".csv", ".tsv", ".txt"):
         rec = read_table_recording(path, **table_options)
     else:
-        raise ParameterError(f"FILE: got {str(path)!r}; expected a file ending in "
-                             + ", ".join(RECORDING_SUFFIXES))
+        # no identifier first: the command line would turn it into a flag (FILE is positional)
+        raise DataError(f"{path}: not a recording file type; expected a file ending in "
+                        + ", ".join(RECORDING_SUFFIXES))
     if pixels_per_degree is not None:
         rec = rec.in_degrees(pixels_per_degree)
     return rec

@@ -107,10 +107,11 @@ class SegmentOptions:
             missing = [k for k in ("onset_threshold", "termination_threshold", "min_still")
                        if k not in overrides]
             if missing:
+                flags = ", ".join("--" + k.replace("_", "-") for k in missing)
                 raise ParameterError(
                     f"position_unit: got {unit!r}; defaults exist for 'deg' (eye), 'm', 'cm', "
-                    f"'mm' (hand); for other units give {', '.join(missing)} (or, for screen "
-                    "pixels, pixels_per_degree)"
+                    f"'mm' (hand); for other units give {flags} (in Python: {', '.join(missing)}), "
+                    "or for screen pixels --pixels-per-degree (pixels_per_degree)"
                 )
             base = {}
         base.update(overrides)

@@ -27,18 +27,24 @@ def units_path(path) -> Path:
 
 
 def write_movement_table(table, path) -> Path:
-    """Write ``table`` (.csv or .parquet) and its ``attrs["units"]`` as a sidecar, each
-    atomically (a failed write leaves neither a partial table nor a partial sidecar)."""
+    """Write ``table`` (.csv or .parquet) and its ``attrs["units"]`` as a sidecar, together:
+    both appear, complete, or neither does (a failed write leaves the old ones as they were).
+
+    Called inside :func:`rapidmove.io.staging.staged_outputs`, the pair joins that group.
+    """
+    from ..io.staging import staged_outputs
     from ..io.tables import write_table
 
     path = Path(path)
     units = dict(table.attrs.get("units", {}))
     text = json.dumps(units, indent=1, sort_keys=True) + "\n"
-    with atomic_output(units_path(path), mode="w") as tmp:
-        tmp.write_text(text, encoding="utf-8")
     plain = table.copy()
     plain.attrs = {}  # parquet would store attrs as well; the sidecar is the one source
-    write_table(plain, path)
+    with staged_outputs() as stage:
+        staged = stage.file(path)
+        with atomic_output(units_path(staged), mode="w") as tmp:
+            tmp.write_text(text, encoding="utf-8")
+        write_table(plain, staged)
     return path
 
 

@@ -56,7 +56,7 @@ def dop853_step(x, v, a0, h, c, beta, kappa, p, atol_x, atol_v, rtol):
     sv = atol_v + rtol * max(abs(v), abs(v_new))
     e5 = (e5x / sx) ** 2 + (e5v / sv) ** 2
     e3 = (e3x / sx) ** 2 + (e3v / sv) ** 2
-    if e5 == 0.0 and e3 == 0.0:
+    if e5 == 0.0:  # also when 0.01 * e3 underflows: the norm below would be 0 / 0
         return x_new, v_new, a_new, 0.0
     # SciPy's DOP853 norm: the 5th-order estimate, damped where the 3rd-order one is large.
     err = abs(h) * e5 / math.sqrt((e5 + 0.01 * e3) * 2.0)
@@ -141,7 +141,7 @@ def dop853_step_w(t, x, w, h, c, beta, kappa, q, atol_t, atol_x, rtol):
     sx = atol_x + rtol * max(abs(x), abs(x_new))
     e5 = (e5t / st) ** 2 + (e5x / sx) ** 2
     e3 = (e3t / st) ** 2 + (e3x / sx) ** 2
-    if e5 == 0.0 and e3 == 0.0:
+    if e5 == 0.0:  # also when 0.01 * e3 underflows: the norm below would be 0 / 0
         return t_new, x_new, 0.0
     err = abs(h) * e5 / math.sqrt((e5 + 0.01 * e3) * 2.0)
     return t_new, x_new, err

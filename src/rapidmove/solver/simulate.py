@@ -20,6 +20,12 @@ DEFAULT_HORIZON = 100.0
 DEFAULT_THRESHOLD = 0.005
 #: Step limit of one movement (accepted and rejected steps).
 DEFAULT_MAX_STEPS = 2_000_000
+#: Largest step limit accepted (about four hours of the reference engine, ~15 us a step).
+MAX_STEPS_LIMIT = 1_000_000_000
+#: Most samples of one trajectory. Each costs about one step of the reference engine (~15 us)
+#: and six floats of memory: the limit keeps the sampling pass within the time of the longest
+#: default metric pass (DEFAULT_MAX_STEPS steps, ~30 s) and its arrays below 100 MB.
+MAX_TRAJECTORY_SAMPLES = 2_000_000
 
 _EMPTY = np.empty(0)
 
@@ -30,12 +36,23 @@ def check_solver_options(threshold, rtol, horizon, max_steps):
         check_parameter("threshold", threshold),
         check_real("rtol", rtol, low=1e-15, high=1e-3),
         check_real("horizon", horizon, low=0, low_open=True),
-        check_int("max_steps", max_steps, low=1),
+        check_int("max_steps", check_int("max_steps", max_steps, low=1), low=1, high=MAX_STEPS_LIMIT),
     )
+
+
+def check_samples(sample_interval, until, *, flag="sample_interval", why=""):
+    """Check that a trajectory from 0 to ``until`` at ``sample_interval`` has at most
+    :data:`MAX_TRAJECTORY_SAMPLES` samples, naming ``sample_interval`` and the limit."""
+    smallest = until / (MAX_TRAJECTORY_SAMPLES - 1)
+    if until / sample_interval > MAX_TRAJECTORY_SAMPLES - 1:
+        check_real(flag, sample_interval, low=smallest,
+                   note=f"at most {MAX_TRAJECTORY_SAMPLES} trajectory samples up to t = {until:g} s"
+                   + why)
 
 
 def _sample_grid(movement, sample_interval, until):
     """Uniform samples from 0 to ``until`` plus the exact event points, sorted and unique."""
+    check_samples(sample_interval, until)
     n = int(np.floor(until / sample_interval + 1e-9)) + 1
     grid = np.arange(n) * sample_interval
     events = [until, movement.command.pulse_duration, movement.peak_time, movement.termination_time]
@@ -74,7 +91,10 @@ def simulate(
         Step limit, >= 1 (status ``step_limit`` when reached).
     sample_interval : float, optional
         If given (s, > 0), also return the trajectory sampled at this interval, plus the exact
-        pulse end, peak and termination points.
+        pulse end, peak and termination points. At most :data:`MAX_TRAJECTORY_SAMPLES`
+        (2,000,000) samples: ``until / sample_interval`` is checked before any work when
+        ``until`` is given or the plant is undamped (b = 0: the movement runs to the horizon, or
+        to the pulse end if later), else after the metric pass, before the sampling pass.
     until : float, optional
         End of the sampled trajectory (s, > 0); default 1.5 T_t (at least the stop time).
 
@@ -109,6 +129,13 @@ def simulate(
         sample_interval = check_real("sample_interval", sample_interval, low=0, low_open=True)
     if until is not None:
         until = check_real("until", until, low=0, low_open=True)
+    if sample_interval is not None:
+        # known before the work: the end the caller gave, or the horizon of an undamped plant
+        if until is not None:
+            check_samples(sample_interval, until, why="; the end given by until")
+        elif plant.damping == 0.0:
+            check_samples(sample_interval, max(horizon, command.pulse_duration, sample_interval),
+                          why="; an undamped movement runs to its horizon")
 
     args = (
         plant.mass,

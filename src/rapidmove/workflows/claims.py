@@ -4,6 +4,7 @@ import json
 from pathlib import Path
 
 from ..io.jsonio import write_json
+from ..io.staging import output_folder
 from ..io.tables import write_table
 
 __all__ = ["claims_to_folder", "dimensionless_maps_to_folder", "TYPICAL_COMMAND"]
@@ -22,7 +23,8 @@ def _save(fig, folder, stem):
 def claims_to_folder(out, *, models=None, families=None, engine="batch", jobs=None) -> dict:
     """Run :func:`rapidmove.analysis.claims.claims_table` and write into folder ``out``:
     ``claims.json`` and ``claims.csv`` (one row per model x family), ``claims-movements.csv``,
-    ``claims-figure4``/``claims-figure5`` (panel grids) and ``claims-profiles`` (.png, .svg).
+    ``claims-figure4``/``claims-figure5`` (panel grids) and ``claims-profiles`` (.png, .svg);
+    all together, or (on a failure) nothing (see :mod:`rapidmove.io.staging`).
 
     Returns
     -------
@@ -42,33 +44,35 @@ def claims_to_folder(out, *, models=None, families=None, engine="batch", jobs=No
     summary, movements = claims_table(models, families, engine=engine, jobs=jobs)
     flat = pd.DataFrame([{k: (json.dumps(v) if isinstance(v, list) else v) for k, v in e.items()}
                          for e in summary])
-    write_table(flat, out / "claims.csv")
-    write_table(movements, out / "claims-movements.csv")
-    for relation, stem in (("peak_velocity", "claims-figure4"), ("duration", "claims-figure5")):
-        _save(plot_family_grid(movements, relation, models=list(models)), out, stem)
-    command = PulseStep(**TYPICAL_COMMAND)
-    profiles = []
-    shown = []
-    for spec in models.values():
-        first = simulate(command, spec.plant)
-        mv = simulate(command, spec.plant, sample_interval=first.stop_time / 1000)
-        shown.append(mv)
-        entry = {"model": spec.name, **mv.metrics()}
-        if mv.terminated:
-            entry.update(movement_profile_shape(mv))
-        profiles.append(entry)
-    _save(plot_profiles(shown, labels=[f"{m.name}: {m.description.split(':')[0]}"
-                                       for m in models.values()]), out, "claims-profiles")
-    result = {"models": {m.name: m.description for m in models.values()},
-              "summary": summary, "profiles": profiles}
-    write_json(result, out / "claims.json")
+    with output_folder(out) as folder:
+        write_table(flat, folder / "claims.csv")
+        write_table(movements, folder / "claims-movements.csv")
+        for relation, stem in (("peak_velocity", "claims-figure4"), ("duration", "claims-figure5")):
+            _save(plot_family_grid(movements, relation, models=list(models)), folder, stem)
+        command = PulseStep(**TYPICAL_COMMAND)
+        profiles = []
+        shown = []
+        for spec in models.values():
+            first = simulate(command, spec.plant)
+            mv = simulate(command, spec.plant, sample_interval=first.stop_time / 1000)
+            shown.append(mv)
+            entry = {"model": spec.name, **mv.metrics()}
+            if mv.terminated:
+                entry.update(movement_profile_shape(mv))
+            profiles.append(entry)
+        _save(plot_profiles(shown, labels=[f"{m.name}: {m.description.split(':')[0]}"
+                                           for m in models.values()]), folder, "claims-profiles")
+        result = {"models": {m.name: m.description for m in models.values()},
+                  "summary": summary, "profiles": profiles}
+        write_json(result, folder / "claims.json")
     return result
 
 
 def dimensionless_maps_to_folder(out, models=None, *, axes=None, criteria=None, forms=True,
                                  engine="batch", jobs=None, progress=None, **solver_options) -> dict:
     """The dimensionless map of each model into ``out``: ``<model>-cells.csv``, heat maps of both
-    R^2 (``<model>-linear-r2``, ``<model>-log-r2``, .png and .svg) and ``summary.json``.
+    R^2 (``<model>-linear-r2``, ``<model>-log-r2``, .png and .svg) and ``summary.json``; all
+    together, or (on a failure) nothing (see :mod:`rapidmove.io.staging`).
 
     Parameters
     ----------
@@ -90,27 +94,28 @@ def dimensionless_maps_to_folder(out, models=None, *, axes=None, criteria=None, 
     from ..plots.save import save_figure
 
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
     models = MODELS if models is None else models
     spec = dict(DEFAULT_DIMENSIONLESS_MAP, **(axes or {}))
     values = {name: parse_values(name, text) for name, text in spec.items()}
     result = {"axes": spec, "models": {}}
-    for model in models.values():
-        cells, _mv, scales = dimensionless_map(model.plant, criteria=criteria, forms=forms,
-                                               engine=engine, jobs=jobs, progress=progress,
-                                               **values, **solver_options)
-        write_table(cells, out / f"{model.name}-cells.csv")
-        for column, kind in (("linear_r2", "linear-r2"), ("log_r2", "log-r2")):
-            ax = plot_map(cells, column, x="d_omega", y="xs_over_dstar",
-                          xlabel=r"pulse duration $d\,\omega$ (dimensionless, $\omega=\sqrt{k/m}$)",
-                          ylabel=r"step amplitude $X_s / D^*$ (dimensionless)",
-                          title=f"{model.name}: p = {scales.exponent:g}, "
-                                f"$\\Pi$ = {scales.pi:.3g} (any plant with these)",
-                          boundary=1.0)
-            for suffix in (".png", ".svg"):
-                save_figure(ax.figure, out / f"{model.name}-{kind}{suffix}")
-        result["models"][model.name] = {"description": model.description,
-                                        "scales": scales.to_dict(),
-                                        "summary": map_summary(cells, criteria)}
-    write_json(result, out / "summary.json")
+    with output_folder(out) as folder:
+        for model in models.values():
+            cells, _mv, scales = dimensionless_map(model.plant, criteria=criteria, forms=forms,
+                                                   engine=engine, jobs=jobs, progress=progress,
+                                                   **values, **solver_options)
+            write_table(cells, folder / f"{model.name}-cells.csv")
+            for column, kind in (("linear_r2", "linear-r2"), ("log_r2", "log-r2")):
+                ax = plot_map(cells, column, x="d_omega", y="xs_over_dstar",
+                              xlabel=r"pulse duration $d\,\omega$ (dimensionless, "
+                                     r"$\omega=\sqrt{k/m}$)",
+                              ylabel=r"step amplitude $X_s / D^*$ (dimensionless)",
+                              title=f"{model.name}: p = {scales.exponent:g}, "
+                                    f"$\\Pi$ = {scales.pi:.3g} (any plant with these)",
+                              boundary=1.0)
+                for suffix in (".png", ".svg"):
+                    save_figure(ax.figure, folder / f"{model.name}-{kind}{suffix}")
+            result["models"][model.name] = {"description": model.description,
+                                            "scales": scales.to_dict(),
+                                            "summary": map_summary(cells, criteria)}
+        write_json(result, folder / "summary.json")
     return result

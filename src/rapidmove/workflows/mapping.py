@@ -23,6 +23,10 @@ def family_map_to_folder(out, family, axes, values, *, criteria=None, plant=None
     ``map-linear-r2``/``map-log-r2`` heat maps (.png, .svg) and ``summary.json`` into the folder
     ``out``; return the summary.
 
+    The folder is written all at once when everything succeeded (see
+    :mod:`rapidmove.io.staging`: a new folder appears complete; into one that exists the files
+    are merged, the others in it left as they are); a failure leaves it as it was.
+
     Parameters
     ----------
     family : str
@@ -32,6 +36,7 @@ def family_map_to_folder(out, family, axes, values, *, criteria=None, plant=None
     values : array-like
         The varied parameter's values swept in each cell.
     """
+    from ..io.staging import output_folder
     from ..model import Plant
     from ..model.scales import plant_scales
     from ..plots.map import plot_map
@@ -39,7 +44,6 @@ def family_map_to_folder(out, family, axes, values, *, criteria=None, plant=None
 
     fam = get_family(family)
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
     criteria = criteria or MapCriteria()
     cells, _movements = family_map(fam, axes, values, criteria=criteria, plant=plant, **options)
     boundary = None
@@ -49,18 +53,20 @@ def family_map_to_folder(out, family, axes, values, *, criteria=None, plant=None
         cells.insert(len(axes), "xs_over_dstar", cells["step_amplitude"] / scales.sticking_distance)
         boundary = scales.sticking_distance if list(axes)[1] == "step_amplitude" else None
     cells = cells.rename(columns={"n_fitted": "n_direct"})
-    write_table(cells, out / "map.csv")
-    x, y = list(axes)
-    for column, name in (("linear_r2", "map-linear-r2"), ("log_r2", "map-log-r2")):
-        relation = "peak velocity vs amplitude" if column == "linear_r2" else "duration vs ln amplitude"
-        ax = plot_map(cells, column, x=x, y=y, xlabel=AXIS_LABELS[x], ylabel=AXIS_LABELS[y],
-                      boundary=boundary, min_r2=criteria.min_r2, title=f"{fam.label}: {relation}")
-        for suffix in (".png", ".svg"):
-            save_figure(ax.figure, out / f"{name}{suffix}")
     summary = map_summary(cells, criteria)
     summary["family"] = fam.name
     summary[f"{fam.varied}_sweep"] = [float(min(values)), float(max(values)), len(values)]
-    write_json(summary, out / "summary.json")
+    x, y = list(axes)
+    with output_folder(out) as folder:
+        write_table(cells, folder / "map.csv")
+        for column, name in (("linear_r2", "map-linear-r2"), ("log_r2", "map-log-r2")):
+            relation = ("peak velocity vs amplitude" if column == "linear_r2"
+                        else "duration vs ln amplitude")
+            ax = plot_map(cells, column, x=x, y=y, xlabel=AXIS_LABELS[x], ylabel=AXIS_LABELS[y],
+                          boundary=boundary, min_r2=criteria.min_r2, title=f"{fam.label}: {relation}")
+            for suffix in (".png", ".svg"):
+                save_figure(ax.figure, folder / f"{name}{suffix}")
+        write_json(summary, folder / "summary.json")
     return summary
 
 

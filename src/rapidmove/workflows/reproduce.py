@@ -9,6 +9,7 @@ from ..analysis.fits import fit_main_sequence
 from ..analysis.grid import parse_values
 from ..analysis.mapping import DEFAULT_MAP
 from ..io.jsonio import write_json
+from ..io.staging import output_folder
 from ..io.tables import write_table
 from ..model import Plant, PulseStep
 from ..solver import simulate
@@ -73,16 +74,31 @@ def reproduce(out, *, engine="batch", jobs=None, map_spec=None, dimensionless_sp
     -------
     dict
         The headline numbers: fits, forms, claims, maps, sensitivity summary, timings.
+
+    Notes
+    -----
+    The folder is written all at once at the end (see :mod:`rapidmove.io.staging`): a new
+    folder appears complete; into one that exists the files of this run are merged, the
+    others in it left as they are. A failure, an interrupt or SIGTERM leaves it as it was.
     """
+    t0 = time.perf_counter()
+    out = Path(out)
+    with output_folder(out) as folder:
+        result = _reproduce(folder, t0, engine=engine, jobs=jobs, map_spec=map_spec,
+                            dimensionless_spec=dimensionless_spec, sensitivity_n=sensitivity_n,
+                            families=families, progress=progress)
+    return result
+
+
+def _reproduce(out, t0, *, engine, jobs, map_spec, dimensionless_spec, sensitivity_n, families,
+               progress):
+    """The body of :func:`reproduce`, writing into the (temporary) folder ``out``."""
     from ..analysis.forms import fit_forms
     from ..plots import plot_command, plot_movement, save_figure
     from .claims import claims_to_folder, dimensionless_maps_to_folder
     from .report import write_report
     from .sensitivity import sensitivity_to_folder
 
-    t0 = time.perf_counter()
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
     plant = Plant(**SCENARIO["plant"])
     typical = PulseStep(**SCENARIO["typical"])
     for name, ax in (("figure2", plot_command(typical)),):
@@ -103,7 +119,7 @@ def reproduce(out, *, engine="batch", jobs=None, map_spec=None, dimensionless_sp
         timings[name] = time.perf_counter() - start
 
     t = time.perf_counter()
-    claims = claims_to_folder(_folder(out / "claims"), families=families, engine=engine, jobs=jobs)
+    claims = claims_to_folder(out / "claims", families=families, engine=engine, jobs=jobs)
     lap("claims", t)
     t = time.perf_counter()
     maps = dimensionless_maps_to_folder(out / "dimensionless", axes=dimensionless_spec,
@@ -116,7 +132,7 @@ def reproduce(out, *, engine="batch", jobs=None, map_spec=None, dimensionless_sp
                             axes["pulse_amplitude"], engine=engine, jobs=jobs, progress=progress)
     lap("map", t)
     t = time.perf_counter()
-    sensitivity = sensitivity_to_folder(_folder(out / "sensitivity"), n=sensitivity_n, seed=0,
+    sensitivity = sensitivity_to_folder(out / "sensitivity", n=sensitivity_n, seed=0,
                                         engine=engine, jobs=jobs, progress=progress)
     lap("sensitivity", t)
     result = {"movement": movement, "typical": movement.metrics(), "amplitude_fits": amp_fits,
@@ -126,8 +142,3 @@ def reproduce(out, *, engine="batch", jobs=None, map_spec=None, dimensionless_sp
     result["seconds"] = time.perf_counter() - t0
     write_report(out / "report.md", result)
     return result
-
-
-def _folder(path):
-    path.mkdir(parents=True, exist_ok=True)
-    return path

@@ -21,7 +21,7 @@ def sensitivity_to_folder(out, *, n=256, seed=0, ranges=None, pulse_amplitudes=N
     Parameters
     ----------
     out : path
-        The folder (created if needed, only once everything has been computed).
+        The folder (created if needed, only once everything has been written).
     n, seed, ranges, pulse_amplitudes, scale, engine, jobs, progress, criteria, **solver_options
         As for :func:`~rapidmove.analysis.sensitivity.main_sequence_sensitivity`.
     oat : bool
@@ -36,12 +36,13 @@ def sensitivity_to_folder(out, *, n=256, seed=0, ranges=None, pulse_amplitudes=N
 
     Notes
     -----
-    Files written, each atomically (a failure leaves no partial file): ``sobol.csv`` (the
-    indices table), ``oat.csv``, ``sensitivity.json``, ``sensitivity.png`` and ``.svg``. Files
-    of an earlier run that this one does not write (``oat.csv`` with ``oat=False``) are left
-    as they are.
+    Files written, all together once everything has been computed and written (a failure leaves
+    the folder as it was, see :mod:`rapidmove.io.staging`): ``sobol.csv`` (the indices table),
+    ``oat.csv``, ``sensitivity.json``, ``sensitivity.png`` and ``.svg``. Files of an earlier run
+    that this one does not write (``oat.csv`` with ``oat=False``) are left as they are.
     """
     from ..analysis.sensitivity import OUTPUTS, main_sequence_sensitivity, one_at_a_time
+    from ..io.staging import output_folder
     from ..plots.save import save_figure
     from ..plots.sensitivity import plot_sensitivity
 
@@ -66,11 +67,11 @@ def sensitivity_to_folder(out, *, n=256, seed=0, ranges=None, pulse_amplitudes=N
                          **{k: float(base[k]) if math.isfinite(base[k]) else None for k in OUTPUTS}},
             "factors": sorted({float(f) for f in table["factor"].iloc[1:]}),
         }
-    out.mkdir(parents=True, exist_ok=True)
-    write_table(result.indices, out / "sobol.csv")
-    if table is not None:
-        write_table(table, out / "oat.csv")
-    for suffix in (".png", ".svg"):
-        save_figure(fig, out / f"sensitivity{suffix}")
-    write_json(summary, out / "sensitivity.json")
+    with output_folder(out) as folder:
+        write_table(result.indices, folder / "sobol.csv")
+        if table is not None:
+            write_table(table, folder / "oat.csv")
+        for suffix in (".png", ".svg"):
+            save_figure(fig, folder / f"sensitivity{suffix}")
+        write_json(summary, folder / "sensitivity.json")
     return summary

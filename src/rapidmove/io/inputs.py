@@ -1,0 +1,31 @@
+"""Input files: a readable regular file, or one line saying what the path is instead."""
+
+from pathlib import Path
+
+from ..errors import DataError
+
+__all__ = ["check_input_file"]
+
+
+def check_input_file(path, what="recording"):
+    """``path`` as a Path after checking it names a readable regular file; the DataError says
+    what it is instead (missing, a directory, a FIFO or device)."""
+    import os
+    import stat
+
+    if path is None or not isinstance(path, (str, bytes, os.PathLike)):
+        raise TypeError(f"path: expected the {what} file's path (str or os.PathLike), got "
+                        f"{type(path).__name__}")
+    path = Path(os.fsdecode(path))
+    try:
+        mode = path.stat().st_mode
+    except FileNotFoundError:
+        raise DataError(f"{path}: no such file") from None
+    except OSError as exc:
+        raise DataError(f"{path}: cannot be read ({exc.strerror or exc})") from None
+    if stat.S_ISDIR(mode):
+        raise DataError(f"{path}: is a directory; expected a {what} file")
+    if not stat.S_ISREG(mode):
+        kind = "a FIFO (named pipe)" if stat.S_ISFIFO(mode) else "not a regular file"
+        raise DataError(f"{path}: is {kind}; expected a {what} file")
+    return path
