@@ -7,6 +7,7 @@ worst errors against them that the tests measured are printed in the terminal su
 
 import contextlib
 import math
+import os
 import signal
 
 import pytest
@@ -46,6 +47,19 @@ def params(**overrides):
         raise KeyError(f"not a parameter: {sorted(unknown)}")
     out = dict(DEFAULT_PLANT, **TYPICAL_COMMAND, threshold=DEFAULT_THRESHOLD)
     out.update({k: float(v) for k, v in overrides.items()})
+    return out
+
+
+def tree(folder):
+    """Every file under ``folder`` (hidden ones too) -> its bytes; every folder -> None."""
+    out = {}
+    for here, dirs, files in os.walk(folder):
+        for d in dirs:
+            out[os.path.relpath(os.path.join(here, d), folder)] = None
+        for f in files:
+            path = os.path.join(here, f)
+            with open(path, "rb") as fh:
+                out[os.path.relpath(path, folder)] = fh.read()
     return out
 
 

@@ -10,6 +10,7 @@ import sys
 import numpy as np
 import pandas as pd
 import pytest
+from conftest import tree
 from matplotlib.figure import Figure
 
 import rapidmove
@@ -22,19 +23,6 @@ SMALL_SWEEP = ["--pulse-amplitude", "0.05,0.1", "--engine", "reference", "--quie
 LONG = "n" * 300
 ROOT_LINUX = pytest.mark.skipif(not sys.platform.startswith("linux") or os.geteuid() != 0,
                                 reason="os.access says yes under /proc and /sys only to root on Linux")
-
-
-def tree(folder):
-    """Every file under ``folder`` (hidden ones too) -> its bytes; every folder -> None."""
-    out = {}
-    for here, dirs, files in os.walk(folder):
-        for d in dirs:
-            out[os.path.relpath(os.path.join(here, d), folder)] = None
-        for f in files:
-            path = os.path.join(here, f)
-            with open(path, "rb") as fh:
-                out[os.path.relpath(path, folder)] = fh.read()
-    return out
 
 
 def one_line_error(capsys, *words):

@@ -6,6 +6,7 @@ import subprocess
 import sys
 
 import pytest
+from conftest import tree
 
 from rapidmove.errors import OutputError
 from rapidmove.io.atomic import atomic_output, check_output_folder, check_output_path, remove_stale
@@ -17,19 +18,6 @@ def dead_pid():
     done = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], check=True,
                           capture_output=True, text=True)
     return int(done.stdout)
-
-
-def tree(folder):
-    """Every file under ``folder`` (hidden ones too) -> its bytes; every folder -> None."""
-    out = {}
-    for here, dirs, files in os.walk(folder):
-        for d in dirs:
-            out[os.path.relpath(os.path.join(here, d), folder)] = None
-        for f in files:
-            path = os.path.join(here, f)
-            with open(path, "rb") as fh:
-                out[os.path.relpath(path, folder)] = fh.read()
-    return out
 
 
 def test_temporary_is_named_after_the_output_and_the_process(tmp_path):
