@@ -18,7 +18,7 @@ def claims():
 
 
 def test_summary_counts_and_fits_match_the_movements(claims):
-    summary, movements = claims
+    summary, movements, _fits = claims
     assert len(summary) == 3 * 2
     for e in summary:
         rows = movements[(movements["model"] == e["model"]) & (movements["family"] == e["family"])]
@@ -41,7 +41,7 @@ def test_summary_counts_and_fits_match_the_movements(claims):
 
 
 def test_the_null_model_shows_both_relations_under_target_scaled_commands(claims):
-    summary, _ = claims
+    summary, _movements, _fits = claims
     null = next(e for e in summary if e["model"] == "critically-damped" and e["family"] == "target-scaled")
     paper = next(e for e in summary if e["model"] == "power-law" and e["family"] == "target-scaled")
     # a linear plant decaying exponentially reaches a fixed speed threshold after tau ln(A/thr) + c
@@ -53,7 +53,7 @@ def test_the_null_model_shows_both_relations_under_target_scaled_commands(claims
 
 
 def test_paper_plant_peaks_at_the_pulse_end(claims):
-    summary, movements = claims
+    summary, movements, _fits = claims
     e = next(e for e in summary if e["model"] == "power-law" and e["family"] == "pulse-amplitude")
     assert e["fraction_peak_at_pulse_end"] == 1.0
     rows = movements[(movements["model"] == "power-law") & movements["terminated"]]

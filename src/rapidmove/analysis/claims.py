@@ -19,7 +19,7 @@ from .cells import MapCriteria, fit_cells, simulate_cells
 from .families import get_family
 
 __all__ = ["ModelSpec", "MODELS", "FamilySpec", "DEFAULT_FAMILIES", "family_movements",
-           "claims_table"]
+           "ranked_forms", "claims_table"]
 
 
 @dataclass(frozen=True)
@@ -95,14 +95,30 @@ def family_movements(spec: FamilySpec, models=None, *, threshold=0.005, engine="
     return table
 
 
-def _summarise(rows, fitted_all, fitted_direct, shapes):
+def ranked_forms(rows) -> dict:
+    """The competing forms fitted to the terminated movements of ``rows`` (non-zero amplitude),
+    ranked by AICc: ``{relation: [FormFit, ...]}`` with the fits that succeeded (empty lists
+    with fewer than 3 such movements)."""
     from .fits import usable_rows
-    from .forms import PAPER_FORMS, compare_forms
+    from .forms import RELATIONS, compare_forms
+
+    keep = usable_rows(rows)
+    amp = np.abs(rows["amplitude"].to_numpy(float)[keep])
+    out = {}
+    for relation in RELATIONS:
+        y = rows[relation].to_numpy(float)[keep]
+        out[relation] = ([f for f in compare_forms(amp, y, relation) if f.ok]
+                         if amp.size >= 3 else [])
+    return out
+
+
+def _summarise(rows, ranked, fitted_all, fitted_direct, shapes):
+    from .fits import usable_rows
+    from .forms import PAPER_FORMS, RELATIONS
 
     out = {}
     term = rows[rows["terminated"].to_numpy(bool)]
-    keep = usable_rows(rows)
-    amp = np.abs(rows["amplitude"].to_numpy(float)[keep])
+    amp = np.abs(rows["amplitude"].to_numpy(float)[usable_rows(rows)])
     out["n_movements"] = len(rows)
     out["n_started"] = int((rows["status"] != "below_threshold").sum())
     out["n_terminated"] = len(term)
@@ -114,15 +130,14 @@ def _summarise(rows, fitted_all, fitted_direct, shapes):
     landing = np.abs(term["termination_position"] - term["step_amplitude"]).to_numpy(float)
     out["landing_error_median_m"] = float(np.median(landing)) if landing.size else None
     out["landing_error_max_m"] = float(landing.max()) if landing.size else None
-    for relation, column in (("peak_velocity", "peak_velocity"), ("duration", "duration")):
-        y = rows[column].to_numpy(float)[keep]
-        ranked = [f for f in compare_forms(amp, y, relation) if f.ok] if amp.size >= 3 else []
-        paper = [f for f in ranked if f.form == PAPER_FORMS[relation]]
-        out[f"{relation}_best_form"] = ranked[0].form if ranked else None
-        out[f"{relation}_forms_by_aicc"] = [f.form for f in ranked]
+    for relation in RELATIONS:
+        fits = ranked[relation]
+        paper = [f for f in fits if f.form == PAPER_FORMS[relation]]
+        out[f"{relation}_best_form"] = fits[0].form if fits else None
+        out[f"{relation}_forms_by_aicc"] = [f.form for f in fits]
         out[f"{relation}_paper_r2"] = paper[0].r2 if paper else None
         out[f"{relation}_paper_delta_aicc"] = paper[0].delta_aicc if paper else None
-        out[f"{relation}_best_r2"] = ranked[0].r2 if ranked else None
+        out[f"{relation}_best_r2"] = fits[0].r2 if fits else None
     out["direct_linear_r2"] = _none_if_nan(fitted_direct["linear_r2"])
     out["direct_log_r2"] = _none_if_nan(fitted_direct["log_r2"])
     out["all_linear_r2"] = _none_if_nan(fitted_all["linear_r2"])
@@ -163,6 +178,9 @@ def claims_table(models=None, families=None, *, threshold=0.005, profile_samples
         One entry per model x family (see the module docstring; units in the key names).
     movements : pandas.DataFrame
         Every movement, with ``model``, ``family``, ``time_to_peak_fraction`` and ``skewness``.
+    fits : dict
+        ``{(model, family): {relation: [FormFit, ...]}}``: the ranked forms behind the summary
+        (see :func:`ranked_forms`), for figures.
     """
     import pandas as pd
 
@@ -173,7 +191,7 @@ def claims_table(models=None, families=None, *, threshold=0.005, profile_samples
     # the paper's forms are fitted to every terminated movement, reversals included, and to
     # the direct ones alone; a line needs 3 rows over amplitudes that differ by at least 3x
     loose = MapCriteria(min_movements=3, min_amplitude_ratio=1.0)
-    summary, tables = [], []
+    summary, tables, fits = [], [], {}
     for spec in families.values():
         table = family_movements(spec, models, threshold=threshold, engine=engine, jobs=jobs,
                                  **solver_options)
@@ -184,7 +202,9 @@ def claims_table(models=None, families=None, *, threshold=0.005, profile_samples
         for i, name in enumerate(models):
             rows = table[table["cell"] == i]
             entry = {"model": name, "family": spec.family, "range": spec.range_text}
-            entry.update(_summarise(rows, fit_all.iloc[i], fit_direct.iloc[i], rows))
+            fits[name, spec.family] = ranked_forms(rows)
+            entry.update(_summarise(rows, fits[name, spec.family], fit_all.iloc[i],
+                                    fit_direct.iloc[i], rows))
             summary.append(entry)
         tables.append(table.drop(columns="cell"))
-    return summary, pd.concat(tables, ignore_index=True)
+    return summary, pd.concat(tables, ignore_index=True), fits

@@ -10,7 +10,7 @@ _RELATIONS = {
 }
 
 
-def plot_family_grid(movements, relation="peak_velocity", *, models=None, families=None,
+def plot_family_grid(movements, fits, relation="peak_velocity", *, models=None, families=None,
                      title=None):
     """Paper Fig. 4 (or 5) for every model x command family, with the paper's and the best form.
 
@@ -19,6 +19,9 @@ def plot_family_grid(movements, relation="peak_velocity", *, models=None, famili
     movements : pandas.DataFrame
         The movements of :func:`rapidmove.analysis.claims.claims_table` (columns ``model``,
         ``family``, the parameters and results; SI units).
+    fits : dict
+        ``{(model, family): {relation: [FormFit, ...]}}``, the ranked forms of each panel (the
+        third result of ``claims_table``).
     relation : {"peak_velocity", "duration"}
     models, families : sequence of str, optional
         Rows and columns of the grid, in order; default as they appear in ``movements``.
@@ -36,7 +39,7 @@ def plot_family_grid(movements, relation="peak_velocity", *, models=None, famili
 
     from ..analysis.families import get_family
     from ..analysis.fits import usable_rows
-    from ..analysis.forms import PAPER_FORMS, compare_forms
+    from ..analysis.forms import PAPER_FORMS
 
     models = list(dict.fromkeys(movements["model"])) if models is None else list(models)
     families = list(dict.fromkeys(movements["family"])) if families is None else list(families)
@@ -54,20 +57,20 @@ def plot_family_grid(movements, relation="peak_velocity", *, models=None, famili
             ax.plot(amp[direct], y[direct], "o", ms=3.5, color="C0", label="direct")
             ax.plot(amp[~direct], y[~direct], "o", ms=3.5, mfc="none", color="C0",
                     label="with reversals")
-            if amp.size >= 3 and np.ptp(amp) > 0:
-                ranked = [f for f in compare_forms(amp, y, relation) if f.ok]
+            ranked = fits.get((model, family), {}).get(relation, [])
+            if ranked:
                 grid = np.linspace(amp.min(), amp.max(), 200)
                 for fit in ranked:
                     if fit.form == PAPER_FORMS[relation]:
                         ax.plot(grid, fit.predict(grid), "-", color="C3", lw=1.2,
                                 label=f"paper ({fit.form}) $R^2$={fit.r2:.3f}, "
                                       f"$\\Delta$AICc={fit.delta_aicc:.1f}")
-                if ranked and ranked[0].form != PAPER_FORMS[relation]:
+                if ranked[0].form != PAPER_FORMS[relation]:
                     best = ranked[0]
                     ax.plot(grid, best.predict(grid), "--", color="k", lw=1.0,
                             label=f"best: {best.form} $R^2$={best.r2:.3f}")
             else:
-                ax.text(0.5, 0.5, "fewer than 3 terminated\nmovements", ha="center",
+                ax.text(0.5, 0.5, "no form fitted\n(too few terminated movements)", ha="center",
                         va="center", transform=ax.transAxes, fontsize="small")
             if i == 0:
                 ax.set_title(get_family(family).label, fontsize="medium")

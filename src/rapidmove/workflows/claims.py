@@ -41,14 +41,14 @@ def claims_to_folder(out, *, models=None, families=None, engine="batch", jobs=No
 
     out = Path(out)
     models = MODELS if models is None else models
-    summary, movements = claims_table(models, families, engine=engine, jobs=jobs)
+    summary, movements, fits = claims_table(models, families, engine=engine, jobs=jobs)
     flat = pd.DataFrame([{k: (json.dumps(v) if isinstance(v, list) else v) for k, v in e.items()}
                          for e in summary])
     with output_folder(out) as folder:
         write_table(flat, folder / "claims.csv")
         write_table(movements, folder / "claims-movements.csv")
         for relation, stem in (("peak_velocity", "claims-figure4"), ("duration", "claims-figure5")):
-            _save(plot_family_grid(movements, relation, models=list(models)), folder, stem)
+            _save(plot_family_grid(movements, fits, relation, models=list(models)), folder, stem)
         command = PulseStep(**TYPICAL_COMMAND)
         profiles = []
         shown = []
