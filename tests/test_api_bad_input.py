@@ -152,7 +152,7 @@ def test_directory_and_fifo_are_named_as_such(tmp_path, capsys):
 
 def _segment_flags():
     parser = build_parser()
-    sub = next(a for a in parser._actions if a.dest == "command")
+    sub = next(a for a in parser._actions if a.dest == "subcommand")
     return {opt for action in sub.choices["segment"]._actions for opt in action.option_strings}
 
 

@@ -170,17 +170,18 @@ def test_batch_memory_grows_with_the_batch_only():
     import tracemalloc
 
     from rapidmove.batch.compiled import run_compiled
-    from rapidmove.batch.inputs import movement_parameters
+    from rapidmove.batch.inputs import kernel_inputs, movement_parameters
 
     rng = np.random.default_rng(11)
     n = 200_000
     cols = movement_parameters({"pulse_amplitude": rng.uniform(0.02, 0.1, n),
                                 "pulse_duration": 0.1, "step_amplitude": 0.02})
     options = dict(rtol=1e-6, horizon=100.0, max_steps=10**6, jobs=2)
-    run_compiled({k: v[:10] for k, v in cols.items()}, **options)  # compile or load first
+    run_compiled(kernel_inputs({k: v[:10] for k, v in cols.items()}), **options)  # compile or load first
+    inputs = kernel_inputs(cols)  # the kernel's own inputs, built before the run
     tracemalloc.start()
     try:
-        run_compiled(cols, **options)
+        run_compiled(inputs, **options)
         _, peak = tracemalloc.get_traced_memory()
     finally:
         tracemalloc.stop()
@@ -194,10 +195,10 @@ _CHILD = textwrap.dedent(
     import numpy as np
     t0 = time.perf_counter()
     from rapidmove.batch.compiled import compiled_kernel, run_compiled
-    from rapidmove.batch.inputs import movement_parameters
+    from rapidmove.batch.inputs import kernel_inputs, movement_parameters
     cols = movement_parameters({"pulse_amplitude": np.array([0.1, 0.2]), "pulse_duration": 0.1,
                                 "step_amplitude": 0.02})
-    run_compiled(cols, rtol=1e-10, horizon=100.0, max_steps=10**6, jobs=1)
+    run_compiled(kernel_inputs(cols), rtol=1e-10, horizon=100.0, max_steps=10**6, jobs=1)
     driver = compiled_kernel()["run_chunk"]
     print(json.dumps({"seconds": time.perf_counter() - t0,
                       "hits": sum(driver.stats.cache_hits.values()),

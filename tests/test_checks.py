@@ -117,7 +117,7 @@ def test_bad_simulate_option(option, value, message):
 
 
 def test_simulate_argument_types():
-    with pytest.raises(TypeError, match="command: expected a PulseStep"):
+    with pytest.raises(TypeError, match="command: expected a command"):
         simulate((0.1, 0.1, 0.02))
     with pytest.raises(TypeError, match="plant: expected a Plant"):
         simulate(_COMMAND, {"mass": 1.0})

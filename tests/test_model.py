@@ -14,7 +14,9 @@ from rapidmove.solver import PARAMETER_COLUMNS, RESULT_COLUMNS, UNITS, simulate
 
 def test_plant_defaults_are_the_papers():
     plant = Plant()
-    assert dataclasses.asdict(plant) == DEFAULT_PLANT
+    assert plant.parameters() == DEFAULT_PLANT
+    assert {k: v for k, v in dataclasses.asdict(plant).items() if k in DEFAULT_PLANT} == DEFAULT_PLANT
+    assert plant.damping_law == "power"
     assert plant.natural_frequency == pytest.approx(math.sqrt(60.0))
 
 
@@ -103,8 +105,8 @@ def test_pulse_step_accepts_any_sign_and_zero():
 
 
 def test_parameter_table():
-    assert tuple(PARAMETERS) == PARAMETER_NAMES == PARAMETER_COLUMNS
-    defaults = {name: spec.default for name, spec in PARAMETERS.items()}
+    assert tuple(n for n in PARAMETERS if n in PARAMETER_NAMES) == PARAMETER_NAMES == PARAMETER_COLUMNS
+    defaults = {name: spec.default for name, spec in PARAMETERS.items() if name in PARAMETER_NAMES}
     assert defaults == {**DEFAULT_PLANT, "pulse_amplitude": None, "pulse_duration": None,
                         "step_amplitude": None, "threshold": DEFAULT_THRESHOLD}
     for name, spec in PARAMETERS.items():

@@ -80,13 +80,16 @@ def test_workers_die_with_the_parent(tmp_path, sig):
 def test_an_error_in_the_parent_stops_the_workers():
     import numpy as np
 
+    from rapidmove.batch.inputs import kernel_inputs, movement_parameters
     from rapidmove.batch.reference import (
         _CHUNK,  # noqa: F401  (the chunking is the engine's)
         _run_in_processes,
     )
 
-    block = np.tile([1.0, 4.0, 60.0, 0.2, 0.1, 0.1, 0.02, 0.005], (64, 1))
-    tasks = [(block, 1e-10, 100.0, 2_000_000)] * 40  # ~0.5 s a task
+    cols = movement_parameters({"pulse_amplitude": np.full(64, 0.1), "pulse_duration": 0.1,
+                                "step_amplitude": 0.02})
+    inputs = kernel_inputs(cols)
+    tasks = [(inputs.damping_law, *inputs[1:], 1e-10, 100.0, 2_000_000)] * 40  # ~0.5 s a task
     before = set(_children(os.getpid()))
     gen = _run_in_processes(tasks, 2)
     next(gen)

@@ -3,7 +3,8 @@
 * ``reference``: the core kernel as plain Python, one movement at a time, spread over processes.
 * ``batch``: the same kernel compiled by numba, all movements in parallel threads.
 
-Both return the same columns: the eight parameters, then the result columns of ``simulate``.
+Both return the same columns: the model's parameters (the paper's eight for the power law under
+a pulse-step), then the result columns of ``simulate``.
 """
 
 import os
@@ -11,9 +12,11 @@ import os
 import numpy as np
 
 from .._checks import check_choice, check_int
-from ..solver.result import PARAMETER_COLUMNS, Status
+from ..model.columns import check_shape, is_paper_model, model_parameters
+from ..model.laws import DEFAULT_LAW, check_law
+from ..solver.result import Status
 from ..solver.simulate import DEFAULT_HORIZON, DEFAULT_MAX_STEPS, DEFAULT_RTOL, check_solver_options
-from .inputs import movement_parameters
+from .inputs import kernel_inputs, movement_parameters
 
 __all__ = ["run_movements", "ENGINES", "results_frame"]
 
@@ -24,6 +27,8 @@ MAX_JOBS = 256
 def run_movements(
     params,
     *,
+    damping_law: str = DEFAULT_LAW,
+    command: str = "pulse-step",
     engine: str = "batch",
     rtol: float = DEFAULT_RTOL,
     horizon: float = DEFAULT_HORIZON,
@@ -36,9 +41,14 @@ def run_movements(
     Parameters
     ----------
     params : mapping or pandas.DataFrame
-        The eight parameter columns (arrays of one length, or scalars); see
+        The parameter columns of the model (arrays of one length, or scalars); see
         :func:`movement_parameters`: real numbers only, within the magnitude limits of
         :mod:`rapidmove.model.parameters`; unknown keys and masked entries are errors.
+    damping_law : {"power", "hill", "power-linear"}
+        The damping law of every movement (:mod:`rapidmove.model.laws`); default the paper's.
+    command : {"pulse-step", "triphasic", "ramp"}
+        The command shape of every movement (:mod:`rapidmove.model.commands`); its parameters
+        are columns of ``params``.
     engine : {"batch", "reference"}
         ``batch`` (compiled, default) or ``reference`` (plain Python).
     rtol, horizon, max_steps
@@ -52,38 +62,48 @@ def run_movements(
     Returns
     -------
     pandas.DataFrame
-        Columns: the eight parameters, ``peak_velocity`` (m/s), ``peak_time`` (s),
+        Columns: ``damping_law`` and ``command`` (categorical; only for a model other than the
+        paper's), the parameters, ``peak_velocity`` (m/s), ``peak_time`` (s),
         ``termination_time`` (s), ``termination_position`` (m), ``amplitude`` (m),
         ``duration`` (s), ``reversals`` (nullable int), ``terminated`` (bool), ``status``.
     """
+    check_law(damping_law)
+    check_shape(command)
     check_choice("engine", engine, ENGINES)
     _threshold, rtol, horizon, max_steps = check_solver_options(0.005, rtol, horizon, max_steps)
     jobs = (os.cpu_count() or 1) if jobs is None else check_int("jobs", jobs, low=1, high=MAX_JOBS)
     if progress is not None and not callable(progress):
         raise TypeError(f"progress: expected a callable progress(done, total), got "
                         f"{type(progress).__name__}")
-    cols = movement_parameters(params)
+    cols = movement_parameters(params, damping_law=damping_law, command=command)
+    inputs = kernel_inputs(cols, damping_law=damping_law, command=command)
     if engine == "batch":
         from .compiled import run_compiled
 
-        raw = run_compiled(cols, rtol=rtol, horizon=horizon, max_steps=max_steps, jobs=jobs,
+        raw = run_compiled(inputs, rtol=rtol, horizon=horizon, max_steps=max_steps, jobs=jobs,
                            progress=progress)
     else:
         from .reference import run_reference
 
-        raw = run_reference(cols, rtol=rtol, horizon=horizon, max_steps=max_steps, jobs=jobs,
+        raw = run_reference(inputs, rtol=rtol, horizon=horizon, max_steps=max_steps, jobs=jobs,
                             progress=progress)
-    return results_frame(cols, *raw)
+    return results_frame(cols, *raw, damping_law=damping_law, command=command)
 
 
-def results_frame(cols, peak, t_peak, t_term, x_term, reversals, status):
+def results_frame(cols, peak, t_peak, t_term, x_term, reversals, status, *,
+                  damping_law=DEFAULT_LAW, command="pulse-step"):
     """Assemble the movement table from the parameter columns and the raw result arrays."""
     import pandas as pd
 
     status = np.asarray(status)
     terminated = status == 0
     names = [Status.from_code(c).value for c in range(4)]
-    data = {name: cols[name] for name in PARAMETER_COLUMNS}
+    data = {}
+    if not is_paper_model(damping_law, command):
+        n = status.shape[0]
+        data["damping_law"] = pd.Categorical.from_codes(np.zeros(n, np.int8), [damping_law])
+        data["command"] = pd.Categorical.from_codes(np.zeros(n, np.int8), [command])
+    data.update({name: cols[name] for name in model_parameters(damping_law, command)})
     data.update(
         peak_velocity=peak,
         peak_time=t_peak,

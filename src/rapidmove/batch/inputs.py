@@ -1,22 +1,62 @@
-"""Checking and assembling the eight parameter arrays of a batch of movements."""
+"""Checking and assembling the parameter arrays of a batch of movements, and the kernel's
+inputs built from them."""
+
+from typing import NamedTuple
 
 import numpy as np
 
 from .._checks import check_real_array
 from ..errors import ParameterError
+from ..model.columns import model_parameters
+from ..model.commands import SHAPES, segments_from_breakpoints
+from ..model.laws import DEFAULT_LAW
 from ..model.parameters import LIMIT_NOTE, PARAMETERS
 
-__all__ = ["movement_parameters"]
+__all__ = ["movement_parameters", "kernel_inputs", "KernelInputs"]
 
 
-def movement_parameters(params) -> dict:
-    """The eight parameter columns as float64 arrays of one length, each value checked.
+class KernelInputs(NamedTuple):
+    """What the kernel needs for n movements of one damping law."""
+
+    damping_law: str
+    prm: np.ndarray  # (n, RECORD_SIZE) parameter records
+    seg_t: np.ndarray  # (n, K) segment start times, s
+    seg_c: np.ndarray  # (n, K) x_eq at the segment starts, m
+    seg_s: np.ndarray  # (n, K) slopes, m/s
+    n_seg: np.ndarray  # (n,) int64
+    threshold: np.ndarray  # (n,) m/s
+
+
+def kernel_inputs(cols, *, damping_law=DEFAULT_LAW, command="pulse-step") -> KernelInputs:
+    """The kernel's inputs from checked parameter columns (:func:`movement_parameters`)."""
+    from ..solver.laws import record
+
+    n = cols["threshold"].shape[0]
+
+    def col(name):
+        return cols[name] if name in cols else np.full(n, PARAMETERS[name].default)
+
+    prm = np.ascontiguousarray(np.column_stack(np.broadcast_arrays(*record(
+        col("mass"), col("damping"), col("stiffness"), col("exponent"), col("linear_damping"),
+        col("hill_force"), col("hill_speed")))), dtype=np.float64)
+    times, values = SHAPES[command].breakpoint_arrays(cols)
+    seg_t, seg_c, seg_s, n_seg = segments_from_breakpoints(times, values)
+    return KernelInputs(damping_law, prm, seg_t, seg_c, seg_s, n_seg,
+                        np.ascontiguousarray(cols["threshold"], dtype=np.float64))
+
+
+def movement_parameters(params, *, damping_law=DEFAULT_LAW, command="pulse-step") -> dict:
+    """The parameter columns of a model as float64 arrays of one length, each value checked.
 
     Parameters
     ----------
     params : mapping or pandas.DataFrame
         Columns by parameter name; a missing plant parameter or threshold takes its default,
         a missing command parameter is an error, any other key is an error. Scalars broadcast.
+        The columns are those of the damping law and the command shape
+        (:func:`rapidmove.model.columns.model_parameters`); a column of another law or shape
+        is an error. Columns ``damping_law`` and ``command`` are accepted if they hold one
+        value equal to the ``damping_law`` and ``command`` given.
         Values must be real numbers (int or float; strings, bools, complex numbers and dates
         are not converted) within each parameter's range and magnitude limits
         (:mod:`rapidmove.model.parameters`). A masked array is accepted only if no entry is
@@ -40,13 +80,25 @@ def movement_parameters(params) -> dict:
     if not (isinstance(params, Mapping) or (pd is not None and isinstance(params, pd.DataFrame))):
         raise TypeError(f"params: expected a mapping or a pandas DataFrame of parameter columns, "
                         f"got {type(params).__name__}")
-    unknown = [key for key in params if key not in PARAMETERS]
+    names = model_parameters(damping_law, command)
+    for key, given in (("damping_law", damping_law), ("command", command)):
+        if key in params:
+            values = set(np.unique(np.asarray(params[key], dtype=object).astype(str)).tolist())
+            if values != {given}:
+                raise ParameterError(f"{key}: column holds {', '.join(sorted(values))}; expected "
+                                     f"only {given!r}, the {key.replace('_', ' ')} run (one per "
+                                     f"batch)")
+    unknown = [key for key in params if key not in names and key not in ("damping_law", "command")]
     if unknown:
+        other = [k for k in unknown if k in PARAMETERS]
+        what = (f"; {', '.join(other)} {'is' if len(other) == 1 else 'are'} not a parameter of "
+                f"damping law {damping_law!r} with command {command!r}" if other else "")
         raise ParameterError(f"params: got unknown key{'s' if len(unknown) > 1 else ''} "
                              f"{', '.join(repr(k) for k in unknown)}; expected parameter names "
-                             f"among {', '.join(PARAMETERS)}")
+                             f"among {', '.join(names)}{what}")
     arrays = {}
-    for name, spec in PARAMETERS.items():
+    for name in names:
+        spec = PARAMETERS[name]
         if name in params:
             value = params[name]
         elif spec.default is not None:

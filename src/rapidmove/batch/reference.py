@@ -15,8 +15,7 @@ import threading
 
 import numpy as np
 
-from ..solver import kernel
-from ..solver.result import PARAMETER_COLUMNS
+from ..solver.simulate import reference_kernel
 
 _EMPTY = np.empty(0)
 _CHUNK = 64
@@ -51,19 +50,23 @@ def _worker_init(parent_pid):
 def _run_chunk(task):
     if _parent_pid is not None and os.getppid() != _parent_pid:
         os._exit(1)  # orphaned (no prctl on this system): stop instead of working on
-    block, rtol, horizon, max_steps = task
-    out = np.empty((block.shape[0], 6))
-    for i, row in enumerate(block):
-        r = kernel.simulate_kernel(*row, rtol, horizon, max_steps, _EMPTY, _EMPTY, _EMPTY)
+    law, prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, max_steps = task
+    kernel = reference_kernel(law)
+    out = np.empty((prm.shape[0], 6))
+    for i in range(prm.shape[0]):
+        k = int(n_seg[i])
+        r = kernel(tuple(prm[i].tolist()), seg_t[i, :k], seg_c[i, :k], seg_s[i, :k], k,
+                   float(threshold[i]), rtol, horizon, max_steps, _EMPTY, _EMPTY, _EMPTY)
         out[i] = r[:6]
     return out
 
 
-def run_reference(cols, *, rtol, horizon, max_steps, jobs, progress=None):
-    """Raw result arrays (peak, t_peak, T_t, X_t, reversals, status) for the columns ``cols``."""
-    block = np.column_stack([cols[name] for name in PARAMETER_COLUMNS])
-    n = block.shape[0]
-    tasks = [(block[i : i + _CHUNK], rtol, horizon, max_steps) for i in range(0, n, _CHUNK)]
+def run_reference(inputs, *, rtol, horizon, max_steps, jobs, progress=None):
+    """Raw result arrays (peak, t_peak, T_t, X_t, reversals, status) for ``inputs``
+    (:class:`rapidmove.batch.inputs.KernelInputs`)."""
+    n = inputs.threshold.shape[0]
+    tasks = [(inputs.damping_law, *(a[i : i + _CHUNK] for a in inputs[1:]), rtol, horizon,
+              max_steps) for i in range(0, n, _CHUNK)]
     results = []
     done = 0
     if jobs > 1 and len(tasks) > 1:

@@ -96,7 +96,7 @@ def build_parser():
         "All model quantities are SI: m, s, kg, N/m.",
     )
     parser.add_argument("--version", action="version", version=f"rapidmove {_version()}")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub = parser.add_subparsers(dest="subcommand", metavar="COMMAND", parser_class=_Parser)
     for name, module, help_text in COMMANDS:
         p = sub.add_parser(name, help=help_text, description=help_text, allow_abbrev=False)
         p.set_defaults(_module=module)
@@ -124,13 +124,13 @@ def _run(argv):
     try:
         parser = build_parser()
         args, extra = parser.parse_known_args(argv)
-        if args.command is None:
+        if args.subcommand is None:
             if extra:  # e.g. an unknown flag before any command
                 parser.error(f"unrecognized arguments: {' '.join(extra)}")
             parser.print_help()
             return 2
         if extra:  # name the command whose flags were wrong, and point to its own help
-            parser._subparser(args.command).error(f"unrecognized arguments: {' '.join(extra)}")
+            parser._subparser(args.subcommand).error(f"unrecognized arguments: {' '.join(extra)}")
         module = importlib.import_module(f"{__name__}.{args._module}")
         return int(module.run(args) or 0)
     except UsageError as exc:

@@ -3,10 +3,13 @@
 import argparse
 import math
 
+from ..model.commands import SHAPES
 from ..model.parameters import PARAMETERS
 
 #: The documented typical movement: the paper's plant, d = 0.1 s, X_s = 0.02 m, X_p = 0.1 m.
-TYPICAL_COMMAND = {"pulse_amplitude": 0.1, "pulse_duration": 0.1, "step_amplitude": 0.02}
+TYPICAL_COMMAND = dict(SHAPES["pulse-step"].TYPICAL)
+#: Typical values of every command parameter (for help texts and defaults).
+_TYPICAL = {k: v for shape in ("ramp", "triphasic", "pulse-step") for k, v in SHAPES[shape].TYPICAL.items()}
 
 
 def real(spec=None, *, low=None, low_open=False):
@@ -34,21 +37,109 @@ def real(spec=None, *, low=None, low_open=False):
     return parse
 
 
-def add_parameter_flags(parser, *, type_for=None, defaults=None):
-    """Add the eight parameter flags (``--mass`` ... ``--threshold``) in SI units."""
-    group = parser.add_argument_group("movement parameters (SI units)")
-    defaults = dict(TYPICAL_COMMAND, **(defaults or {}))
+def _where_used(name):
+    from ..model.laws import LAWS
+
+    laws = [law for law, spec in LAWS.items() if name in spec.parameters]
+    shapes = [shape for shape, cls in SHAPES.items() if name in cls.PARAMETERS]
+    if laws and len(laws) < len(LAWS):
+        return f"; law {', '.join(laws)}"
+    if shapes and len(shapes) < len(SHAPES) - 1:
+        return f"; command {', '.join(shapes)}"
+    return ""
+
+
+def default_text(name):
+    """The default of parameter ``name`` in words (typical value for a command parameter)."""
+    spec = PARAMETERS[name]
+    if spec.default is not None:
+        return f"default {spec.default:g}"
+    if name == "step_amplitude":
+        return "default 0.02; ramp 0.05"
+    return f"default {_TYPICAL[name]:g}"
+
+
+def add_model_flags(parser, *, piecewise=True):
+    """``--damping-law`` and ``--command`` (a shape, or breakpoints when ``piecewise``)."""
+    from ..model.laws import LAWS
+
+    group = parser.add_argument_group("model")
+    group.add_argument("--damping-law", dest="damping_law", choices=tuple(LAWS), default="power",
+                       help="damping force: power b sign(v)|v|^p (the paper's, default), hill "
+                            "c v/(|v| + v_0), power-linear b sign(v)|v|^p + b_1 v")
+    shapes = [s for s in SHAPES if SHAPES[s].PARAMETERS]
+    extra = (" or breakpoints t:x,t:x,... (s:m; linear between them, a jump where two share a "
+             "time, constant after the last), e.g. 0:0.1,0.1:0.1,0.1:0.02") if piecewise else ""
+    group.add_argument("--command", dest="command", default="pulse-step",
+                       metavar="SHAPE" + ("|BREAKPOINTS" if piecewise else ""),
+                       help=f"command x_eq(t): {', '.join(shapes)} (default pulse-step){extra}")
+    return group
+
+
+def add_parameter_flags(parser, *, type_for=None, metavar="VALUE", title=None):
+    """Add every parameter flag (``--mass`` ... ``--threshold``) in SI units, default None (the
+    law's or shape's own default is filled in by :func:`model_values`)."""
+    group = parser.add_argument_group(title or "movement parameters (SI units)")
     for name, spec in PARAMETERS.items():
-        default = spec.default if spec.default is not None else defaults[name]
         group.add_argument(
             spec.flag,
             dest=name,
             type=type_for(spec) if type_for else real(spec),
-            default=default,
-            metavar="VALUE",
-            help=f"{spec.help} [{spec.unit}] (default {default:g}; valid: {spec.limits})",
+            default=None,
+            metavar=metavar,
+            help=f"{spec.help} [{spec.unit}] ({default_text(name)}{_where_used(name)}; "
+                 f"valid: {spec.limits})",
         )
     return group
+
+
+def model_values(args, *, piecewise=True):
+    """The model chosen by the flags: ``(damping_law, shape, command, values)``.
+
+    ``shape`` is a named shape or ``"piecewise"`` (then ``command`` is the
+    :class:`~rapidmove.model.PiecewiseLinear`, else None); ``values`` holds the model's
+    parameters (flags given, else defaults; raw flag values as parsed). A flag of a parameter
+    the model does not have is a UsageError naming the flag and the model's parameters.
+    """
+    from ..model.columns import model_parameters
+    from ..model.commands import PiecewiseLinear
+    from ..model.laws import law_parameters
+    from . import UsageError
+
+    law = args.damping_law
+    text = args.command
+    command = None
+    if text in SHAPES and SHAPES[text].PARAMETERS:
+        shape = text
+        names = model_parameters(law, shape)
+    elif piecewise and ":" in text:
+        try:
+            command = PiecewiseLinear.from_text(text)
+        except ValueError as exc:
+            raise UsageError(f"--command: {str(exc).split(': ', 1)[1]}; or a shape: "
+                             f"{', '.join(s for s in SHAPES if SHAPES[s].PARAMETERS)}") from None
+        shape = "piecewise"
+        names = tuple(n for n in PARAMETERS if n in (*law_parameters(law), "threshold"))
+    else:
+        choices = ", ".join(s for s in SHAPES if SHAPES[s].PARAMETERS)
+        raise UsageError(f"--command: got {text!r}; expected one of {choices}"
+                         + (" or breakpoints t:x,t:x,..." if piecewise else ""))
+    wrong = [n for n in PARAMETERS if getattr(args, n, None) is not None and n not in names]
+    if wrong:
+        flags = ", ".join(PARAMETERS[n].flag for n in wrong)
+        what = f"damping law {law!r} with command {'breakpoints' if command else repr(shape)}"
+        raise UsageError(f"{flags}: not a parameter of {what}; its parameters are "
+                         f"{', '.join(PARAMETERS[n].flag for n in names)}")
+    typical = SHAPES[shape].TYPICAL
+    values = {}
+    for name in names:
+        given = getattr(args, name, None)
+        if given is not None:
+            values[name] = given
+        else:
+            spec = PARAMETERS[name]
+            values[name] = spec.default if spec.default is not None else typical[name]
+    return law, shape, command, values
 
 
 def add_solver_flags(parser):

@@ -1,22 +1,31 @@
-"""``rapidmove figure pulse-step``: the paper's Fig. 2."""
+"""``rapidmove figure pulse-step``: the paper's Fig. 2, for any command."""
 
-from ._args import add_parameter_flags
+from ._args import add_model_flags, add_parameter_flags, model_values
 
 
 def add_arguments(parser):
-    parser.add_argument("name", choices=("pulse-step",), help="which figure (pulse-step: Fig. 2)")
+    parser.add_argument("name", choices=("pulse-step", "command"),
+                        help="which figure: pulse-step (Fig. 2, the paper's command) or command "
+                             "(Fig. 2 for the command given by --command)")
     parser.add_argument("--out", required=True, metavar="FILE", help="output file (.png, .svg, .pdf)")
-    add_parameter_flags(parser)
+    group = add_model_flags(parser)
+    group.title = "command"
+    add_parameter_flags(parser, title="command parameters (SI units)")
 
 
 def run(args):
     from ..io.atomic import check_output_path
-    from ..model import PulseStep
+    from ..model.columns import model_from_values
     from ..plots import plot_command, save_figure
     from ..plots.save import FIGURE_SUFFIXES
+    from . import UsageError
 
     out = check_output_path("--out", args.out, FIGURE_SUFFIXES)
-    command = PulseStep(args.pulse_amplitude, args.pulse_duration, args.step_amplitude)
+    if args.name == "pulse-step" and args.command != "pulse-step":
+        raise UsageError(f"--command: figure pulse-step draws the pulse-step; for "
+                         f"--command {args.command} use 'rapidmove figure command'")
+    _law, shape, command, values = model_values(args)
+    _plant, command = model_from_values(values, command=command if command is not None else shape)
     ax = plot_command(command)
     save_figure(ax.figure, out)
     print(f"wrote {out}")

@@ -3,10 +3,11 @@
 import json
 import sys
 
-from ._args import add_parameter_flags, add_solver_flags, real
+from ._args import add_model_flags, add_parameter_flags, add_solver_flags, model_values, real
 
 
 def add_arguments(parser):
+    add_model_flags(parser)
     add_parameter_flags(parser)
     add_solver_flags(parser)
     out = parser.add_argument_group("output")
@@ -25,11 +26,14 @@ def run(args):
     from ..plots.save import FIGURE_SUFFIXES
     from ..workflows.single import simulate_to_files
 
+    law, shape, command, values = model_values(args)
     trajectory = (check_output_path("--trajectory", args.trajectory, (".csv",))
                   if args.trajectory is not None else None)
     plot = check_output_path("--plot", args.plot, FIGURE_SUFFIXES) if args.plot is not None else None
     movement = simulate_to_files(
-        {name: getattr(args, name) for name in _PARAMETER_NAMES},
+        values,
+        damping_law=law,
+        command=command if command is not None else shape,
         rtol=args.rtol,
         horizon=args.horizon,
         sample_interval=args.sample_interval,
@@ -48,20 +52,36 @@ def run(args):
     return 0
 
 
-_PARAMETER_NAMES = (
-    "mass", "damping", "stiffness", "exponent",
-    "pulse_amplitude", "pulse_duration", "step_amplitude", "threshold",
-)
+def _plant_text(plant):
+    base = f"m = {plant.mass:g} kg, k = {plant.stiffness:g} N/m"
+    power = f"b = {plant.damping:g} N (s/m)^p, p = {plant.exponent:g}"
+    if plant.damping_law == "hill":
+        return (f"{base}, Hill's law c v/(|v| + v_0) with c = {plant.hill_force:g} N, "
+                f"v_0 = {plant.hill_speed:g} m/s")
+    if plant.damping_law == "power-linear":
+        return f"{base}, {power}, b_1 = {plant.linear_damping:g} N s/m (power-linear)"
+    return f"m = {plant.mass:g} kg, {power.split(', ')[0]}, k = {plant.stiffness:g} N/m, " \
+           f"p = {plant.exponent:g}"
+
+
+def _command_text(c):
+    if c.shape == "pulse-step":
+        return (f"X_p = {c.pulse_amplitude:g} m for d = {c.pulse_duration:g} s, "
+                f"then X_s = {c.step_amplitude:g} m")
+    if c.shape == "triphasic":
+        return (f"triphasic: X_p = {c.pulse_amplitude:g} m for d = {c.pulse_duration:g} s, "
+                f"X_b = {c.brake_amplitude:g} m for d_b = {c.brake_duration:g} s, "
+                f"then X_s = {c.step_amplitude:g} m")
+    if c.shape == "ramp":
+        return f"ramp to X_s = {c.step_amplitude:g} m over T_r = {c.rise_time:g} s"
+    return f"breakpoints (s:m) {c.to_text()}"
 
 
 def format_text(movement):
     """A short human-readable summary with units."""
-    p = movement.parameters()
     lines = [
-        f"plant:    m = {p['mass']:g} kg, b = {p['damping']:g} N (s/m)^p, "
-        f"k = {p['stiffness']:g} N/m, p = {p['exponent']:g}",
-        f"command:  X_p = {p['pulse_amplitude']:g} m for d = {p['pulse_duration']:g} s, "
-        f"then X_s = {p['step_amplitude']:g} m; threshold {p['threshold']:g} m/s",
+        f"plant:    {_plant_text(movement.plant)}",
+        f"command:  {_command_text(movement.command)}; threshold {movement.threshold:g} m/s",
         f"status:   {movement.status.message}",
     ]
     if movement.peak_velocity == movement.peak_velocity:

@@ -1,25 +1,22 @@
 """``rapidmove sweep``: the Cartesian product of parameter values into one movement table."""
 
-from ._args import TYPICAL_COMMAND, add_solver_flags
+from ._args import add_model_flags, add_parameter_flags, add_solver_flags, model_values
 
 
 def add_arguments(parser):
     from ..analysis.families import FAMILIES
-    from ..model.parameters import PARAMETERS
 
-    group = parser.add_argument_group(
-        "parameters (SI units): each takes a value, a list a,b,c or a range start:stop:num "
-        "(num points, both ends included)"
-    )
-    for name, spec in PARAMETERS.items():
-        default = spec.default if spec.default is not None else TYPICAL_COMMAND[name]
-        group.add_argument(spec.flag, dest=name, default=None, metavar="VALUES",
-                           help=f"{spec.help} [{spec.unit}] (default {default:g})")
+    add_model_flags(parser, piecewise=False)
+    group = add_parameter_flags(
+        parser, type_for=lambda spec: str, metavar="VALUES",
+        title="parameters (SI units): each takes a value, a list a,b,c or a range start:stop:num "
+              "(num points, both ends included)")
     group.add_argument("--pulse-ratio", dest="pulse_ratio", default=None, metavar="VALUES",
                        help="r = X_p / X_s [1], with --family target-scaled (default 2)")
     parser.add_argument("--family", choices=tuple(FAMILIES), default=None,
-                        help="command family: adds a 'family' column; target-scaled sets "
-                             "X_p = r X_s (give --pulse-ratio, not --pulse-amplitude)")
+                        help="command family (pulse-step only): adds a 'family' column; "
+                             "target-scaled sets X_p = r X_s (give --pulse-ratio, not "
+                             "--pulse-amplitude)")
     add_solver_flags(parser)
     parser.add_argument("--out", required=True, metavar="FILE",
                         help="movement table to write: .csv or .parquet")
@@ -33,7 +30,6 @@ def run(args):
     from ..analysis.grid import parse_values
     from ..io.atomic import check_output_path
     from ..io.tables import TABLE_SUFFIXES, write_table
-    from ..model.parameters import PARAMETERS
     from ..workflows.sweep import sweep
     from . import UsageError
     from ._outdir import check_jobs
@@ -41,23 +37,23 @@ def run(args):
 
     check_jobs(args.jobs)  # every flag is checked before anything is written
     out = check_output_path("--out", args.out, TABLE_SUFFIXES)
-    given = {name: getattr(args, name) for name in (*PARAMETERS, "pulse_ratio")}
     scaled = args.family == "target-scaled"
-    if scaled and given["pulse_amplitude"] is not None:
+    if args.family is not None and args.command != "pulse-step":
+        raise UsageError(f"--family: only with --command pulse-step (got --command {args.command})")
+    if scaled and args.pulse_amplitude is not None:
         raise UsageError("--pulse-amplitude: not with --family target-scaled, which sets X_p = r X_s; "
                          "give --pulse-ratio")
-    if not scaled and given["pulse_ratio"] is not None:
+    if not scaled and args.pulse_ratio is not None:
         raise UsageError("--pulse-ratio: only with --family target-scaled")
+    law, shape, _command, given = model_values(args, piecewise=False)
+    given = {name: v if isinstance(v, str) else repr(float(v)) for name, v in given.items()}
     if scaled:
-        given["pulse_amplitude"] = None
-        given["pulse_ratio"] = given["pulse_ratio"] or "2"
-    for name, spec in PARAMETERS.items():
-        if given[name] is None and not (scaled and name == "pulse_amplitude"):
-            default = spec.default if spec.default is not None else TYPICAL_COMMAND[name]
-            given[name] = f"{default:g}"
-    values = {name: parse_values(name, text) for name, text in given.items() if text is not None}
+        del given["pulse_amplitude"]
+        given["pulse_ratio"] = args.pulse_ratio or "2"
+    values = {name: parse_values(name, text) for name, text in given.items()}
     table = sweep(
-        values, family=args.family, engine=args.engine, jobs=args.jobs, rtol=args.rtol, horizon=args.horizon,
+        values, family=args.family, damping_law=law, command=shape, engine=args.engine,
+        jobs=args.jobs, rtol=args.rtol, horizon=args.horizon,
         progress=None if args.quiet else ProgressBar(),
     )
     write_table(table, out)

@@ -1,7 +1,9 @@
-"""The mechanical model: the plant of paper eq. 2, the pulse-step command, their parameters."""
+"""The mechanical model: plants with their damping laws, commands, and their parameters."""
 
-from .command import PulseStep
+from .commands import SHAPES, Command, PiecewiseLinear, PulseStep, Ramp, Triphasic
+from .laws import LAWS
 from .parameters import PARAMETERS, check_parameter
 from .plant import Plant
 
-__all__ = ["Plant", "PulseStep", "PARAMETERS", "check_parameter"]
+__all__ = ["Plant", "Command", "PulseStep", "Triphasic", "Ramp", "PiecewiseLinear", "SHAPES",
+           "LAWS", "PARAMETERS", "check_parameter"]

@@ -1,6 +1,9 @@
-"""The eight movement parameters: one table of names, units, defaults and valid ranges.
+"""The movement parameters: one table of names, units, defaults, valid ranges and help.
 
-Python arguments, table columns and (with dashes) CLI flags all use these names.
+Python arguments, table columns and (with dashes) CLI flags all use these names. The table
+drives the dataclasses' checks, the batch engine's columns, the CLI flags and their help. Which
+parameters a movement has depends on its damping law (:mod:`.laws`) and command shape
+(:mod:`.commands`); the paper's model (power law, pulse-step) has the first eight.
 
 Magnitude limits
 ----------------
@@ -36,7 +39,7 @@ from dataclasses import dataclass
 
 from .._checks import check_magnitude, check_real, range_text
 
-__all__ = ["ParameterSpec", "PARAMETERS", "check_parameter", "TINY", "HUGE"]
+__all__ = ["ParameterSpec", "PARAMETERS", "PAPER_PARAMETERS", "check_parameter", "TINY", "HUGE"]
 
 #: Smallest magnitude of mass, stiffness and threshold (see the table above).
 TINY = 1e-20
@@ -104,9 +107,29 @@ _SPECS = [
         "threshold", "m/s", 0.005, low=0.0, low_open=True,
         help="termination threshold on |v|", tiny=TINY, huge=HUGE,
     ),
+    # damping laws other than the paper's (model/laws.py)
+    ParameterSpec("linear_damping", "N s/m", 1.0, low=0.0,
+                  help="b_1, the parallel linear damper of the power-linear law", huge=HUGE),
+    ParameterSpec("hill_force", "N", 3.3, low=0.0,
+                  help="c = F_0 + a, the force Hill's law loses at high speed", huge=HUGE),
+    ParameterSpec("hill_speed", "m/s", 0.022, low=0.0, low_open=True,
+                  help="v_0 = b_H, Hill's speed constant", tiny=TINY, huge=HUGE),
+    # command shapes other than the paper's (model/commands.py)
+    ParameterSpec("brake_amplitude", "m", None,
+                  help="X_b, the command during the antagonist (braking) pulse", huge=HUGE),
+    ParameterSpec("brake_duration", "s", None, low=0.0,
+                  help="d_b, the braking pulse's duration", huge=HUGE),
+    ParameterSpec("rise_time", "s", None, low=0.0,
+                  help="T_r, the ramp's rise time (0: a step)", huge=HUGE),
 ]
-#: name -> ParameterSpec, in the canonical column order.
-PARAMETERS = {s.name: s for s in _SPECS}
+_ORDER = ("mass", "damping", "stiffness", "exponent", "linear_damping", "hill_force", "hill_speed",
+          "pulse_amplitude", "pulse_duration", "brake_amplitude", "brake_duration",
+          "step_amplitude", "rise_time", "threshold")
+#: name -> ParameterSpec, in the canonical column order: plant, command, threshold.
+PARAMETERS = {name: next(s for s in _SPECS if s.name == name) for name in _ORDER}
+#: The paper's eight (power law, pulse-step), in column order.
+PAPER_PARAMETERS = ("mass", "damping", "stiffness", "exponent", "pulse_amplitude",
+                    "pulse_duration", "step_amplitude", "threshold")
 
 
 def check_parameter(name, value) -> float:

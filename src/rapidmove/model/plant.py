@@ -1,39 +1,55 @@
-"""The power-law viscosity plant of paper eq. 2."""
+"""The plant: a mass on a spring with a damping law (paper eq. 2 and its rivals)."""
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
-from .parameters import check_parameter
+from .laws import DEFAULT_LAW, LAWS, check_law, law_parameters
+from .parameters import PARAMETERS, check_parameter
 
 __all__ = ["Plant"]
 
 
 @dataclass(frozen=True)
 class Plant:
-    """A mass on a spring with power-law viscosity (paper eq. 2).
+    """A mass on a spring with a damping law (default: the paper's power-law viscosity).
 
     Parameters
     ----------
     mass : float, optional
         m in kg; finite, > 0. Default 1.
     damping : float, optional
-        b in N (s/m)^p; finite, >= 0. Default 4.
+        b in N (s/m)^p; finite, >= 0. Default 4. Laws ``power``, ``power-linear``.
     stiffness : float, optional
         k in N/m; finite, > 0. Default 60.
     exponent : float, optional
-        p, dimensionless; 0 < p <= 1. Default 0.2 (the one-fifth power law); 1 is linear viscosity.
+        p, dimensionless; 0 < p <= 1. Default 0.2 (the one-fifth power law); 1 is linear
+        viscosity. Laws ``power``, ``power-linear``.
+    damping_law : {"power", "hill", "power-linear"}, optional
+        The damping force F_d(v) (:mod:`rapidmove.model.laws`). Default ``"power"``.
+    linear_damping : float, optional
+        b_1 in N s/m, >= 0, the parallel linear damper of ``power-linear``. Default 1.
+    hill_force : float, optional
+        c = F_0 + a in N, >= 0, Hill's saturating force (law ``hill``). Default 3.3.
+    hill_speed : float, optional
+        v_0 = b_H in m/s, > 0, Hill's speed constant (law ``hill``). Default 0.022.
 
     Notes
     -----
     The position x (m) of the object obeys
 
-    .. math:: m \\ddot x + b \\, \\mathrm{sign}(\\dot x) |\\dot x|^p + k (x - x_{eq}(t)) = 0.
+    .. math:: m \\ddot x + F_d(\\dot x) + k (x - x_{eq}(t)) = 0,
 
-    Defaults are the paper's values (Wu et al. 1990).
+    with :math:`F_d(v) = b\\,\\mathrm{sign}(v)|v|^p` (``power``, paper eq. 2),
+    :math:`c v / (|v| + v_0)` (``hill``) or :math:`b\\,\\mathrm{sign}(v)|v|^p + b_1 v`
+    (``power-linear``). A law ignores the parameters it does not use. The power law's defaults
+    are the paper's values (Wu et al. 1990); Hill's are fitted to them
+    (:mod:`rapidmove.model.laws`).
 
     Examples
     --------
     >>> Plant().stiffness
     60.0
+    >>> Plant(damping_law="hill").parameters()
+    {'mass': 1.0, 'stiffness': 60.0, 'hill_force': 3.3, 'hill_speed': 0.022}
     >>> Plant(mass=0)
     Traceback (most recent call last):
     ...
@@ -44,13 +60,41 @@ class Plant:
     damping: float = 4.0
     stiffness: float = 60.0
     exponent: float = 0.2
+    damping_law: str = field(default=DEFAULT_LAW, kw_only=True)
+    linear_damping: float = field(default=PARAMETERS["linear_damping"].default, kw_only=True)
+    hill_force: float = field(default=PARAMETERS["hill_force"].default, kw_only=True)
+    hill_speed: float = field(default=PARAMETERS["hill_speed"].default, kw_only=True)
 
     def __post_init__(self):
+        check_law(self.damping_law)
         # frozen: store the checked floats through object.__setattr__
-        for name in ("mass", "damping", "stiffness", "exponent"):
+        for name in ("mass", "damping", "stiffness", "exponent", "linear_damping", "hill_force",
+                     "hill_speed"):
             object.__setattr__(self, name, check_parameter(name, getattr(self, name)))
+
+    @property
+    def law(self):
+        """The :class:`~rapidmove.model.laws.DampingLaw`."""
+        return LAWS[self.damping_law]
 
     @property
     def natural_frequency(self) -> float:
         """sqrt(k / m), rad/s."""
         return (self.stiffness / self.mass) ** 0.5
+
+    def parameters(self) -> dict:
+        """The parameters the law uses, by column name (mass, stiffness and the law's own)."""
+        names = [n for n in PARAMETERS if n in law_parameters(self.damping_law)]
+        return {name: getattr(self, name) for name in names}
+
+    def damping_force(self, v):
+        """The damping force F_d(v) in N at speeds ``v`` (m/s, array-like)."""
+        import numpy as np
+
+        v = np.asarray(v, dtype=float)
+        power = self.damping * np.sign(v) * np.abs(v) ** self.exponent
+        if self.damping_law == "power":
+            return power
+        if self.damping_law == "power-linear":
+            return power + self.linear_damping * v
+        return self.hill_force * v / (np.abs(v) + self.hill_speed)

@@ -1,8 +1,8 @@
-"""The paper's Fig. 2 (the pulse-step command) and Fig. 3 (a movement)."""
+"""The paper's Fig. 2 (the command, any shape) and Fig. 3 (a movement)."""
 
 import numpy as np
 
-from ..model import PulseStep
+from ..model import Command
 from ..solver import Movement
 from .save import new_axes
 
@@ -29,11 +29,12 @@ def plot_movement(movement: Movement, ax=None):
         raise ValueError("movement: has no trajectory; simulate it with sample_interval=...")
     ax = new_axes(ax)
     (lx,) = ax.plot(tr.t, tr.x, "-", color="C0", label="position x")
-    t_cmd = np.concatenate([tr.t, [movement.command.pulse_duration]])
-    t_cmd.sort()
-    (leq,) = ax.step(
-        t_cmd, movement.command.x_eq(t_cmd), ":", where="post", color="C2", label="command $x_{eq}$"
-    )
+    # x_eq is piecewise linear: its breakpoints, held to the end, draw it exactly (jumps too)
+    bt, bx = movement.command.breakpoints()
+    keep = bt <= tr.t[-1]
+    t_cmd = np.concatenate([bt[keep], [tr.t[-1]]])
+    x_cmd = np.concatenate([bx[keep], [movement.command.x_eq(tr.t[-1])]])
+    (leq,) = ax.plot(t_cmd, x_cmd, ":", color="C2", label="command $x_{eq}$")
     ax.set_xlabel("time (s)")
     ax.set_ylabel("position (m)")
     speed = ax.twinx()
@@ -54,38 +55,62 @@ def plot_movement(movement: Movement, ax=None):
     return ax
 
 
-def plot_command(command: PulseStep, ax=None, *, until=None):
-    """Paper Fig. 2: the pulse-step command x_eq(t) with X_p, d and X_s annotated.
+def plot_command(command: Command, ax=None, *, until=None):
+    """Paper Fig. 2: the command x_eq(t), with its parameters annotated.
 
     Parameters
     ----------
-    command : PulseStep
+    command : Command
+        A pulse-step (the paper's Fig. 2, X_p, d and X_s annotated), a triphasic command
+        (also X_b and d_b), a ramp (X_s and T_r) or any piecewise-linear command (its
+        breakpoints marked).
     ax : matplotlib Axes, optional
     until : float, optional
-        Last time shown (s); default 3 d (0.3 s for a pure step).
+        Last time shown (s); default 3 times the last breakpoint (0.3 s for a pure step).
 
     Returns
     -------
     matplotlib Axes
     """
     ax = new_axes(ax)
-    d, xp, xs = command.pulse_duration, command.pulse_amplitude, command.step_amplitude
+    bt, bx = command.breakpoints()
+    end = float(bt[-1])
     if until is None:
-        until = 3 * d if d > 0 else 0.3
-    t = np.array([-0.1 * until, 0.0, 0.0, d, d, until])
-    y = np.array([0.0, 0.0, xp, xp, xs, xs])
+        until = 3 * end if end > 0 else 0.3
+    t = np.concatenate([[-0.1 * until, 0.0], bt, [until]])
+    y = np.concatenate([[0.0, 0.0], bx, [bx[-1]]])
     ax.plot(t, y, "-", color="C0", lw=2)
     ax.set_xlabel("time (s)")
     ax.set_ylabel("command $x_{eq}$ (m)")
-    ax.set_title("Pulse-step command")
+    titles = {"pulse-step": "Pulse-step command", "triphasic": "Triphasic command",
+              "ramp": "Ramp command", "piecewise": "Piecewise-linear command"}
+    ax.set_title(titles[command.shape])
     arrow = dict(arrowstyle="<->", color="k", lw=0.8)
-    if d > 0:
-        ax.annotate("", (0.0, xp), (d, xp), arrowprops=arrow)
-        ax.text(d / 2, xp, f"d = {d:g} s", ha="center", va="bottom")
-        ax.annotate("", (0.3 * d, 0.0), (0.3 * d, xp), arrowprops=arrow)
-        ax.text(0.32 * d, xp / 2, f"$X_p$ = {xp:g} m", va="center")
-    x_s_at = d + 0.5 * (until - d)
-    ax.annotate("", (x_s_at, 0.0), (x_s_at, xs), arrowprops=arrow)
-    ax.text(x_s_at * 1.02, xs / 2, f"$X_s$ = {xs:g} m", va="center")
+
+    def duration(t0, t1, level, label):
+        ax.annotate("", (t0, level), (t1, level), arrowprops=arrow)
+        ax.text((t0 + t1) / 2, level, label, ha="center", va="bottom" if level >= 0 else "top")
+
+    def amplitude(at, level, label):
+        ax.annotate("", (at, 0.0), (at, level), arrowprops=arrow)
+        ax.text(at + 0.02 * until, level / 2, label, va="center")
+
+    shape = command.shape
+    if shape in ("pulse-step", "triphasic"):
+        d, xp = command.pulse_duration, command.pulse_amplitude
+        if d > 0:
+            duration(0.0, d, xp, f"d = {d:g} s")
+            amplitude(0.3 * d, xp, f"$X_p$ = {xp:g} m")
+    if shape == "triphasic" and command.brake_duration > 0:
+        d, db, xb = command.pulse_duration, command.brake_duration, command.brake_amplitude
+        duration(d, d + db, xb, f"$d_b$ = {db:g} s")
+        amplitude(d + 0.5 * db, xb, f"$X_b$ = {xb:g} m")
+    if shape == "ramp" and command.rise_time > 0:
+        duration(0.0, command.rise_time, command.step_amplitude, f"$T_r$ = {command.rise_time:g} s")
+    if shape == "piecewise":
+        ax.plot(bt, bx, "o", color="C0", ms=4)
+    if shape != "piecewise":
+        x_s_at = end + 0.5 * (until - end)
+        amplitude(x_s_at, command.step_amplitude, f"$X_s$ = {command.step_amplitude:g} m")
     ax.axhline(0.0, color="0.7", lw=0.8)
     return ax

@@ -1,22 +1,32 @@
-"""The right-hand side of eq. 2 and the invariant set of DESIGN.md section 3 (kernel code:
-floats only, compiled by numba for the batch engine)."""
+"""The right-hand side of the model and the invariant set of ``docs/termination.md`` (kernel
+code: floats only, compiled by numba for the batch engine)."""
 
-import math
-
-
-def accel(x, v, c, beta, kappa, p):
-    """Acceleration of eq. 2 divided through by the mass."""
-    return -(beta * math.copysign(abs(v) ** p, v) + kappa * (x - c))
+from .registry import force, kernel_function, stop_distance
 
 
-def inside_invariant_set(x, v, c, beta, kappa, p, threshold):
-    """True when (x, v) lies in I u J for the constant command c (DESIGN.md section 3)."""
+@kernel_function
+def accel(x, v, c, prm):
+    """Acceleration (m/s^2) at x, v with the command at c: -(f(v) + kappa (x - c))."""
+    return -(force(v, prm) + prm[1] * (x - c))
+
+
+@kernel_function
+def inside_invariant_set(x, v, c, prm, threshold):
+    """True when (x, v) lies in I u J for the constant command c (``docs/termination.md``).
+
+    J = {v^2 + kappa D^2 <= thr^2} (the energy never grows); I = {|v| <= thr and
+    |D| + [v D > 0] S(|v|) <= f(thr) / kappa} with the law's stopping-distance bound S.
+    """
+    kappa = prm[1]
     d = x - c
     if v * v + kappa * d * d <= threshold * threshold:  # J: E <= m thr^2 / 2
         return True
-    if beta <= 0.0 or abs(v) > threshold:
+    if abs(v) > threshold:
+        return False
+    hold = force(threshold, prm)  # the least damping force at |v| = thr
+    if not hold > 0.0:
         return False
     g = abs(d)
     if v * d > 0.0:  # moving away from c: add the distance it can still travel
-        g += abs(v) ** (2.0 - p) / (beta * (2.0 - p))
-    return g <= (beta / kappa) * threshold**p
+        g += stop_distance(abs(v), prm)
+    return g <= hold / kappa

@@ -3,24 +3,28 @@
 import math
 
 from ._dop853 import dop853_step, dop853_step_w
+from .registry import force_slope, kernel_function, w_terms
 
 # What a located event is a root of.
-_EV_VELOCITY = 0  # v(tau) = 0
-_EV_ACCEL = 1  # s * a(tau) = 0 (extremum of |v|)
-_EV_THRESHOLD = 2  # s * v(tau) - threshold = 0
+EV_VELOCITY = 0  # v(tau) = 0
+EV_ACCEL = 1  # s * a(tau) = 0 (extremum of |v|)
+EV_THRESHOLD = 2  # s * v(tau) - threshold = 0
 
 
-def _event_value(kind, x, v, a, s, threshold, beta, kappa, p):
-    """The function whose root is sought, and its time derivative."""
-    if kind == _EV_VELOCITY:
+@kernel_function
+def event_value(kind, v, a, sv, slope, threshold, prm):
+    """The function whose root is sought, and its time derivative (``sv``: the sign of the
+    motion; ``slope``: dx_eq/dt)."""
+    if kind == EV_VELOCITY:
         return v, a
-    if kind == _EV_THRESHOLD:
-        return s * v - threshold, s * a
-    jerk = -(beta * p * abs(v) ** (p - 1.0) * a + kappa * v) if v != 0.0 else 0.0
-    return s * a, s * jerk
+    if kind == EV_THRESHOLD:
+        return sv * v - threshold, sv * a
+    jerk = -(force_slope(v, prm) * a + prm[1] * (v - slope)) if v != 0.0 else 0.0
+    return sv * a, sv * jerk
 
 
-def locate(kind, x, v, a, lo, hi, f_lo, f_hi, s, c, beta, kappa, p, threshold, atol_x, atol_v, rtol):
+@kernel_function
+def locate(kind, x, v, a, lo, hi, f_lo, f_hi, sv, c, slope, prm, threshold, atol_x, atol_v, rtol):
     """Root in (lo, hi) of an event function along the step from (x, v) of length tau.
 
     ``f_lo`` and ``f_hi`` bracket the root (opposite signs). Returns (tau, x, v, a) at the root.
@@ -37,8 +41,8 @@ def locate(kind, x, v, a, lo, hi, f_lo, f_hi, s, c, beta, kappa, p, threshold, a
     for _ in range(60):
         if not (lo < tau < hi):
             tau = 0.5 * (lo + hi)
-        xr, vr, ar, _err = dop853_step(x, v, a, tau, c, beta, kappa, p, atol_x, atol_v, rtol)
-        f, df = _event_value(kind, xr, vr, ar, s, threshold, beta, kappa, p)
+        xr, vr, ar, _err = dop853_step(x, v, a, tau, c, slope, prm, atol_x, atol_v, rtol)
+        f, df = event_value(kind, vr, ar, sv, slope, threshold, prm)
         if abs(f) < best_f:
             best_f = abs(f)
             best_tau = tau
@@ -59,11 +63,12 @@ def locate(kind, x, v, a, lo, hi, f_lo, f_hi, s, c, beta, kappa, p, threshold, a
         tau = tau_new
     if best_tau != tau:
         tau = best_tau
-        xr, vr, ar, _err = dop853_step(x, v, a, tau, c, beta, kappa, p, atol_x, atol_v, rtol)
+        xr, vr, ar, _err = dop853_step(x, v, a, tau, c, slope, prm, atol_x, atol_v, rtol)
     return tau, xr, vr, ar
 
 
-def locate_time_w(t, x, w, hh, target, c, beta, kappa, q, atol_t, atol_x, rtol):
+@kernel_function
+def locate_time_w(t, x, w, hh, target, c, prm, atol_t, atol_x, rtol):
     """The w-step ``sigma`` in (0, hh) (hh signed) at which t reaches ``target``; Newton on
     the re-integrated w-step, safeguarded by the bracket. Returns (sigma, t, x)."""
     lo = 0.0
@@ -72,7 +77,7 @@ def locate_time_w(t, x, w, hh, target, c, beta, kappa, q, atol_t, atol_x, rtol):
     t_s = t
     x_s = x
     for _ in range(60):
-        t_s, x_s, _err = dop853_step_w(t, x, w, sigma, c, beta, kappa, q, atol_t, atol_x, rtol)
+        t_s, x_s, _err = dop853_step_w(t, x, w, sigma, c, prm, atol_t, atol_x, rtol)
         f = t_s - target
         if f == 0.0:
             break
@@ -81,7 +86,8 @@ def locate_time_w(t, x, w, hh, target, c, beta, kappa, q, atol_t, atol_x, rtol):
         else:
             hi = sigma
         ws = w + sigma
-        dtdw = q * abs(ws) ** (q - 1.0) / -(beta * ws + kappa * (x_s - c))
+        _vs, dvs, fs, _dfs = w_terms(ws, prm)
+        dtdw = dvs / -(fs + prm[1] * (x_s - c))
         new = sigma - f / dtdw if dtdw != 0.0 else 0.5 * (lo + hi)
         if not ((lo < new < hi) or (hi < new < lo)):
             new = 0.5 * (lo + hi)

@@ -6,22 +6,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..model import Plant, PulseStep
+from ..model import Command, Plant
+from ..model.columns import is_paper_model
+from ..model.parameters import PAPER_PARAMETERS, PARAMETERS
 from . import kernel
 
 __all__ = ["Status", "Movement", "Trajectory", "PARAMETER_COLUMNS", "RESULT_COLUMNS"]
 
-#: The eight parameters of a movement, by their column (and argument) names.
-PARAMETER_COLUMNS = (
-    "mass",
-    "damping",
-    "stiffness",
-    "exponent",
-    "pulse_amplitude",
-    "pulse_duration",
-    "step_amplitude",
-    "threshold",
-)
+#: The eight parameters of a movement of the paper's model, by their column (and argument)
+#: names; other laws and shapes have theirs (:func:`rapidmove.model.columns.model_parameters`).
+PARAMETER_COLUMNS = PAPER_PARAMETERS
 
 #: The result columns of a movement, in table order.
 RESULT_COLUMNS = (
@@ -36,15 +30,8 @@ RESULT_COLUMNS = (
 )
 
 #: Units of the parameter and result columns (SI).
-UNITS = {
-    "mass": "kg",
-    "damping": "N (s/m)^p",
-    "stiffness": "N/m",
-    "exponent": "1",
-    "pulse_amplitude": "m",
-    "pulse_duration": "s",
-    "step_amplitude": "m",
-    "threshold": "m/s",
+UNITS = {name: spec.unit for name, spec in PARAMETERS.items()}
+UNITS.update({
     "peak_velocity": "m/s",
     "peak_time": "s",
     "termination_time": "s",
@@ -52,7 +39,7 @@ UNITS = {
     "amplitude": "m",
     "duration": "s",
     "reversals": "1",
-}
+})
 
 
 class Status(enum.Enum):
@@ -139,7 +126,7 @@ class Movement:
     """
 
     plant: Plant
-    command: PulseStep
+    command: Command
     threshold: float
     peak_velocity: float
     peak_time: float
@@ -164,18 +151,17 @@ class Movement:
         return self.termination_time  # measured from command onset
 
     def parameters(self) -> dict:
-        """The eight parameters by column name."""
-        p, c = self.plant, self.command
-        return {
-            "mass": p.mass,
-            "damping": p.damping,
-            "stiffness": p.stiffness,
-            "exponent": p.exponent,
-            "pulse_amplitude": c.pulse_amplitude,
-            "pulse_duration": c.pulse_duration,
-            "step_amplitude": c.step_amplitude,
-            "threshold": self.threshold,
-        }
+        """The parameters by column name: the plant's (its law's), the command's, the threshold;
+        for a model other than the paper's, first ``damping_law`` and ``command`` (the shape)."""
+        out = {}
+        if not is_paper_model(self.plant.damping_law, self.command.shape):
+            out = {"damping_law": self.plant.damping_law, "command": self.command.shape}
+        values = {**self.plant.parameters(), **self.command.parameters(),
+                  "threshold": self.threshold}
+        out.update({name: values[name] for name in PARAMETERS if name in values})
+        if "command" in values:  # a piecewise command: its breakpoints
+            out["breakpoints"] = values["command"]
+        return out
 
     def metrics(self) -> dict:
         """The result columns by name, None where undefined (JSON-ready)."""

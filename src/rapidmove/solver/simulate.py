@@ -1,11 +1,14 @@
 """Simulate one movement with the reference engine (the kernel run as plain Python)."""
 
+import functools
+
 import numpy as np
 
 from .._checks import check_int, check_real
-from ..model import Plant, PulseStep
+from ..model import Command, Plant
 from ..model.parameters import check_parameter
-from . import kernel
+from . import registry
+from .laws import record
 from .result import Movement, Status, Trajectory
 
 __all__ = ["simulate", "DEFAULT_RTOL", "DEFAULT_HORIZON", "DEFAULT_THRESHOLD"]
@@ -50,18 +53,38 @@ def check_samples(sample_interval, until, *, flag="sample_interval", why=""):
                    + why)
 
 
+@functools.cache
+def reference_kernel(damping_law):
+    """The kernel for ``damping_law`` as plain Python (the reference engine)."""
+    return registry.build(damping_law)["simulate_kernel"]
+
+
+def plant_record(plant):
+    """The kernel's parameter record of ``plant``."""
+    return record(plant.mass, plant.damping, plant.stiffness, plant.exponent,
+                  plant.linear_damping, plant.hill_force, plant.hill_speed)
+
+
+def command_segments(command):
+    """The kernel's command arguments ``(seg_t, seg_c, seg_s, n_seg)`` of ``command``."""
+    seg_t, seg_c, seg_s = command.segments()
+    return (np.ascontiguousarray(seg_t), np.ascontiguousarray(seg_c), np.ascontiguousarray(seg_s),
+            int(seg_t.size))
+
+
 def _sample_grid(movement, sample_interval, until):
     """Uniform samples from 0 to ``until`` plus the exact event points, sorted and unique."""
     check_samples(sample_interval, until)
     n = int(np.floor(until / sample_interval + 1e-9)) + 1
     grid = np.arange(n) * sample_interval
-    events = [until, movement.command.pulse_duration, movement.peak_time, movement.termination_time]
+    breakpoints = np.unique(movement.command.breakpoints()[0]).tolist()
+    events = [until, *breakpoints, movement.peak_time, movement.termination_time]
     extra = [e for e in events if np.isfinite(e) and 0.0 <= e <= until]
     return np.unique(np.concatenate([grid, extra]))
 
 
 def simulate(
-    command: PulseStep,
+    command: Command,
     plant: Plant | None = None,
     *,
     threshold: float = DEFAULT_THRESHOLD,
@@ -75,10 +98,13 @@ def simulate(
 
     Parameters
     ----------
-    command : PulseStep
-        The pulse-step command (m, s).
+    command : Command
+        The command x_eq(t): a :class:`~rapidmove.PulseStep` (the paper's), a
+        :class:`~rapidmove.Triphasic`, a :class:`~rapidmove.Ramp` or any
+        :class:`~rapidmove.PiecewiseLinear` (m, s).
     plant : Plant, optional
-        The plant; default ``Plant()`` (the paper's m = 1 kg, b = 4, k = 60 N/m, p = 0.2).
+        The plant and its damping law; default ``Plant()`` (the paper's m = 1 kg, b = 4,
+        k = 60 N/m, p = 0.2 power law).
     threshold : float, optional
         Termination threshold on |v|, m/s, > 0. Default 0.005 (the paper's).
     rtol : float, optional
@@ -86,12 +112,13 @@ def simulate(
         command amplitude and the natural frequency, so results are unit-independent.
     horizon : float, optional
         Longest movement time simulated (s from onset), > 0; a movement not proven settled by
-        then has status ``not_settled``. The pulse is always simulated whole.
+        then has status ``not_settled``. The command is always simulated to its last
+        breakpoint (the pulse whole).
     max_steps : int, optional
         Step limit, >= 1 (status ``step_limit`` when reached).
     sample_interval : float, optional
         If given (s, > 0), also return the trajectory sampled at this interval, plus the exact
-        pulse end, peak and termination points. At most :data:`MAX_TRAJECTORY_SAMPLES`
+        command's breakpoints, peak and termination points. At most :data:`MAX_TRAJECTORY_SAMPLES`
         (2,000,000) samples: ``until / sample_interval`` is checked before any work when
         ``until`` is given or the plant is undamped (b = 0: the movement runs to the horizon, or
         to the pulse end if later), else after the metric pass, before the sampling pass.
@@ -104,11 +131,13 @@ def simulate(
 
     Notes
     -----
-    Integrates :math:`m \\ddot x + b\\,\\mathrm{sign}(\\dot x)|\\dot x|^p + k(x - x_{eq}(t)) = 0`
-    from rest at x = 0, with adaptive Dormand-Prince 8(5,3) steps that never cross the pulse end
-    or a velocity reversal. Events are located on the continuous solution. After the pulse the
-    integration stops when the state enters a set in which |v| provably stays below the
-    threshold (DESIGN.md section 3); T_t is the last downward threshold crossing before it.
+    Integrates :math:`m \\ddot x + F_d(\\dot x) + k(x - x_{eq}(t)) = 0` (paper eq. 2 for the
+    power law :math:`F_d = b\\,\\mathrm{sign}(\\dot x)|\\dot x|^p`) from rest at x = 0, with
+    adaptive Dormand-Prince 8(5,3) steps that never cross a breakpoint of the command or a
+    velocity reversal. Events are located on the continuous solution. After the last
+    breakpoint the integration stops when the state enters a set in which |v| provably stays
+    below the threshold (``docs/termination.md``, one proof per damping law); T_t is the last
+    downward threshold crossing before it.
 
     Examples
     --------
@@ -120,8 +149,9 @@ def simulate(
     """
     if plant is None:
         plant = Plant()
-    if not isinstance(command, PulseStep):
-        raise TypeError(f"command: expected a PulseStep, got {type(command).__name__}")
+    if not isinstance(command, Command):
+        raise TypeError(f"command: expected a command (PulseStep, Triphasic, Ramp or "
+                        f"PiecewiseLinear), got {type(command).__name__}")
     if not isinstance(plant, Plant):
         raise TypeError(f"plant: expected a Plant, got {type(plant).__name__}")
     threshold, rtol, horizon, max_steps = check_solver_options(threshold, rtol, horizon, max_steps)
@@ -133,24 +163,13 @@ def simulate(
         # known before the work: the end the caller gave, or the horizon of an undamped plant
         if until is not None:
             check_samples(sample_interval, until, why="; the end given by until")
-        elif plant.damping == 0.0:
-            check_samples(sample_interval, max(horizon, command.pulse_duration, sample_interval),
+        elif _undamped(plant):
+            check_samples(sample_interval, max(horizon, command.end_time, sample_interval),
                           why="; an undamped movement runs to its horizon")
 
-    args = (
-        plant.mass,
-        plant.damping,
-        plant.stiffness,
-        plant.exponent,
-        command.pulse_amplitude,
-        command.pulse_duration,
-        command.step_amplitude,
-        threshold,
-        rtol,
-        horizon,
-        max_steps,
-    )
-    out = kernel.simulate_kernel(*args, _EMPTY, _EMPTY, _EMPTY)
+    args = (plant_record(plant), *command_segments(command), threshold, rtol, horizon, max_steps)
+    kernel = reference_kernel(plant.damping_law)
+    out = kernel(*args, _EMPTY, _EMPTY, _EMPTY)
     movement = _movement(plant, command, threshold, out)
     if sample_interval is None:
         return movement
@@ -164,11 +183,19 @@ def simulate(
     gx = np.full(grid.shape, np.nan)
     gv = np.full(grid.shape, np.nan)
     # Same steps again, now sampling: the metrics of the second pass are identical.
-    kernel.simulate_kernel(*args, grid, gx, gv)
+    kernel(*args, grid, gx, gv)
     reached = np.isfinite(gx)
     grid, gx, gv = grid[reached], gx[reached], gv[reached]
     trajectory = Trajectory(grid, gx, gv, command.x_eq(grid))
     return _movement(plant, command, threshold, out, trajectory)
+
+
+def _undamped(plant):
+    if plant.damping_law == "hill":
+        return plant.hill_force == 0.0
+    if plant.damping_law == "power-linear":
+        return plant.damping == 0.0 and plant.linear_damping == 0.0
+    return plant.damping == 0.0
 
 
 def _movement(plant, command, threshold, out, trajectory=None):

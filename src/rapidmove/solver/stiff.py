@@ -3,33 +3,36 @@
 import math
 
 from .dynamics import accel
+from .registry import kernel_function, w_of_force, w_of_v, w_terms
 
 
-def _implicit_euler(x, v, h, c, beta, kappa, p):
-    """One implicit Euler step; the new velocity solves a scalar monotone equation.
+@kernel_function
+def implicit_euler(x, v, h, c1, prm):
+    """One implicit Euler step to a command at c1; the new velocity solves a monotone equation.
 
-    Solved for u = sign(w)|w|^p (the damping force over b), in which the equation
-    ``sign(u)|u|^(1/p) (1 + h^2 kappa) + h beta u + h kappa (x - c) - v = 0`` is smooth and
-    strictly increasing, by Newton's method safeguarded with a bracket.
+    Solved for the law's regular variable u = w(v) (for the power law sign(v)|v|^p, the damping
+    force over b), in which ``V(u) (1 + h^2 kappa) + h F(u) + h kappa (x - c1) - v = 0`` is
+    smooth and strictly increasing, by Newton's method safeguarded with a bracket.
     """
-    q = 1.0 / p
+    kappa = prm[1]
     gain = 1.0 + h * h * kappa
-    rest = h * kappa * (x - c) - v
+    rest = h * kappa * (x - c1) - v
     # Bracket: at u = 0 the left side is `rest`; the root has the opposite sign of it.
     if rest == 0.0:
         return x, 0.0
     sgn = -1.0 if rest > 0.0 else 1.0
+    r = abs(rest)
     lo = 0.0
-    hi = min(abs(rest) / (h * beta), (abs(rest) / gain) ** p) if beta > 0.0 else (abs(rest) / gain) ** p
+    hi = min(w_of_force(r / h, prm), w_of_v(r / gain, prm))
     u = hi
     for _ in range(100):
-        w = u ** q
-        f = w * gain + h * beta * u - abs(rest)
+        vu, dvu, fu, dfu = w_terms(u, prm)
+        f = vu * gain + h * fu - r
         if f > 0.0:
             hi = u
         else:
             lo = u
-        df = q * u ** (q - 1.0) * gain + h * beta if u > 0.0 else math.inf
+        df = dvu * gain + h * dfu if u > 0.0 else math.inf
         u_new = u - f / df
         if not (lo < u_new < hi):
             u_new = 0.5 * (lo + hi)
@@ -37,19 +40,21 @@ def _implicit_euler(x, v, h, c, beta, kappa, p):
             u = u_new
             break
         u = u_new
-    w = sgn * u**q
+    w = sgn * w_terms(u, prm)[0]
     return x + h * w, w
 
 
-def stiff_step(x, v, h, c, beta, kappa, p, atol_x, atol_v, rtol):
+@kernel_function
+def stiff_step(x, v, h, c, s, prm, atol_x, atol_v, rtol):
     """Extrapolated implicit Euler (order 2, L-stable) with its error estimate.
 
     Used only for the slow, stiff drift of a stuck object (|v| tiny, d(damping)/dv huge), where an
-    explicit step would be held to the stability limit. Same return as ``dop853_step``.
+    explicit step would be held to the stability limit. Same arguments and return as
+    ``dop853_step`` (without the start acceleration).
     """
-    xf, vf = _implicit_euler(x, v, h, c, beta, kappa, p)
-    xh, vh = _implicit_euler(x, v, 0.5 * h, c, beta, kappa, p)
-    xh, vh = _implicit_euler(xh, vh, 0.5 * h, c, beta, kappa, p)
+    xf, vf = implicit_euler(x, v, h, c + s * h, prm)
+    xh, vh = implicit_euler(x, v, 0.5 * h, c + s * (0.5 * h), prm)
+    xh, vh = implicit_euler(xh, vh, 0.5 * h, c + s * h, prm)
     x1 = 2.0 * xh - xf
     v1 = 2.0 * vh - vf
     if (v1 > 0.0) != (vh > 0.0):  # keep the sign of the stable half-step solution
@@ -57,4 +62,4 @@ def stiff_step(x, v, h, c, beta, kappa, p, atol_x, atol_v, rtol):
     sx = atol_x + rtol * max(abs(x), abs(x1))
     sv = atol_v + rtol * max(abs(v), abs(v1))
     err = math.sqrt((((xh - xf) / sx) ** 2 + ((vh - vf) / sv) ** 2) * 0.5)
-    return x1, v1, accel(x1, v1, c, beta, kappa, p), err
+    return x1, v1, accel(x1, v1, c + s * h, prm), err

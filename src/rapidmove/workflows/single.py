@@ -2,20 +2,21 @@
 
 from ..io.atomic import atomic_output
 from ..io.staging import staged_outputs
-from ..model import Plant, PulseStep
+from ..model.columns import model_from_values
 from ..solver import simulate
 
 __all__ = ["simulate_to_files", "movement_from_columns"]
 
 
-def movement_from_columns(params, **options):
-    """Simulate from a dict of the eight parameter columns; ``options`` go to ``simulate``."""
-    plant = Plant(params["mass"], params["damping"], params["stiffness"], params["exponent"])
-    command = PulseStep(params["pulse_amplitude"], params["pulse_duration"], params["step_amplitude"])
-    return simulate(command, plant, threshold=params["threshold"], **options)
+def movement_from_columns(params, *, damping_law="power", command="pulse-step", **options):
+    """Simulate from a dict of parameter values by column name; ``command`` is a shape name or
+    a :class:`~rapidmove.model.commands.Command`; ``options`` go to ``simulate``."""
+    plant, cmd = model_from_values(params, damping_law=damping_law, command=command)
+    return simulate(cmd, plant, threshold=params["threshold"], **options)
 
 
-def simulate_to_files(params, *, rtol, horizon, sample_interval=0.001, trajectory=None, plot=None):
+def simulate_to_files(params, *, rtol, horizon, sample_interval=0.001, trajectory=None, plot=None,
+                      damping_law="power", command="pulse-step"):
     """Simulate one movement; write its trajectory CSV and its Fig. 3 when paths are given.
 
     Both files are written after the simulation succeeded, and together: both appear,
@@ -23,7 +24,8 @@ def simulate_to_files(params, *, rtol, horizon, sample_interval=0.001, trajector
     """
     want = trajectory is not None or plot is not None
     movement = movement_from_columns(
-        params, rtol=rtol, horizon=horizon, sample_interval=sample_interval if want else None
+        params, damping_law=damping_law, command=command, rtol=rtol, horizon=horizon,
+        sample_interval=sample_interval if want else None,
     )
     if not want:
         return movement

@@ -11,7 +11,8 @@ from ..model.parameters import PARAMETERS
 __all__ = ["sweep"]
 
 
-def sweep(values: dict, *, family=None, engine="batch", jobs=None, progress=None, **solver_options):
+def sweep(values: dict, *, family=None, damping_law="power", command="pulse-step", engine="batch",
+          jobs=None, progress=None, **solver_options):
     """Simulate every combination of the given parameter values.
 
     Parameters
@@ -20,8 +21,10 @@ def sweep(values: dict, *, family=None, engine="batch", jobs=None, progress=None
         Parameter name -> array of values (m, s, kg, N/m, m/s); missing parameters take their
         defaults (the command parameters are required). With ``family="target-scaled"``,
         ``pulse_ratio`` (r = X_p / X_s) replaces ``pulse_amplitude``.
+    damping_law, command : str, optional
+        The model (:func:`rapidmove.batch.run_movements`); ``values`` holds its parameters.
     family : str, optional
-        A command family (:mod:`rapidmove.analysis.families`): the table gets a ``family``
+        A command family of pulse-steps (:mod:`rapidmove.analysis.families`): the table gets a ``family``
         column; ``target-scaled`` sets X_p = r X_s in every combination (and a ``pulse_ratio``
         column).
     engine, jobs, progress, **solver_options
@@ -30,7 +33,7 @@ def sweep(values: dict, *, family=None, engine="batch", jobs=None, progress=None
     Returns
     -------
     pandas.DataFrame
-        One row per movement: the eight parameters and the result columns.
+        One row per movement: the parameters and the result columns.
 
     Examples
     --------
@@ -53,6 +56,8 @@ def sweep(values: dict, *, family=None, engine="batch", jobs=None, progress=None
             raise ParameterError("pulse_ratio: missing; the target-scaled family needs r = X_p / X_s")
     elif "pulse_ratio" in values:
         raise ParameterError("pulse_ratio: only the target-scaled family takes it")
+    if fam is not None and command != "pulse-step":
+        raise ParameterError(f"family: the command families are pulse-steps; got command {command!r}")
     names = [n for n in PARAMETERS if n in values]
     if scaled:
         names.insert(names.index("pulse_duration") if "pulse_duration" in names else 0, "pulse_ratio")
@@ -62,7 +67,8 @@ def sweep(values: dict, *, family=None, engine="batch", jobs=None, progress=None
         commands = family_commands(fam, grid["step_amplitude"], pulse_duration=grid["pulse_duration"],
                                    pulse_ratio=ratio)
         grid["pulse_amplitude"] = commands["pulse_amplitude"]
-    table = run_movements(grid, engine=engine, jobs=jobs, progress=progress, **solver_options)
+    table = run_movements(grid, damping_law=damping_law, command=command, engine=engine, jobs=jobs,
+                          progress=progress, **solver_options)
     if fam is not None:
         table.insert(0, "family", fam.name)
     if scaled:
