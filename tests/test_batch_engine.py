@@ -242,3 +242,36 @@ def test_mismatched_lengths_name_the_columns():
 def test_missing_command_parameter():
     with pytest.raises(ParameterError, match=r"step_amplitude: missing"):
         run_movements({"pulse_amplitude": [0.1], "pulse_duration": [0.1]})
+
+
+
+_LAWS_CHILD = textwrap.dedent(
+    """
+    import json, sys
+    from rapidmove.batch import run_movements
+    cols = {"pulse_amplitude": [0.1, 0.2], "pulse_duration": 0.1, "step_amplitude": 0.02}
+    out = {}
+    for law in sys.argv[1:]:
+        out[law] = run_movements(cols, damping_law=law, jobs=1)["peak_velocity"].tolist()
+    print(json.dumps(out))
+    """
+)
+
+
+def test_every_law_kernel_loaded_from_the_cache_runs_its_own_law(tmp_path):
+    """Regression: two laws' drivers compiled in separate processes and then loaded from
+    numba's disk cache into one process shared symbol names, and the second law ran the first
+    law's kernel. A fresh cache folder makes each child below compile its own law."""
+    from rapidmove import Plant, PulseStep, simulate
+
+    laws = ("power", "hill")
+    expected = {law: [simulate(PulseStep(xp, 0.1, 0.02), Plant(damping_law=law)).peak_velocity
+                      for xp in (0.1, 0.2)] for law in laws}
+    assert expected["power"] != expected["hill"]
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path))
+    for argv in ([laws[0]], [laws[1]], list(laws)):  # the last loads both from the cache
+        child = subprocess.run([sys.executable, "-c", _LAWS_CHILD, *argv], capture_output=True,
+                               text=True, check=True, env=env)
+        got = json.loads(child.stdout)
+        for law in argv:
+            assert got[law] == pytest.approx(expected[law], rel=1e-14), (argv, law)

@@ -95,7 +95,11 @@ def build(law, *, compiled=False):
     out = {}
     for name, f in functions.items():
         clone = types.FunctionType(f.__code__, g, f.__name__, f.__defaults__)
-        clone.__qualname__ = f.__qualname__
+        # Compiled, the law goes into the name: numba mangles symbols from the qualified name
+        # (plus a per-process counter), and two laws' drivers loaded from the disk cache into
+        # one process would otherwise share symbol names, and the linker would run the first
+        # law's kernel for both.
+        clone.__qualname__ = f"{f.__qualname__}__{law.replace('-', '_')}" if compiled else f.__qualname__
         clone.__module__ = f.__module__
         clone.__doc__ = f.__doc__
         out[name] = jit(clone) if jit else clone
