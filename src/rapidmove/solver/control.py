@@ -11,7 +11,7 @@ ERROR_EXPONENT = -1.0 / 8.0
 MIN_REJECT_FROM_REST = 1e-4
 
 
-@kernel_function
+@kernel_function(inline=True)
 def accepted_factor(err, exponent, rejected, hh, h_prev, err_prev):
     """Growth factor of the next step after an accepted step hh with error norm err.
 
@@ -32,7 +32,7 @@ def accepted_factor(err, exponent, rejected, hh, h_prev, err_prev):
     return factor
 
 
-@kernel_function
+@kernel_function(inline=True)
 def rejected_factor(err, exponent, lowest):
     """Shrink factor after a rejected step (err > 1 or NaN), at least ``lowest``."""
     if not (err == err):

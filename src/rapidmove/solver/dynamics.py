@@ -4,7 +4,7 @@ code: floats only, compiled by numba for the batch engine)."""
 from .registry import force, kernel_function, stop_distance
 
 
-@kernel_function
+@kernel_function(inline=True)
 def accel(x, v, c, prm):
     """Acceleration (m/s^2) at x, v with the command at c: -(f(v) + kappa (x - c))."""
     return -(force(v, prm) + prm[1] * (x - c))

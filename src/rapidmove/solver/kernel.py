@@ -83,7 +83,7 @@ def command_bounds(seg_t, seg_c, seg_s, n_seg):
     return scale, variation
 
 
-@kernel_function
+@kernel_function(inline=True)
 def after_step(t, x, v, k, entered, stop_time, seg_t, seg_c, seg_s, n_seg, prm, thr):
     """After an accepted step: move to the command segment that holds t, the command value
     there, and note the entry into the invariant set (last segment only).
@@ -101,6 +101,175 @@ def after_step(t, x, v, k, entered, stop_time, seg_t, seg_c, seg_s, n_seg, prm, 
 def w_target_of(x, c, s_a, w_cap, prm):
     """Where a w-mode stretch ends: at w_cap, or before the damping could cancel the spring."""
     return s_a * min(w_cap, w_of_force(prm[1] * abs(x - c) / _W_TARGET_MARGIN, prm))
+
+
+# Outcomes of a w-step attempt.
+_W_ACCEPTED = 0
+_W_REJECTED = 1
+_W_LEAVE = 2
+
+
+@kernel_function(inline=True)
+def w_attempt(t, x, w, hw, c, s_a, w_thr, w_target, prm, atol_t, atol_x, rtol):
+    """One w-mode step attempt of nominal size ``hw``, ended exactly at the events it reaches
+    (the downward threshold crossing, the reversal, the upward crossing, the way out of
+    w-mode). Returns ``(outcome, w_next, hh, t1, x1, err)``; ``_W_LEAVE`` when the damping
+    catches up with the spring there (back to steps in time)."""
+    kappa = prm[1]
+    w_next = w + hw
+    for e in (-s_a * w_thr, 0.0, s_a * w_thr, w_target):
+        if s_a * (e - w) > 0.0 and s_a * (w_next - e) >= 0.0:
+            w_next = e
+            break
+    hh = w_next - w
+    t1, x1, err = dop853_step_w(t, x, w, hh, c, prm, atol_t, atol_x, rtol)
+    if not (err <= 1.0):
+        return _W_REJECTED, w_next, hh, t1, x1, err
+    a_end = -(w_terms(w_next, prm)[2] + kappa * (x1 - c))
+    if a_end * s_a <= 0.0 or (
+        w_next * s_a > 0.0 and kappa * abs(x1 - c) < _W_EXIT_MARGIN * w_terms(abs(w_next), prm)[2]
+    ):
+        return _W_LEAVE, w_next, hh, t1, x1, err
+    return _W_ACCEPTED, w_next, hh, t1, x1, err
+
+
+@kernel_function(inline=True)
+def w_metrics(t, x, w_prev, w, s_a, w_thr, prm, metrics):
+    """The metrics after an accepted w-step from ``w_prev`` to ``w``: reversal (the step end
+    w = 0), downward threshold crossing (the step end w = -s_a w_thr), peak.
+    ``metrics`` is (peak, t_peak, t_down, x_down, rev_down, reversals, last_sign)."""
+    peak, t_peak, t_down, x_down, rev_down, reversals, last_sign = metrics
+    v = w_terms(w, prm)[0]
+    if w == 0.0 and w_prev != 0.0:
+        reversals += 1
+        last_sign = s_a
+    elif v != 0.0:
+        last_sign = 1.0 if v > 0.0 else -1.0
+    if w == -s_a * w_thr and abs(w_prev) > w_thr:
+        t_down = t
+        x_down = x
+        rev_down = reversals
+    if abs(v) > peak:
+        peak = abs(v)
+        t_peak = t
+    return peak, t_peak, t_down, x_down, rev_down, reversals, last_sign
+
+
+@kernel_function
+def sample_w(t, x, w, t1, x1, w1, c, prm, atol_t, atol_x, rtol, grid, grid_x, grid_v, ig):
+    """Write the samples in (t, t1] of a w-step from (t, x, w) to (t1, x1, w1); returns the next
+    sample index."""
+    while ig < grid.shape[0] and grid[ig] <= t1:
+        if grid[ig] <= t:
+            grid_x[ig] = x
+            grid_v[ig] = w_terms(w, prm)[0]
+        elif grid[ig] >= t1:
+            grid_x[ig] = x1
+            grid_v[ig] = w_terms(w1, prm)[0]
+        else:
+            sigma, _ts, xs = locate_time_w(t, x, w, w1 - w, grid[ig], c, prm, atol_t, atol_x, rtol)
+            grid_x[ig] = xs
+            grid_v[ig] = w_terms(w + sigma, prm)[0]
+        ig += 1
+    return ig
+
+
+@kernel_function
+def sample_time(t, x, v, a, tau_end, c, s, prm, atol_x, atol_v, rtol, grid, grid_x, grid_v, ig):
+    """Write the samples in [t, t + tau_end] of an explicit step; returns the next index."""
+    while ig < grid.shape[0] and grid[ig] <= t + tau_end:
+        tau = grid[ig] - t
+        if tau <= 0.0:
+            grid_x[ig] = x
+            grid_v[ig] = v
+        else:
+            xs, vs, _as, _e = dop853_step(x, v, a, tau, c, s, prm, atol_x, atol_v, rtol)
+            grid_x[ig] = xs
+            grid_v[ig] = vs
+        ig += 1
+    return ig
+
+
+@kernel_function
+def sample_stiff(t, x, v, hh, c, s, prm, atol_x, atol_v, rtol, grid, grid_x, grid_v, ig):
+    """Write the samples in [t, t + hh] of an implicit step; returns the next index."""
+    while ig < grid.shape[0] and grid[ig] <= t + hh:
+        tau = grid[ig] - t
+        xs, vs, _as, _e = stiff_step(x, v, tau, c, s, prm, atol_x, atol_v, rtol)
+        grid_x[ig] = xs if tau > 0.0 else x
+        grid_v[ig] = vs if tau > 0.0 else v
+        ig += 1
+    return ig
+
+
+@kernel_function(inline=True)
+def time_events(t, x, v, a, hh, x1, v1, a1, c, s, prm, thr, atol_x, atol_v, rtol, entered,
+                metrics):
+    """Events of an accepted explicit step: cut it at a velocity reversal (the next step starts
+    from v = 0 exactly), find an interior extremum of |v| and the downward threshold crossings
+    piece by piece. Returns ``(tau_end, x1, v1, a1, reversal, metrics)``."""
+    peak, t_peak, t_down, x_down, rev_down, reversals, last_sign = metrics
+    # The direction of motion in this step; v has one sign throughout after the cut below.
+    sv = 1.0 if (v > 0.0 or (v == 0.0 and v1 > 0.0)) else -1.0
+    if v == 0.0 and v1 == 0.0:
+        sv = 0.0
+    tau_end = hh
+    reversal = False
+    if v != 0.0 and (v1 == 0.0 or (v1 > 0.0) != (v > 0.0)):
+        tau_end, x1, v1, a1 = locate(
+            EV_VELOCITY, x, v, a, 0.0, hh, v, v1, sv, c, s, prm, thr, atol_x, atol_v, rtol
+        )
+        v1 = 0.0
+        a1 = accel(x1, v1, c + s * tau_end, prm)
+        reversal = True
+        last_sign = -sv  # counted by the caller; the motion goes on the other way
+
+    # An interior extremum of |v| splits the step into monotone pieces.
+    tau_mid = -1.0
+    vm = 0.0
+    sa0 = sv * a
+    sa1 = sv * a1
+    if sv != 0.0 and ((sa0 > 0.0 and sa1 < 0.0) or (sa0 < 0.0 and sa1 > 0.0)):
+        tau_mid, _xm, vm, _am = locate(
+            EV_ACCEL, x, v, a, 0.0, tau_end, sa0, sa1, sv, c, s, prm, thr, atol_x, atol_v, rtol
+        )
+        if abs(vm) > peak and not entered:
+            peak = abs(vm)
+            t_peak = t + tau_mid
+    if abs(v1) > peak and not entered:
+        peak = abs(v1)
+        t_peak = t + tau_end
+
+    if not entered:
+        # Downward threshold crossings, piece by piece (|v| is monotone in each). An upward
+        # one needs nothing: the peak bookkeeping already knows |v| exceeded it.
+        lo = 0.0
+        speed_lo = abs(v)
+        for piece in range(2):
+            if piece == 0 and tau_mid > 0.0:
+                hi = tau_mid
+                speed_hi = abs(vm)
+            elif piece == 0 or tau_mid > 0.0:
+                hi = tau_end
+                speed_hi = abs(v1)
+            else:
+                break
+            if speed_lo > thr >= speed_hi:
+                tc, xc, _vc, _ac = locate(
+                    EV_THRESHOLD, x, v, a, lo, hi, speed_lo - thr, speed_hi - thr, sv, c, s,
+                    prm, thr, atol_x, atol_v, rtol,
+                )
+                t_down = t + tc
+                x_down = xc
+                rev_down = reversals
+            lo = hi
+            speed_lo = speed_hi
+    if reversal and not entered:
+        reversals += 1
+    elif v1 != 0.0:
+        last_sign = 1.0 if v1 > 0.0 else -1.0
+    return tau_end, x1, v1, a1, reversal, (peak, t_peak, t_down, x_down, rev_down, reversals,
+                                          last_sign)
 
 
 @kernel_function
@@ -127,20 +296,7 @@ def simulate_kernel(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, m
     omega = math.sqrt(kappa)
     n_grid = grid.shape[0]
     t_last = grid[n_grid - 1] if n_grid > 0 else -1.0
-
     nan = math.nan
-    peak = 0.0
-    t_peak = 0.0
-    t_down = nan
-    x_down = nan
-    rev_down = 0
-    reversals = 0
-    # Sign of the last non-zero velocity (0 at rest): a reversal is a change of it, also when
-    # the velocity passes through an exact zero at a step end.
-    last_sign = 0.0
-    steps = 0
-    status = -1
-    stop_time = nan
 
     t = 0.0
     x = 0.0
@@ -166,6 +322,14 @@ def simulate_kernel(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, m
     atol_x = max(rtol * scale_x, 1e-300)
     atol_v = max(rtol * min(scale_x * omega, thr), 1e-300)
     atol_t = rtol / omega
+
+    # (peak, t_peak, t_down, x_down, rev_down, reversals, last_sign): last_sign is the sign of
+    # the last non-zero velocity (0 at rest); a reversal is a change of it, also when the
+    # velocity passes through an exact zero at a step end.
+    metrics = (0.0, 0.0, nan, nan, 0, 0, 0.0)
+    steps = 0
+    status = -1
+    stop_time = nan
     k = 0
     c = seg_c[0]
     s = seg_s[0]
@@ -174,6 +338,10 @@ def simulate_kernel(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, m
     h = _FIRST_STEP / omega
     rejected = False
     entered = False
+    # The last accepted explicit step since the last restart (0: none), for the predictive
+    # step-size control.
+    h_acc = 0.0
+    err_acc = 0.0
     # w-mode (module notes): t and x as functions of w through the neighbourhood of v = 0.
     use_w = w_mode(prm)
     w_thr = w_of_v(thr, prm)
@@ -186,10 +354,6 @@ def simulate_kernel(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, m
     w_block = 0
     hw_acc = 0.0
     err_acc_w = 0.0
-    # The last accepted explicit step since the last restart (0: none), for the predictive
-    # step-size control.
-    h_acc = 0.0
-    err_acc = 0.0
     if v_bound <= thr or (last == 0 and inside_invariant_set(x, v, c, prm, thr)):
         entered = True  # proven from the start: integrate only for the samples
         stop_time = 0.0
@@ -225,249 +389,122 @@ def simulate_kernel(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, m
         if w_block > 0:
             w_block -= 1
 
+        k_was = k
         if wmode:
-            w_next = w + hw
-            # End the w-step exactly at the events it reaches: the downward threshold
-            # crossing, the reversal, the upward crossing, the way out of w-mode.
-            for e in (-s_a * w_thr, 0.0, s_a * w_thr, w_target):
-                if s_a * (e - w) > 0.0 and s_a * (w_next - e) >= 0.0:
-                    w_next = e
-                    break
-            hh = w_next - w
-            t1, x1, err = dop853_step_w(t, x, w, hh, c, prm, atol_t, atol_x, rtol)
+            outcome, w_next, hh, t1, x1, err = w_attempt(t, x, w, hw, c, s_a, w_thr, w_target,
+                                                         prm, atol_t, atol_x, rtol)
             steps += 1
-            if not (err <= 1.0):
+            if outcome == _W_REJECTED:
                 hw = hh * rejected_factor(err, ERROR_EXPONENT, MIN_FACTOR)
                 continue
-            a_end = -(w_terms(w_next, prm)[2] + kappa * (x1 - c))
-            if a_end * s_a <= 0.0 or (
-                w_next * s_a > 0.0
-                and kappa * abs(x1 - c) < _W_EXIT_MARGIN * w_terms(abs(w_next), prm)[2]
-            ):
-                # the damping catches up with the spring: back to steps in time from here
+            if outcome == _W_LEAVE:
                 wmode = False
                 w_block = _W_BLOCK
                 v = w_terms(w, prm)[0]
                 a = accel(x, v, c, prm)
                 continue
-            w_prev = w
             seg_end = k < last and t1 >= t_next
             if seg_end:
                 sigma, t1, x1 = locate_time_w(t, x, w, hh, t_next, c, prm, atol_t, atol_x, rtol)
                 w_next = w + sigma
                 t1 = t_next
-            while ig < n_grid and grid[ig] <= t1:
-                if grid[ig] <= t:
-                    grid_x[ig] = x
-                    grid_v[ig] = w_terms(w, prm)[0]
-                elif grid[ig] >= t1:
-                    grid_x[ig] = x1
-                    grid_v[ig] = w_terms(w_next, prm)[0]
-                else:
-                    sigma, _ts, xs = locate_time_w(
-                        t, x, w, w_next - w, grid[ig], c, prm, atol_t, atol_x, rtol
-                    )
-                    grid_x[ig] = xs
-                    grid_v[ig] = w_terms(w + sigma, prm)[0]
-                ig += 1
+            ig = sample_w(t, x, w, t1, x1, w_next, c, prm, atol_t, atol_x, rtol, grid, grid_x,
+                          grid_v, ig)
+            w_prev = w
             t = t1
             x = x1
             w = w_next
             v = w_terms(w, prm)[0]
             if not entered:
-                if w == 0.0 and w_prev != 0.0:
-                    reversals += 1
-                    last_sign = s_a
+                metrics = w_metrics(t, x, w_prev, w, s_a, w_thr, prm, metrics)
+                if w == 0.0 and w_prev != 0.0:  # a reversal: the next stretch's target
                     w_target = w_target_of(x, c, s_a, w_cap, prm)
-                elif v != 0.0:
-                    last_sign = 1.0 if v > 0.0 else -1.0
-                if w == -s_a * w_thr and abs(w_prev) > w_thr:
-                    t_down = t
-                    x_down = x
-                    rev_down = reversals
-                if abs(v) > peak:
-                    peak = abs(v)
-                    t_peak = t
             # leaving a reversal, the error grows step by step towards the speed extremum,
             # where dt/dw blows up: the predictive control prevents alternate rejections
-            factor = accepted_factor(err, ERROR_EXPONENT, False, hh, hw_acc, err_acc_w)
+            hw = hh * accepted_factor(err, ERROR_EXPONENT, False, hh, hw_acc, err_acc_w)
             hw_acc = hh
             err_acc_w = err
-            hw = hh * factor
             if seg_end or w == w_target:
                 wmode = False
                 h = min(h, _STEP_AFTER_W / omega)
-            k_was = k
             k, c, entered, stop_time = after_step(
                 t, x, v, k, entered, stop_time, seg_t, seg_c, seg_s, n_seg, prm, thr
             )
-            if k != k_was:
-                s = seg_s[k]
-                t_next = seg_t[k + 1] if k < last else math.inf
             a = accel(x, v, c, prm)
-            continue
-
-        hh = h
-        if k < last and t + hh >= t_next:
-            hh = t_next - t
-        elif entered and t + hh > t_last:
-            hh = t_last - t
-        elif not entered and k == last and t + hh > horizon:
-            hh = horizon - t  # the horizon, like a breakpoint, is reached exactly
-        # A stuck object drifting inside the invariant set makes the equation stiff (the
-        # damping's slope, e.g. b p |v|^(p-1), is huge at tiny |v|): take implicit steps there.
-        # At v = 0 that slope can be infinite (p < 1): a stuck object whose tiny drift velocity
-        # rounds through zero must not restart explicit steps from rest again and again.
-        slope = force_slope(v, prm)
-        stiff = hh * slope > _STIFF_LIMIT and inside_invariant_set(x, v, c, prm, thr)
-        if stiff:
-            x1, v1, a1, err = stiff_step(x, v, hh, c, s, prm, atol_x, atol_v, rtol)
-            exponent = -0.5
         else:
-            x1, v1, a1, err = dop853_step(x, v, a, hh, c, s, prm, atol_x, atol_v, rtol)
-            exponent = ERROR_EXPONENT
-        steps += 1
-        if not (err <= 1.0):  # also catches NaN
-            if v == 0.0 and not stiff:
-                # From rest the power law's |v|^p makes the error grow only about linearly in
-                # h, not like h^8: shrink as for order 1, or it takes ~20 rejections to get there.
-                h = hh * rejected_factor(err, -1.0, MIN_REJECT_FROM_REST)
+            hh = h
+            if k < last and t + hh >= t_next:
+                hh = t_next - t
+            elif entered and t + hh > t_last:
+                hh = t_last - t
+            elif not entered and k == last and t + hh > horizon:
+                hh = horizon - t  # the horizon, like a breakpoint, is reached exactly
+            # A stuck object drifting inside the invariant set makes the equation stiff (the
+            # damping's slope, e.g. b p |v|^(p-1), is huge at tiny |v|): implicit steps there.
+            # At v = 0 that slope can be infinite (p < 1): a stuck object whose tiny drift
+            # velocity rounds through zero must not restart explicit steps from rest again and
+            # again.
+            stiff = (hh * force_slope(v, prm) > _STIFF_LIMIT
+                     and inside_invariant_set(x, v, c, prm, thr))
+            if stiff:
+                x1, v1, a1, err = stiff_step(x, v, hh, c, s, prm, atol_x, atol_v, rtol)
+                exponent = -0.5
             else:
-                h = hh * rejected_factor(err, exponent, MIN_FACTOR)
-            rejected = True
-            continue
-        if stiff:
-            # Inside the set |v| stays below the threshold: no peak and no crossing to find.
-            while ig < n_grid and grid[ig] <= t + hh:
-                tau = grid[ig] - t
-                xs, vs, _as, _e = stiff_step(x, v, tau, c, s, prm, atol_x, atol_v, rtol)
-                grid_x[ig] = xs if tau > 0.0 else x
-                grid_v[ig] = vs if tau > 0.0 else v
-                ig += 1
-            if v1 != 0.0:
-                sign1 = 1.0 if v1 > 0.0 else -1.0
-                if last_sign != 0.0 and sign1 != last_sign and not entered:
-                    reversals += 1
-                last_sign = sign1
-            t = t_next if (k < last and hh == t_next - t) else t + hh
+                x1, v1, a1, err = dop853_step(x, v, a, hh, c, s, prm, atol_x, atol_v, rtol)
+                exponent = ERROR_EXPONENT
+            steps += 1
+            if not (err <= 1.0):  # also catches NaN
+                if v == 0.0 and not stiff:
+                    # From rest the power law's |v|^p makes the error grow only about linearly
+                    # in h, not like h^8: shrink as for order 1, or it takes ~20 rejections.
+                    h = hh * rejected_factor(err, -1.0, MIN_REJECT_FROM_REST)
+                else:
+                    h = hh * rejected_factor(err, exponent, MIN_FACTOR)
+                rejected = True
+                continue
+            if stiff:
+                # Inside the set |v| stays below the threshold: no peak, no crossing to find.
+                ig = sample_stiff(t, x, v, hh, c, s, prm, atol_x, atol_v, rtol, grid, grid_x,
+                                  grid_v, ig)
+                if v1 != 0.0:
+                    peak, t_peak, t_down, x_down, rev_down, reversals, last_sign = metrics
+                    sign1 = 1.0 if v1 > 0.0 else -1.0
+                    if last_sign != 0.0 and sign1 != last_sign and not entered:
+                        reversals += 1
+                    metrics = (peak, t_peak, t_down, x_down, rev_down, reversals, sign1)
+                tau_end = hh
+                h = hh * accepted_factor(err, exponent, rejected, hh, 0.0, 0.0)
+            else:
+                tau_end, x1, v1, a1, reversal, metrics = time_events(
+                    t, x, v, a, hh, x1, v1, a1, c, s, prm, thr, atol_x, atol_v, rtol, entered,
+                    metrics,
+                )
+                ig = sample_time(t, x, v, a, tau_end, c, s, prm, atol_x, atol_v, rtol, grid,
+                                 grid_x, grid_v, ig)
+                h = hh * accepted_factor(err, ERROR_EXPONENT, rejected, hh, h_acc, err_acc)
+                h_acc = hh
+                err_acc = err
+                if reversal:
+                    h = min(h, tau_end)
+                    h_acc = 0.0  # the error history before a reversal says nothing after it
+            rejected = False
+            t = t_next if (k < last and tau_end == t_next - t) else t + tau_end
             x = x1
             v = v1
             a = a1
-            h = hh * accepted_factor(err, exponent, rejected, hh, 0.0, 0.0)
-            rejected = False
-            k_was = k
             k, c, entered, stop_time = after_step(
                 t, x, v, k, entered, stop_time, seg_t, seg_c, seg_s, n_seg, prm, thr
             )
             if k != k_was:
-                s = seg_s[k]
-                t_next = seg_t[k + 1] if k < last else math.inf
                 a = accel(x, v, c, prm)
-            continue
-
-        # The direction of motion in this step; v has one sign throughout after the cut below.
-        sv = 1.0 if (v > 0.0 or (v == 0.0 and v1 > 0.0)) else -1.0
-        if v == 0.0 and v1 == 0.0:
-            sv = 0.0
-        tau_end = hh
-        reversal = False
-        if v != 0.0 and (v1 == 0.0 or (v1 > 0.0) != (v > 0.0)):
-            tau_end, x1, v1, a1 = locate(
-                EV_VELOCITY, x, v, a, 0.0, hh, v, v1, sv, c, s, prm, thr, atol_x, atol_v, rtol
-            )
-            v1 = 0.0
-            a1 = accel(x1, v1, c + s * tau_end, prm)
-            reversal = True
-            last_sign = -sv  # counted below; the motion goes on the other way
-
-        # An interior extremum of |v| splits the step into monotone pieces.
-        tau_mid = -1.0
-        vm = 0.0
-        sa0 = sv * a
-        sa1 = sv * a1
-        if sv != 0.0 and ((sa0 > 0.0 and sa1 < 0.0) or (sa0 < 0.0 and sa1 > 0.0)):
-            tau_mid, _xm, vm, _am = locate(
-                EV_ACCEL, x, v, a, 0.0, tau_end, sa0, sa1, sv, c, s, prm, thr, atol_x, atol_v, rtol
-            )
-            if abs(vm) > peak and not entered:
-                peak = abs(vm)
-                t_peak = t + tau_mid
-        if abs(v1) > peak and not entered:
-            peak = abs(v1)
-            t_peak = t + tau_end
-
-        if not entered:
-            # Downward threshold crossings, piece by piece (|v| is monotone in each). An upward
-            # one needs nothing: the peak bookkeeping already knows |v| exceeded it.
-            lo = 0.0
-            speed_lo = abs(v)
-            for piece in range(2):
-                if piece == 0 and tau_mid > 0.0:
-                    hi = tau_mid
-                    speed_hi = abs(vm)
-                elif piece == 0 or tau_mid > 0.0:
-                    hi = tau_end
-                    speed_hi = abs(v1)
-                else:
-                    break
-                if speed_lo > thr >= speed_hi:
-                    tc, xc, _vc, _ac = locate(
-                        EV_THRESHOLD, x, v, a, lo, hi, speed_lo - thr, speed_hi - thr, sv, c, s,
-                        prm, thr, atol_x, atol_v, rtol,
-                    )
-                    t_down = t + tc
-                    x_down = xc
-                    rev_down = reversals
-                lo = hi
-                speed_lo = speed_hi
-
-        while ig < n_grid and grid[ig] <= t + tau_end:
-            tau = grid[ig] - t
-            if tau <= 0.0:
-                grid_x[ig] = x
-                grid_v[ig] = v
-            else:
-                xs, vs, _as, _e = dop853_step(x, v, a, tau, c, s, prm, atol_x, atol_v, rtol)
-                grid_x[ig] = xs
-                grid_v[ig] = vs
-            ig += 1
-
-        if k < last and tau_end == t_next - t:
-            t = t_next
-        else:
-            t = t + tau_end
-        x = x1
-        v = v1
-        a = a1
-        if reversal and not entered:
-            reversals += 1
-        elif v1 != 0.0:
-            last_sign = 1.0 if v1 > 0.0 else -1.0
-
-        factor = accepted_factor(err, ERROR_EXPONENT, rejected, hh, h_acc, err_acc)
-        rejected = False
-        h = hh * factor
-        h_acc = hh
-        err_acc = err
-        if reversal:
-            h = min(h, tau_end)
-            h_acc = 0.0  # the error history before a reversal says nothing about after it
-
-        k_was = k
-        k, c, entered, stop_time = after_step(
-            t, x, v, k, entered, stop_time, seg_t, seg_c, seg_s, n_seg, prm, thr
-        )
+                h_acc = 0.0
         if k != k_was:
             s = seg_s[k]
             t_next = seg_t[k + 1] if k < last else math.inf
-            a = accel(x, v, c, prm)
-            h_acc = 0.0
 
+    peak, t_peak, t_down, x_down, rev_down, _reversals, _last_sign = metrics
     if entered:
-        if peak > thr:
-            status = TERMINATED
-        else:
-            status = BELOW_THRESHOLD
+        status = TERMINATED if peak > thr else BELOW_THRESHOLD
     if status == BELOW_THRESHOLD:
         return nan, nan, nan, nan, -1, status, stop_time, steps
     if status != TERMINATED:

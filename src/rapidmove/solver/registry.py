@@ -29,16 +29,26 @@ def _unbound(*args):
 force = force_slope = stop_distance = w_of_v = w_terms = w_mode = w_of_force = _unbound
 
 _KERNEL = {}  # name -> function
+_INLINE = set()  # names compiled with numba inline="always"
 _LAWS = {}  # law name -> {role: function}
 _MODULES = set()  # module names of every registered function
 
 
-def kernel_function(f):
-    """Mark ``f`` as part of the kernel (floats, tuples and NumPy arrays only)."""
+def kernel_function(f=None, *, inline=False):
+    """Mark ``f`` as part of the kernel (floats, tuples and NumPy arrays only).
+
+    With ``inline=True`` the compiled kernel inlines it where it is called (numba does not
+    inline across its compiled functions by itself): for small functions called at every step,
+    where a call costs more than the work.
+    """
+    if f is None:
+        return lambda g: kernel_function(g, inline=inline)
     if f.__name__ in _KERNEL and _KERNEL[f.__name__] is not f:
         raise RuntimeError(f"kernel function {f.__name__} registered twice")
     _KERNEL[f.__name__] = f
     _MODULES.add(f.__module__)
+    if inline:
+        _INLINE.add(f.__name__)
     return f
 
 
@@ -49,6 +59,7 @@ def law_function(law, role):
 
     def mark(f):
         _LAWS.setdefault(law, {})[role] = f
+        _INLINE.add(role)  # called at every stage of every step
         _MODULES.add(f.__module__)
         return f
 
@@ -102,7 +113,12 @@ def build(law, *, compiled=False):
         clone.__qualname__ = f"{f.__qualname__}__{law.replace('-', '_')}" if compiled else f.__qualname__
         clone.__module__ = f.__module__
         clone.__doc__ = f.__doc__
-        out[name] = jit(clone) if jit else clone
+        if jit is None:
+            out[name] = clone
+        elif name in _INLINE:
+            out[name] = jit(inline="always")(clone)
+        else:
+            out[name] = jit(clone)
     g.update(out)
     return out
 
