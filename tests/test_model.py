@@ -127,3 +127,15 @@ def test_result_columns_and_units():
     assert set(out) == set(RESULT_COLUMNS) | {"status_message", "peak_time", "parameters"}
     assert tuple(out["parameters"]) == PARAMETER_COLUMNS
     assert movement.parameters()["threshold"] == DEFAULT_THRESHOLD
+
+
+def test_parameter_docs_are_generated_from_the_table():
+    import importlib.util
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    spec = importlib.util.spec_from_file_location("gen", root / "tools" / "gen_parameter_docs.py")
+    gen = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(gen)
+    assert (root / "docs" / "parameters.md").read_text() == gen.render(), (
+        "docs/parameters.md is stale: run python tools/gen_parameter_docs.py")

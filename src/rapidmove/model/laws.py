@@ -19,8 +19,11 @@ F_0 - F(v) = (F_0 + a) v / (v + b_H), so c = F_0 + a and v_0 = b_H. It is linear
 (slope c / v_0) and saturates at c: the opposite of the power law, whose slope is infinite at
 rest. Its defaults, c = 3.3 N and v_0 = 0.022 m/s, are the least-squares fit of c v / (v + v_0)
 to the paper's 4 v^0.2 N over 0.005-0.4 m/s, the speeds of the paper's Figs. 3-5: the same
-plant, as near as a hyperbola gets (within 25% of the power law's force above 0.02 m/s), so
-that its movements are of the same size. The power-linear law adds a parallel linear damper
+plant, as near as a hyperbola gets, so that its movements are of the same size (the typical
+pulse-step's V_m is 0.291 m/s against 0.295 m/s). The force is within 15% of the power law's
+from 0.02 to 0.4 m/s, but only 44% of it at the threshold speed 5 mm/s, where Hill's force is
+linear and the power law's is not: the dead band D* = F_d(threshold)/k is 10.2 mm instead of
+23.1 mm. The power-linear law adds a parallel linear damper
 (default b_1 = 1 N s/m, a tenth of the power law's force at 0.3 m/s) and connects the two.
 
 Every law here is dissipative and proven to terminate the same way (``docs/termination.md``).

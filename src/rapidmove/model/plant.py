@@ -1,6 +1,6 @@
 """The plant: a mass on a spring with a damping law (paper eq. 2 and its rivals)."""
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 from .laws import DEFAULT_LAW, LAWS, check_law, law_parameters
 from .parameters import PARAMETERS, check_parameter
@@ -68,9 +68,9 @@ class Plant:
     def __post_init__(self):
         check_law(self.damping_law)
         # frozen: store the checked floats through object.__setattr__
-        for name in ("mass", "damping", "stiffness", "exponent", "linear_damping", "hill_force",
-                     "hill_speed"):
-            object.__setattr__(self, name, check_parameter(name, getattr(self, name)))
+        for f in fields(self):
+            if f.name in PARAMETERS:  # every field but the law's name is a table parameter
+                object.__setattr__(self, f.name, check_parameter(f.name, getattr(self, f.name)))
 
     @property
     def law(self):
@@ -81,6 +81,16 @@ class Plant:
     def natural_frequency(self) -> float:
         """sqrt(k / m), rad/s."""
         return (self.stiffness / self.mass) ** 0.5
+
+    @property
+    def undamped(self) -> bool:
+        """True when the law's damping force is zero at every speed (the movement never
+        settles unless it never reaches the threshold)."""
+        if self.damping_law == "hill":
+            return self.hill_force == 0.0
+        if self.damping_law == "power-linear":
+            return self.damping == 0.0 and self.linear_damping == 0.0
+        return self.damping == 0.0
 
     def parameters(self) -> dict:
         """The parameters the law uses, by column name (mass, stiffness and the law's own)."""

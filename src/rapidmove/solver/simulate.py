@@ -141,11 +141,19 @@ def simulate(
 
     Examples
     --------
+    >>> from rapidmove import Plant, PulseStep, Triphasic
     >>> mv = simulate(PulseStep(0.1, 0.1, 0.02))
     >>> round(mv.peak_velocity, 9), round(mv.termination_time, 9), mv.reversals
     (0.294661486, 0.197392907, 0)
     >>> mv.status.value
     'terminated'
+
+    Hill's law instead of the power law, and a braking pulse before the step:
+
+    >>> round(simulate(PulseStep(0.1, 0.1, 0.02), Plant(damping_law="hill")).peak_velocity, 6)
+    0.290627
+    >>> round(simulate(Triphasic(0.1, 0.1, -0.1, 0.03, 0.02)).termination_position, 6)
+    0.020996
     """
     if plant is None:
         plant = Plant()
@@ -163,7 +171,7 @@ def simulate(
         # known before the work: the end the caller gave, or the horizon of an undamped plant
         if until is not None:
             check_samples(sample_interval, until, why="; the end given by until")
-        elif _undamped(plant):
+        elif plant.undamped:
             check_samples(sample_interval, max(horizon, command.end_time, sample_interval),
                           why="; an undamped movement runs to its horizon")
 
@@ -188,14 +196,6 @@ def simulate(
     grid, gx, gv = grid[reached], gx[reached], gv[reached]
     trajectory = Trajectory(grid, gx, gv, command.x_eq(grid))
     return _movement(plant, command, threshold, out, trajectory)
-
-
-def _undamped(plant):
-    if plant.damping_law == "hill":
-        return plant.hill_force == 0.0
-    if plant.damping_law == "power-linear":
-        return plant.damping == 0.0 and plant.linear_damping == 0.0
-    return plant.damping == 0.0
 
 
 def _movement(plant, command, threshold, out, trajectory=None):
