@@ -19,7 +19,7 @@ def claims():
 
 def test_summary_counts_and_fits_match_the_movements(claims):
     summary, movements, _fits = claims
-    assert len(summary) == 3 * 2
+    assert len(summary) == len(MODELS) * 2
     for e in summary:
         rows = movements[(movements["model"] == e["model"]) & (movements["family"] == e["family"])]
         term = rows[rows["terminated"]]
@@ -59,3 +59,42 @@ def test_paper_plant_peaks_at_the_pulse_end(claims):
     rows = movements[(movements["model"] == "power-law") & movements["terminated"]]
     assert rows["skewness"].notna().all()
     assert (rows["time_to_peak_fraction"] == rows["peak_time"] / rows["duration"]).all()
+
+
+def test_the_comparison_includes_every_damping_law_at_its_defaults(claims):
+    from rapidmove import Plant
+
+    summary, movements, fits = claims
+    assert MODELS["hill"].plant == Plant(damping_law="hill")
+    assert MODELS["power-linear"].plant == Plant(damping_law="power-linear")
+    laws = {e["model"]: e["damping_law"] for e in summary}
+    assert laws == {name: m.plant.damping_law for name, m in MODELS.items()}
+    assert set(laws.values()) == {"power", "hill", "power-linear"}
+    # each model's rows hold its own law and parameters; the columns of other laws are empty
+    for name, model in MODELS.items():
+        rows = movements[movements["model"] == name]
+        assert len(rows) == 10 + 20 and (rows["damping_law"] == model.damping_law).all()
+        for column, value in model.plant.parameters().items():
+            assert (rows[column] == value).all(), (name, column)
+        for column in {"damping", "exponent", "linear_damping", "hill_force", "hill_speed"} - set(
+                model.plant.parameters()):
+            assert rows[column].isna().all(), (name, column)
+        assert (name, "pulse-amplitude") in fits and (name, "target-scaled") in fits
+
+
+def test_a_new_law_row_is_the_movement_simulated_alone(claims):
+    import rapidmove as rm
+    from rapidmove.analysis.profiles import movement_profile_shape
+
+    _summary, movements, _fits = claims
+    for name in ("hill", "power-linear"):
+        rows = movements[(movements["model"] == name) & (movements["family"] == "pulse-amplitude")]
+        row = rows.iloc[4]
+        mv = rm.simulate(rm.PulseStep(row["pulse_amplitude"], 0.1, 0.02), MODELS[name].plant)
+        assert row["peak_velocity"] == pytest.approx(mv.peak_velocity, rel=1e-12)
+        assert row["termination_time"] == pytest.approx(mv.termination_time, rel=1e-12)
+        # the profile shape was measured on the movement of the row's own law
+        shape = movement_profile_shape(
+            rm.simulate(rm.PulseStep(row["pulse_amplitude"], 0.1, 0.02), MODELS[name].plant,
+                        sample_interval=mv.termination_time / 128, until=mv.termination_time))
+        assert row["skewness"] == pytest.approx(shape["skewness"], rel=1e-9, abs=1e-12)

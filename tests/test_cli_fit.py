@@ -180,3 +180,67 @@ def test_too_few_rows_is_exit_2(tmp_path, capsys):
     (tmp_path / "bad.units.json").write_text("[1, 2]")
     status, _, err = run(capsys, bad, "--forms", "all")
     assert status == 2 and err.count("\n") == 1 and "JSON object" in err
+
+
+@pytest.fixture(scope="module")
+def model_tables(tmp_path_factory):
+    """Sweep tables of the new models, written by ``rapidmove sweep``: Hill's law at two
+    hill_force values, and the power law under triphasic commands at two brake amplitudes."""
+    folder = tmp_path_factory.mktemp("models")
+    hill, tri = folder / "hill.csv", folder / "triphasic.csv"
+    assert main(["sweep", "--damping-law", "hill", "--hill-force", "2,3.3", "--pulse-amplitude",
+                 "0.03:0.2:12", "--out", str(hill), "--quiet"]) == 0
+    assert main(["sweep", "--command", "triphasic", "--brake-amplitude=-0.05,-0.1",
+                 "--pulse-amplitude", "0.05:0.2:12", "--out", str(tri), "--quiet"]) == 0
+    return hill, tri
+
+
+@pytest.mark.parametrize("which", [0, 1])
+def test_fit_on_sweep_tables_of_the_new_models(model_tables, capsys, which):
+    path = model_tables[which]
+    table = pd.read_csv(path)
+    assert {"damping_law", "command"} <= set(table.columns)
+    assert run_json(capsys, path) == json.loads(json.dumps(fit_main_sequence(table)))
+    result = run_json(capsys, path, "--forms", "all")
+    assert result["n"] == len(table) and result["units"]["amplitude"] == "m"
+    assert result["peak_velocity"] and result["duration"]
+    # --by the model's categorical columns: one group holding every row
+    result = run_json(capsys, path, "--by", "damping_law,command")
+    law = "hill" if which == 0 else "power"
+    shape = "pulse-step" if which == 0 else "triphasic"
+    assert [g["key"] for g in result["groups"]] == [{"damping_law": law, "command": shape}]
+    assert result["groups"][0]["n"] == len(table)
+
+
+@pytest.mark.parametrize("which, column, values", [
+    (0, "hill_force", [2.0, 3.3]), (1, "brake_amplitude", [-0.1, -0.05])])
+def test_fit_family_separates_the_law_and_command_parameters(model_tables, capsys, which, column,
+                                                             values):
+    path = model_tables[which]
+    table = pd.read_csv(path)
+    result = run_json(capsys, path, "--family", "pulse-amplitude")
+    assert result["by"] == [column]
+    assert [g["key"][column] for g in result["groups"]] == values
+    for group, value in zip(result["groups"], values, strict=True):
+        sub = table[table[column] == value]
+        ref = fit_main_sequence(sub)
+        lin = next(f for f in group["fits"]["peak_velocity"] if f["form"] == "linear")
+        assert lin["r2"] == pytest.approx(ref["linear"]["r2"], rel=1e-9)
+    # one instance of the family in the table: the paper's forms on all of it
+    one = table[table[column] == values[0]]
+    single = path.with_name(f"one-{path.name}")
+    one.to_csv(single, index=False)
+    result = run_json(capsys, single, "--family", "pulse-amplitude")
+    assert result["n"] == len(one)
+    assert sorted(f["form"] for f in result["peak_velocity"]) == ["linear"]
+    assert sorted(f["form"] for f in result["duration"]) == ["logarithmic"]
+
+
+def test_a_ramp_table_has_the_simulated_units(tmp_path, capsys):
+    path = tmp_path / "ramp.csv"
+    assert main(["sweep", "--command", "ramp", "--step-amplitude", "0.02:0.1:8", "--out", str(path),
+                 "--quiet"]) == 0
+    capsys.readouterr()
+    assert "pulse_amplitude" not in pd.read_csv(path).columns
+    result = run_json(capsys, path, "--forms", "paper")
+    assert result["units"]["amplitude"] == "m" and result["units"]["duration"] == "s"

@@ -95,9 +95,38 @@ def test_report_names_the_scenario_and_numbers(reproduction):
     paper = dim["models"]["power-law"]["summary"]
     assert f"{100 * paper['fraction_holds']:.1f}% of the cells" in report
     assert f"They hold in {paper['boundary']['n_holds_below']} of" in report
-    for model in ("power-law", "linear-viscosity", "critically-damped"):
+    for model in ("power-law", "linear-viscosity", "critically-damped", "hill", "power-linear"):
         for family in ("pulse-amplitude", "pulse-duration", "target-scaled"):
             assert f"| {model} | {family} |" in report
+
+
+def test_report_states_each_models_law_and_parameters(reproduction):
+    from rapidmove.analysis.claims import MODELS
+
+    out, _ = reproduction
+    report = (out / "report.md").read_text()
+    claims = json.loads((out / "claims" / "claims.json").read_text())
+    assert list(claims["plants"]) == list(MODELS)
+    for name, model in MODELS.items():
+        plant = claims["plants"][name]
+        assert plant["damping_law"] == model.plant.damping_law
+        assert plant["plant"] == model.plant.parameters()
+        d_star = float(model.plant.damping_force(0.005)) / model.plant.stiffness
+        assert plant["sticking_distance_m"] == pytest.approx(d_star, rel=1e-14)
+        values = ", ".join(f"{k} = {v:.4g}" for k, v in plant["plant"].items())
+        formula = plant["damping_force"].replace("|", "\\|")  # escaped in a markdown table
+        assert (f"| {name} | {plant['damping_law']} | {formula} | {values} | "
+                f"{1000 * d_star:.2f} |") in report
+    assert {e["damping_law"] for e in claims["summary"]} == {"power", "hill", "power-linear"}
+    hill = next(e for e in claims["summary"]
+                if e["model"] == "hill" and e["family"] == "pulse-amplitude")
+    assert "- **Other damping laws**" in report
+    assert (f"**hill** (hill law F_d = c v/(|v| + v_0), D* = 10.2 mm): pulse-amplitude: linear "
+            f"R^2 = {hill['peak_velocity_paper_r2']:.3f}") in report
+    # the dimensionless map is the power law's: the other laws are named as not mapped
+    dim = json.loads((out / "dimensionless" / "summary.json").read_text())
+    assert set(dim["models"]) == {"power-law", "linear-viscosity", "critically-damped"}
+    assert "Not mapped here: hill (hill law), power-linear (power-linear law)." in report
 
 
 def test_dimensionless_summary_counts_match_the_cells(reproduction):

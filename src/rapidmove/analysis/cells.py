@@ -16,6 +16,7 @@ import numpy as np
 from .._checks import check_choice, check_int, check_real
 from ..batch import run_movements
 from ..errors import ParameterError
+from ..model.laws import DEFAULT_LAW, check_law, law_parameters
 from ..model.parameters import PARAMETERS
 from .families import family_commands, get_family
 
@@ -56,8 +57,8 @@ class MapCriteria:
                 "min_amplitude_ratio": self.min_amplitude_ratio, "min_r2": self.min_r2}
 
 
-def simulate_cells(family, cells, values, *, engine="batch", jobs=None, progress=None,
-                   **solver_options):
+def simulate_cells(family, cells, values, *, damping_law=DEFAULT_LAW, engine="batch", jobs=None,
+                   progress=None, **solver_options):
     """Simulate every value of the family's varied parameter in every cell.
 
     Parameters
@@ -66,27 +67,34 @@ def simulate_cells(family, cells, values, *, engine="batch", jobs=None, progress
         ``pulse-amplitude``, ``pulse-duration`` or ``target-scaled``.
     cells : mapping of str to array-like, each of shape (n_cells,) or scalar
         The family's fixed parameters (see :data:`~rapidmove.analysis.families.FAMILIES`), and
-        any of ``mass``, ``damping``, ``stiffness``, ``exponent``, ``threshold`` (defaults: the
-        paper's plant and threshold). SI units.
+        any of the damping law's plant parameters and ``threshold`` (defaults: the law's
+        defaults, for the power law the paper's plant, and the paper's threshold). SI units.
+        A parameter of another law is an error.
     values : array-like, shape (n_sweep,)
         The varied parameter's values, the same in every cell.
+    damping_law : {"power", "hill", "power-linear"}
+        The damping law of every cell (:mod:`rapidmove.model.laws`); default the paper's.
     engine, jobs, progress, **solver_options
         As for :func:`rapidmove.batch.run_movements`.
 
     Returns
     -------
     pandas.DataFrame
-        n_cells * n_sweep rows, cell by cell: a ``cell`` index (0 to n_cells - 1), the eight
-        parameters and the result columns.
+        n_cells * n_sweep rows, cell by cell: a ``cell`` index (0 to n_cells - 1), then the
+        columns of :func:`~rapidmove.batch.run_movements` (for the power law the eight
+        parameters and the results; for another law the leading ``damping_law`` and
+        ``command`` columns and that law's parameters).
     """
     fam = get_family(family)
+    damping_law = check_law(damping_law)
     values = np.asarray(values, dtype=float).ravel()
-    allowed = set(fam.fixed) | {n for n in PARAMETERS if n not in (
-        "pulse_amplitude", "pulse_duration", "step_amplitude")}
+    allowed = set(fam.fixed) | set(law_parameters(damping_law)) | {"threshold"}
     for name in cells:
         if name not in allowed:
-            raise ParameterError(f"cells: got a column {name!r}; the {fam.name} family takes "
-                                 + ", ".join(sorted(allowed)))
+            raise ParameterError(f"cells: got a column {name!r}; the {fam.name} family with "
+                                 f"damping law {damping_law!r} takes "
+                                 + ", ".join(n for n in dict.fromkeys((*fam.fixed, *PARAMETERS))
+                                             if n in allowed))
     arrays = {name: np.atleast_1d(np.asarray(v, dtype=float)).ravel() for name, v in cells.items()}
     sizes = {a.size for a in arrays.values() if a.size != 1}
     if len(sizes) > 1:
@@ -98,7 +106,8 @@ def simulate_cells(family, cells, values, *, engine="batch", jobs=None, progress
                                **{name: flat[name] for name in fam.fixed})
     params = {name: a for name, a in flat.items() if name in PARAMETERS}
     params.update(commands)
-    movements = run_movements(params, engine=engine, jobs=jobs, progress=progress, **solver_options)
+    movements = run_movements(params, damping_law=damping_law, engine=engine, jobs=jobs,
+                              progress=progress, **solver_options)
     movements.insert(0, "cell", np.repeat(np.arange(n_cells), n_sweep))
     return movements
 

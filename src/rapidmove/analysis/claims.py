@@ -1,7 +1,9 @@
 """Which model, under which command family, produces which main sequence: the paper's claim tested.
 
-Three plants (the paper's one-fifth power law; linear viscosity with the paper's b; a critically
-damped linear plant, the null model), each under the three command families of
+Five plants (the paper's one-fifth power law; linear viscosity with the paper's b; a critically
+damped linear plant, the null model; Hill's saturating law and the power law with a parallel
+linear damper, both at their defaults of :mod:`rapidmove.model.laws`), each under the three
+command families of
 :mod:`rapidmove.analysis.families`, each family over a stated range. For every model x family the
 competing forms of :mod:`rapidmove.analysis.forms` are fitted to the terminated movements, and the
 table reports the AICc-best form, the R^2 of the paper's forms (also on the direct movements
@@ -30,8 +32,21 @@ class ModelSpec:
     plant: Plant
     description: str
 
+    @property
+    def damping_law(self) -> str:
+        """The plant's damping law (:mod:`rapidmove.model.laws`)."""
+        return self.plant.damping_law
 
-#: The paper's plant and two linear rivals: the same b with p = 1, and b = 2 sqrt(m k).
+    def to_dict(self, threshold=0.005) -> dict:
+        """The model for a summary: description, law, its formula, the plant's parameters (SI)
+        and the dead band D* = F_d(threshold)/k."""
+        from .mapping import plant_summary
+
+        return {"description": self.description, **plant_summary(self.plant, threshold)}
+
+
+#: The paper's plant, two linear rivals (the same b with p = 1, and b = 2 sqrt(m k)), and the
+#: two other damping laws at their defaults.
 MODELS = {
     m.name: m
     for m in (
@@ -41,6 +56,13 @@ MODELS = {
                   "linear viscosity with the paper's b: b = 4 N s/m, p = 1 (zeta = 0.26)"),
         ModelSpec("critically-damped", Plant(damping=2.0 * math.sqrt(60.0), exponent=1.0),
                   "the null model: linear, critically damped, b = 2 sqrt(m k) = 15.5 N s/m"),
+        ModelSpec("hill", Plant(damping_law="hill"),
+                  "Hill's law at its defaults: F_d = c v/(|v| + v_0), c = 3.3 N, v_0 = 0.022 m/s, "
+                  "m = 1 kg, k = 60 N/m (the hyperbola nearest the paper's 4 v^0.2 N over "
+                  "0.005-0.4 m/s)"),
+        ModelSpec("power-linear", Plant(damping_law="power-linear"),
+                  "the paper's law plus a linear damper: F_d = b sign(v)|v|^p + b_1 v, m = 1 kg, "
+                  "b = 4 N (s/m)^0.2, k = 60 N/m, p = 1/5, b_1 = 1 N s/m"),
     )
 }
 
@@ -80,16 +102,41 @@ DEFAULT_FAMILIES = {
 
 def family_movements(spec: FamilySpec, models=None, *, threshold=0.005, engine="batch",
                      jobs=None, **solver_options):
-    """The movements of one family instance for every model (one batch), with a ``model`` column."""
+    """The movements of one family instance for every model (one batch per damping law).
+
+    Returns
+    -------
+    pandas.DataFrame
+        Model by model (``cell`` i is model i): ``model``, ``family``, ``damping_law``, ``cell``,
+        the parameter columns of every law present (NaN in the rows of a law that does not
+        use them), the command and the result columns.
+    """
+    import pandas as pd
+
+    from ..model.parameters import PARAMETERS
+
     models = MODELS if models is None else models
     names = list(models)
-    plants = [models[n].plant for n in names]
-    cells = {name: [getattr(p, name) for p in plants]
-             for name in ("mass", "damping", "stiffness", "exponent")}
-    cells.update({k: np.full(len(plants), v) for k, v in spec.fixed})
-    cells["threshold"] = threshold
-    table = simulate_cells(spec.family, cells, spec.values, engine=engine, jobs=jobs,
-                           **solver_options)
+    laws = {}
+    for i, name in enumerate(names):
+        laws.setdefault(models[name].plant.damping_law, []).append(i)
+    tables = []
+    for law, index in laws.items():
+        plants = [models[names[i]].plant for i in index]
+        cells = {p: [plant.parameters()[p] for plant in plants] for p in plants[0].parameters()}
+        cells.update({k: np.full(len(plants), v) for k, v in spec.fixed})
+        cells["threshold"] = threshold
+        table = simulate_cells(spec.family, cells, spec.values, damping_law=law, engine=engine,
+                               jobs=jobs, **solver_options)
+        table = table.drop(columns=[c for c in ("damping_law", "command") if c in table])
+        table["cell"] = np.asarray(index)[table["cell"].to_numpy()]
+        table.insert(0, "damping_law", law)
+        tables.append(table)
+    table = pd.concat(tables, ignore_index=True) if len(tables) > 1 else tables[0]
+    table = table.iloc[np.argsort(table["cell"].to_numpy(), kind="stable")].reset_index(drop=True)
+    params = [c for c in PARAMETERS if c in table]
+    rest = [c for c in table if c not in params and c not in ("damping_law", "cell")]
+    table = table[["damping_law", "cell", *params, *rest]]
     table.insert(0, "model", np.asarray(names, dtype=object)[table["cell"].to_numpy()])
     table.insert(1, "family", spec.family)
     return table
@@ -201,7 +248,8 @@ def claims_table(models=None, families=None, *, threshold=0.005, profile_samples
         fit_direct = fit_cells(table, criteria=loose, rows="direct")
         for i, name in enumerate(models):
             rows = table[table["cell"] == i]
-            entry = {"model": name, "family": spec.family, "range": spec.range_text}
+            entry = {"model": name, "damping_law": models[name].plant.damping_law,
+                     "family": spec.family, "range": spec.range_text}
             fits[name, spec.family] = ranked_forms(rows)
             entry.update(_summarise(rows, fits[name, spec.family], fit_all.iloc[i],
                                     fit_direct.iloc[i], rows))

@@ -136,8 +136,12 @@ def family_commands(family, values, *, pulse_amplitude=None, pulse_duration=None
     return {name: out[name] for name in ("pulse_amplitude", "pulse_duration", "step_amplitude")}
 
 
-#: Columns that, when they vary in a table, separate one instance of a family from another.
-_INSTANCE_EXTRA = ("mass", "damping", "stiffness", "exponent", "threshold")
+#: Columns that, when they vary in a table, separate one instance of a family from another:
+#: the model (damping law, command shape), every plant parameter of every law, the command
+#: parameters a pulse-step does not have, and the threshold.
+_INSTANCE_EXTRA = ("damping_law", "command", "mass", "damping", "stiffness", "exponent",
+                   "linear_damping", "hill_force", "hill_speed", "brake_amplitude",
+                   "brake_duration", "rise_time", "threshold")
 
 
 def instance_columns(table, family):
@@ -155,7 +159,8 @@ def instance_columns(table, family):
         ``table``, with a ``pulse_ratio`` column (X_p / X_s) added for ``target-scaled`` when it
         has none.
     columns : list of str
-        The family's fixed parameters and plant parameters that take more than one value in the
+        The family's fixed parameters, ``damping_law``, ``command``, the plant parameters (of
+        every law) and the other command parameters that take more than one value in the
         table: grouping by them gives one instance of the family per group.
 
     Raises

@@ -6,21 +6,30 @@ for the pulse-amplitude family) the family's varied parameter is swept; the dire
 amplitudes both relations are fitted. A cell "holds" when both R^2 reach a floor, and, with the
 form criterion, when both of the paper's forms are also within 2 of the best form in AICc.
 
-:func:`dimensionless_map` draws the same map in the plant's own units (d omega, X_s / D*,
-X_p / D*; see :mod:`rapidmove.model.scales`): it then holds for every plant with the same
-exponent p and group Pi.
+Every damping law (:mod:`rapidmove.model.laws`) can be mapped. The dead band of a plant is the
+sticking distance D* = F_d(threshold) / k (:func:`sticking_distance`): a movement that sticks
+is within D* of X_s, and the map's boundary X_s = D* is drawn there; for the power law this is
+(b/k) threshold^p.
+
+:func:`dimensionless_map` draws the pulse-amplitude map in the power-law plant's own units
+(d omega, X_s / D*, X_p / D*; see :mod:`rapidmove.model.scales`): it then holds for every plant
+with the same exponent p and group Pi. The other laws have no such groups (their force is not
+one power of v), so it refuses them.
 """
 
 import numpy as np
 
+from ..errors import ParameterError
 from ..model import Plant
+from ..model.laws import DEFAULT_LAW, LAWS, check_law, law_parameters
 from ..model.scales import plant_scales
 from .cells import MapCriteria, fit_cells, simulate_cells
 from .families import get_family
 from .grid import cartesian_grid
 
 __all__ = ["MapCriteria", "family_map", "main_sequence_map", "dimensionless_map", "map_summary",
-           "DEFAULT_MAP", "DEFAULT_DIMENSIONLESS_MAP", "R2_FLOORS"]
+           "resolve_plant", "sticking_distance", "dead_band_rule", "plant_text", "DEFAULT_MAP",
+           "DEFAULT_DIMENSIONLESS_MAP", "R2_FLOORS"]
 
 #: Default cells and sweep: from quick pulses to long ones, from no step to a large one, with
 #: pulse amplitudes from small to well into overshoot.
@@ -41,18 +50,95 @@ DEFAULT_DIMENSIONLESS_MAP = {
 R2_FLOORS = (0.90, 0.95, 0.98, 0.99)
 
 
-def _plant_dict(plant):
-    if plant is None:
-        return {}
+#: D* = F_d(threshold) / k of each law, in words.
+_DEAD_BAND = {
+    "power": "(b/k) threshold^p",
+    "hill": "c threshold / ((threshold + v_0) k)",
+    "power-linear": "(b threshold^p + b_1 threshold) / k",
+}
+#: Symbols and units of the plant parameters, for labels.
+_SYMBOLS = {"mass": ("m", "kg"), "damping": ("b", "N (s/m)^p"), "stiffness": ("k", "N/m"),
+            "exponent": ("p", ""), "linear_damping": ("b_1", "N s/m"), "hill_force": ("c", "N"),
+            "hill_speed": ("v_0", "m/s")}
+
+
+def resolve_plant(plant=None, damping_law=None) -> Plant:
+    """The :class:`~rapidmove.model.Plant` of a map.
+
+    Parameters
+    ----------
+    plant : Plant or dict, optional
+        A plant, or its parameters by name (the law's own; missing ones take the law's
+        defaults); default the law's default plant (for the power law the paper's).
+    damping_law : str, optional
+        The damping law; default the plant's, else the paper's power law. Given with a Plant of
+        another law, or with a dict holding a parameter the law does not use, it is an error.
+    """
     if isinstance(plant, Plant):
-        return {"mass": plant.mass, "damping": plant.damping, "stiffness": plant.stiffness,
-                "exponent": plant.exponent}
-    return dict(plant)
+        if damping_law is not None and check_law(damping_law) != plant.damping_law:
+            raise ParameterError(f"damping_law: got {damping_law!r} with a plant of damping law "
+                                 f"{plant.damping_law!r}")
+        return plant
+    values = dict(plant or {})
+    law = values.pop("damping_law", None)
+    if law is not None and damping_law is not None and law != damping_law:
+        raise ParameterError(f"damping_law: got {damping_law!r} with a plant of damping law {law!r}")
+    law = check_law(damping_law or law or DEFAULT_LAW)
+    names = law_parameters(law)
+    wrong = [n for n in values if n not in names]
+    if wrong:
+        raise ParameterError(f"plant: got {wrong[0]!r}, not a parameter of damping law {law!r}; "
+                             f"its parameters are {', '.join(names)}")
+    return Plant(**values, damping_law=law)
 
 
-def family_map(family, axes, values, *, plant=None, threshold=0.005, criteria=None,
-               rows="direct", forms=False, engine="batch", jobs=None, progress=None,
-               **solver_options):
+def sticking_distance(plant: Plant, threshold: float = 0.005) -> float:
+    """The dead band D* = F_d(threshold) / k of ``plant`` (m): a movement that sticks (|v| at
+    the threshold with the damping force able to hold the spring, F_d(threshold) >= k |D|) is
+    within D* of X_s.
+
+    For the power law this is :func:`rapidmove.model.scales.plant_scales`' (b/k) threshold^p,
+    computed the same way (to the bit).
+
+    Examples
+    --------
+    >>> round(sticking_distance(Plant()), 5)
+    0.0231
+    >>> round(sticking_distance(Plant(damping_law="hill")), 5)  # 3.3 * 0.005 / 0.027 / 60
+    0.01019
+    """
+    if plant.damping_law == "power":
+        return plant_scales(plant, threshold).sticking_distance
+    from ..model.parameters import check_parameter
+
+    threshold = check_parameter("threshold", threshold)
+    return float(plant.damping_force(threshold)) / plant.stiffness
+
+
+def dead_band_rule(damping_law=DEFAULT_LAW) -> str:
+    """The boundary X_s < D* of a map of this law, in words."""
+    return f"X_s < D* = F_d(threshold)/k = {_DEAD_BAND[check_law(damping_law)]}"
+
+
+def plant_text(plant: Plant) -> str:
+    """The plant in words for labels, e.g. ``hill law c v/(|v| + v_0): m = 1 kg, k = 60 N/m,
+    c = 3.3 N, v_0 = 0.022 m/s``."""
+    values = ", ".join(f"{_SYMBOLS[n][0]} = {v:g}" + (f" {_SYMBOLS[n][1]}" if _SYMBOLS[n][1] else "")
+                       for n, v in plant.parameters().items())
+    return f"{plant.damping_law} law {LAWS[plant.damping_law].formula}: {values}"
+
+
+def plant_summary(plant: Plant, threshold: float) -> dict:
+    """The plant of a map for its summary: law, formula, parameters, threshold and D*."""
+    return {"damping_law": plant.damping_law, "damping_force": LAWS[plant.damping_law].formula,
+            "plant": plant.parameters(), "threshold_m_per_s": float(threshold),
+            "sticking_distance_m": sticking_distance(plant, threshold),
+            "dead_band": dead_band_rule(plant.damping_law)}
+
+
+def family_map(family, axes, values, *, plant=None, damping_law=None, threshold=0.005,
+               criteria=None, rows="direct", forms=False, engine="batch", jobs=None,
+               progress=None, **solver_options):
     """Fit the relations in every cell of a grid of a command family's fixed parameters.
 
     Parameters
@@ -64,7 +150,10 @@ def family_map(family, axes, values, *, plant=None, threshold=0.005, criteria=No
     values : array-like
         The varied parameter's values swept in each cell (SI units).
     plant : Plant or dict, optional
-        Default the paper's plant.
+        Default the law's default plant (for the power law the paper's); see
+        :func:`resolve_plant`.
+    damping_law : {"power", "hill", "power-linear"}, optional
+        Default the plant's law (the paper's power law).
     threshold : float
         m/s.
     criteria, rows, forms
@@ -78,10 +167,11 @@ def family_map(family, axes, values, *, plant=None, threshold=0.005, criteria=No
         Every movement simulated, with its ``cell``.
     """
     fam = get_family(family)
+    plant = resolve_plant(plant, damping_law)
     grid = cartesian_grid(axes)
-    cells_in = dict(grid, **_plant_dict(plant), threshold=threshold)
-    movements = simulate_cells(fam, cells_in, values, engine=engine, jobs=jobs, progress=progress,
-                               **solver_options)
+    cells_in = dict(grid, **plant.parameters(), threshold=threshold)
+    movements = simulate_cells(fam, cells_in, values, damping_law=plant.damping_law, engine=engine,
+                               jobs=jobs, progress=progress, **solver_options)
     fitted = fit_cells(movements, criteria=criteria, rows=rows, forms=forms)
     for i, (name, column) in enumerate(grid.items()):
         fitted.insert(i, name, column)
@@ -89,8 +179,8 @@ def family_map(family, axes, values, *, plant=None, threshold=0.005, criteria=No
 
 
 def main_sequence_map(pulse_durations, step_amplitudes, pulse_amplitudes, *, criteria=None,
-                      plant=None, threshold=0.005, engine="batch", jobs=None, progress=None,
-                      forms=False, **solver_options):
+                      plant=None, damping_law=None, threshold=0.005, engine="batch", jobs=None,
+                      progress=None, forms=False, **solver_options):
     """The map of the pulse-amplitude family over (d, X_s) cells.
 
     Parameters
@@ -101,23 +191,26 @@ def main_sequence_map(pulse_durations, step_amplitudes, pulse_amplitudes, *, cri
         X_p (m) swept inside each cell.
     criteria : MapCriteria, optional
     plant : Plant or dict, optional
-        mass, damping, stiffness, exponent (defaults: the paper's plant).
+        The plant or its parameters (defaults: the paper's plant); see :func:`resolve_plant`.
+    damping_law : {"power", "hill", "power-linear"}, optional
+        Default the plant's law (the paper's power law).
 
     Returns
     -------
     cells : pandas.DataFrame
-        One row per cell: ``pulse_duration``, ``step_amplitude``, ``xs_over_dstar``,
+        One row per cell: ``pulse_duration``, ``step_amplitude``, ``xs_over_dstar`` (X_s over
+        the dead band D* = F_d(threshold)/k, :func:`sticking_distance`),
         ``n_direct``, ``amplitude_min``, ``amplitude_max`` (m), the fitted slopes, intercepts and
         ``linear_r2``, ``log_r2``, ``testable``, ``holds`` (and the form columns with ``forms``).
     movements : pandas.DataFrame
         Every movement simulated.
     """
+    plant = resolve_plant(plant, damping_law)
     cells, movements = family_map(
         "pulse-amplitude", {"pulse_duration": pulse_durations, "step_amplitude": step_amplitudes},
         pulse_amplitudes, plant=plant, threshold=threshold, criteria=criteria, forms=forms,
         engine=engine, jobs=jobs, progress=progress, **solver_options)
-    scales = plant_scales(Plant(**_plant_dict(plant)), threshold)
-    cells.insert(2, "xs_over_dstar", cells["step_amplitude"] / scales.sticking_distance)
+    cells.insert(2, "xs_over_dstar", cells["step_amplitude"] / sticking_distance(plant, threshold))
     return cells.rename(columns={"n_fitted": "n_direct"}), movements
 
 
@@ -129,7 +222,8 @@ def dimensionless_map(plant=None, *, threshold=0.005, d_omega, xs_over_dstar, xp
     Parameters
     ----------
     plant : Plant, optional
-        Default the paper's plant. Only its p and Pi matter for the result.
+        Default the paper's plant. Only its p and Pi matter for the result. A power-law plant
+        only: the groups p and Pi are the power law's (any other law is a ParameterError).
     threshold : float
         m/s.
     d_omega : array-like
@@ -146,6 +240,10 @@ def dimensionless_map(plant=None, *, threshold=0.005, d_omega, xs_over_dstar, xp
     scales : PlantScales
     """
     plant = plant or Plant()
+    if plant.damping_law != "power":
+        raise ParameterError(f"plant: the dimensionless map uses the power law's groups (p, Pi, "
+                             f"D* = (b/k) threshold^p); got damping law {plant.damping_law!r}: "
+                             "map it in SI units (family_map)")
     scales = plant_scales(plant, threshold)
     d = np.asarray(d_omega, dtype=float) / scales.omega
     xs = np.asarray(xs_over_dstar, dtype=float) * scales.sticking_distance
@@ -162,7 +260,7 @@ def _fraction(k, n):
     return k / n if n else float("nan")
 
 
-def map_summary(cells, criteria=None, *, floors=R2_FLOORS) -> dict:
+def map_summary(cells, criteria=None, *, floors=R2_FLOORS, damping_law=DEFAULT_LAW) -> dict:
     """What a map says, in numbers.
 
     Untestable cells (too few direct movements, or amplitudes within a factor of
@@ -175,7 +273,7 @@ def map_summary(cells, criteria=None, *, floors=R2_FLOORS) -> dict:
         Counts and fractions of cells that hold, fail and cannot be tested (with the reason); the
         same for each R^2 floor in ``floors``; with the form columns, the fraction where the
         paper's forms are also within 2 of the best in AICc; with ``xs_over_dstar``, the split at
-        the boundary X_s = D*.
+        the boundary X_s = D* (D* = F_d(threshold)/k of ``damping_law``, stated in its rule).
     """
     criteria = criteria or MapCriteria()
     n = len(cells)
@@ -220,7 +318,7 @@ def map_summary(cells, criteria=None, *, floors=R2_FLOORS) -> dict:
         inside = cells["xs_over_dstar"].to_numpy(float) < 1.0
         held = cells.loc[holds, "xs_over_dstar"]
         out["boundary"] = {
-            "rule": "X_s < D* = (b/k) threshold^p",
+            "rule": dead_band_rule(damping_law),
             "n_cells_below": int(inside.sum()), "n_holds_below": int((holds & inside).sum()),
             "n_cells_above": int((~inside).sum()), "n_holds_above": int((holds & ~inside).sum()),
             "max_xs_over_dstar_holding": float(held.max()) if len(held) else None,

@@ -87,7 +87,8 @@ def profile_shapes(table, *, samples=256, **solver_options):
 
     Each movement is simulated again, with its trajectory sampled at ``samples`` even intervals
     from onset to T_t, plus the exact pulse end, peak and termination (the trapezoidal moments
-    then agree with a 4096-sample profile to about 1e-3 in skewness).
+    then agree with a 4096-sample profile to about 1e-3 in skewness). The model of a row is
+    its ``damping_law`` and ``command`` columns (default the paper's: power law, pulse-step).
 
     Returns
     -------
@@ -97,7 +98,8 @@ def profile_shapes(table, *, samples=256, **solver_options):
     """
     import pandas as pd
 
-    from ..model import Plant, PulseStep
+    from ..model.columns import model_from_values
+    from ..model.laws import DEFAULT_LAW
     from ..solver import simulate
 
     ratio = np.full(len(table), np.nan)
@@ -105,8 +107,10 @@ def profile_shapes(table, *, samples=256, **solver_options):
     for i, row in enumerate(table.to_dict("records")):
         if not row.get("terminated"):
             continue
-        plant = Plant(row["mass"], row["damping"], row["stiffness"], row["exponent"])
-        command = PulseStep(row["pulse_amplitude"], row["pulse_duration"], row["step_amplitude"])
+        law, shape = row.get("damping_law"), row.get("command")
+        plant, command = model_from_values(
+            row, damping_law=law if isinstance(law, str) else DEFAULT_LAW,
+            command=shape if isinstance(shape, str) else "pulse-step")
         mv = simulate(command, plant, threshold=row["threshold"],
                       sample_interval=row["termination_time"] / samples,
                       until=row["termination_time"], **solver_options)

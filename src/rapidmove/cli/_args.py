@@ -59,14 +59,24 @@ def default_text(name):
     return f"default {_TYPICAL[name]:g}"
 
 
-def add_model_flags(parser, *, piecewise=True):
-    """``--damping-law`` and ``--command`` (a shape, or breakpoints when ``piecewise``)."""
+def add_damping_law_flag(group):
+    """``--damping-law`` (dest ``damping_law``, default the paper's power law)."""
     from ..model.laws import LAWS
 
-    group = parser.add_argument_group("model")
     group.add_argument("--damping-law", dest="damping_law", choices=tuple(LAWS), default="power",
                        help="damping force: power b sign(v)|v|^p (the paper's, default), hill "
                             "c v/(|v| + v_0), power-linear b sign(v)|v|^p + b_1 v")
+
+
+def where_used(name):
+    """'; law hill' or '; command triphasic' for a parameter of some models only, else ''."""
+    return _where_used(name)
+
+
+def add_model_flags(parser, *, piecewise=True):
+    """``--damping-law`` and ``--command`` (a shape, or breakpoints when ``piecewise``)."""
+    group = parser.add_argument_group("model")
+    add_damping_law_flag(group)
     shapes = [s for s in SHAPES if SHAPES[s].PARAMETERS]
     extra = (" or breakpoints t:x,t:x,... (s:m; linear between them, a jump where two share a "
              "time, constant after the last), e.g. 0:0.1,0.1:0.1,0.1:0.02") if piecewise else ""

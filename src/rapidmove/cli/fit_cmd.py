@@ -48,8 +48,9 @@ def run(args):
         table, columns = instance_columns(table, args.family)
         table.attrs["units"] = units
         by = [c for c in columns if c not in (by or [])] + (by or []) or None
-    if by is None:
-        result = fit_forms(table, forms=args.forms, max_reversals=args.max_reversals)
+    if by is None:  # --forms, or --family with a single instance in the table
+        forms = "paper" if args.forms is None else args.forms
+        result = fit_forms(table, forms=forms, max_reversals=args.max_reversals)
     else:
         result = fit_groups(table, by, forms=args.forms or "paper", max_reversals=args.max_reversals)
     if args.format == "json":

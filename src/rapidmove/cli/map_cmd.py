@@ -13,13 +13,16 @@ FAMILY_DEFAULTS = {
 }
 _UNITS = {"pulse_duration": "s", "step_amplitude": "m", "pulse_amplitude": "m", "pulse_ratio": "1"}
 _DIMENSIONLESS = ("d_omega", "xs_over_dstar", "xp_over_dstar")
+#: Plant and threshold flags, one value each; a law takes mass, stiffness, threshold and its own.
+_PLANT_FLAGS = ("mass", "damping", "stiffness", "exponent", "linear_damping", "hill_force",
+                "hill_speed", "threshold")
 
 
 def add_arguments(parser):
     from ..analysis.families import FAMILIES
     from ..analysis.mapping import DEFAULT_DIMENSIONLESS_MAP
     from ..model.parameters import PARAMETERS
-    from ._args import real
+    from ._args import add_damping_law_flag, real, where_used
 
     parser.add_argument("--family", choices=tuple(FAMILIES), default="pulse-amplitude",
                         help="command family: its two fixed parameters are the cells, its varied one "
@@ -34,15 +37,19 @@ def add_arguments(parser):
     dim = parser.add_argument_group(
         "dimensionless map (pulse-amplitude family, in the plant's own units)")
     dim.add_argument("--dimensionless", action="store_true",
-                     help="cells over d*omega and X_s/D*, X_p/D* swept (D* = (b/k) threshold^p)")
+                     help="cells over d*omega and X_s/D*, X_p/D* swept (D* = (b/k) threshold^p; "
+                          "power law only)")
     for name in _DIMENSIONLESS:
         dim.add_argument("--" + name.replace("_", "-"), dest=name, default=None, metavar="VALUES",
                          help=f"(default {DEFAULT_DIMENSIONLESS_MAP[name]})")
-    plant = parser.add_argument_group("plant and threshold (SI units; one value each)")
-    for name in ("mass", "damping", "stiffness", "exponent", "threshold"):
+    plant = parser.add_argument_group(
+        "plant and threshold (SI units; one value each; only the damping law's own)")
+    add_damping_law_flag(plant)
+    for name in _PLANT_FLAGS:
         spec = PARAMETERS[name]
-        plant.add_argument(spec.flag, dest=name, type=real(spec), default=spec.default,
-                           metavar="VALUE", help=f"{spec.help} [{spec.unit}] (default {spec.default:g})")
+        plant.add_argument(spec.flag, dest=name, type=real(spec), default=None, metavar="VALUE",
+                           help=f"{spec.help} [{spec.unit}] (default {spec.default:g}"
+                                f"{where_used(name)})")
     parser.add_argument("--min-movements", type=int, default=8,
                         help="direct movements needed to test a cell (default 8)")
     parser.add_argument("--min-amplitude-ratio", type=float, default=3.0,
@@ -64,13 +71,27 @@ def run(args):
     from ..analysis.grid import parse_values
     from ..analysis.mapping import MapCriteria
     from ..model import Plant
+    from ..model.laws import law_parameters
+    from ..model.parameters import PARAMETERS
     from . import UsageError
     from ._outdir import check_jobs, check_output_folder
     from ._progress import ProgressBar
 
     check_jobs(args.jobs)  # every flag is checked before anything is written
     criteria = MapCriteria(args.min_movements, args.min_amplitude_ratio, args.min_r2)
-    plant = Plant(args.mass, args.damping, args.stiffness, args.exponent)
+    law = args.damping_law
+    own = (*law_parameters(law), "threshold")
+    wrong = [n for n in _PLANT_FLAGS if getattr(args, n) is not None and n not in own]
+    if wrong:
+        raise UsageError(f"{PARAMETERS[wrong[0]].flag}: not a parameter of --damping-law {law}; "
+                         f"its parameters are "
+                         f"{', '.join(PARAMETERS[n].flag for n in _PLANT_FLAGS if n in own)}")
+    if args.dimensionless and law != "power":
+        raise UsageError(f"--dimensionless: only with --damping-law power (its groups p, Pi and "
+                         f"D* = (b/k) threshold^p); got --damping-law {law}")
+    given = {n: getattr(args, n) for n in own if getattr(args, n) is not None}
+    threshold = given.pop("threshold", PARAMETERS["threshold"].default)
+    plant = Plant(**given, damping_law=law)
     common = {"engine": args.engine, "jobs": args.jobs, "rtol": args.rtol, "horizon": args.horizon,
               "progress": None if args.quiet else ProgressBar()}
     names = FAMILY_DEFAULTS[args.family]
@@ -95,7 +116,7 @@ def run(args):
             parse_values(n, text)  # a bad spec fails before anything is written
         model = ModelSpec("map", plant, "the plant given on the command line")
         result = dimensionless_maps_to_folder(out, {"map": model}, axes=axes, criteria=criteria,
-                                              forms=args.forms, **common)
+                                              forms=args.forms, threshold=threshold, **common)
         summary = result["models"]["map"]["summary"]
         files = "map-cells.csv, heat maps and summary.json"
     else:
@@ -105,9 +126,9 @@ def run(args):
         varied = list(names)[2]
         summary = family_map_to_folder(out, args.family, {n: values[n] for n in list(names)[:2]},
                                        values[varied], criteria=criteria, plant=plant,
-                                       threshold=args.threshold, forms=args.forms, **common)
+                                       threshold=threshold, forms=args.forms, **common)
         files = "map.csv, heat maps and summary.json"
-    print(json.dumps({k: summary[k] for k in ("n_cells", "n_testable", "n_holds",
-                                               "fraction_holds", "fraction_untestable")}))
+    print(json.dumps({"damping_law": law, **{k: summary[k] for k in (
+        "n_cells", "n_testable", "n_holds", "fraction_holds", "fraction_untestable")}}))
     print(f"wrote {out}/{files}")
     return 0

@@ -18,7 +18,8 @@ def plot_family_grid(movements, fits, relation="peak_velocity", *, models=None, 
     ----------
     movements : pandas.DataFrame
         The movements of :func:`rapidmove.analysis.claims.claims_table` (columns ``model``,
-        ``family``, the parameters and results; SI units).
+        ``family``, the parameters and results; SI units; with a ``damping_law`` column each
+        row of panels names its model's law).
     fits : dict
         ``{(model, family): {relation: [FormFit, ...]}}``, the ranked forms of each panel (the
         third result of ``claims_table``).
@@ -75,7 +76,9 @@ def plot_family_grid(movements, fits, relation="peak_velocity", *, models=None, 
             if i == 0:
                 ax.set_title(get_family(family).label, fontsize="medium")
             if j == 0:
-                ax.set_ylabel(f"{model}\n{ylabel}")
+                law = (f" ({rows['damping_law'].iloc[0]} law)"
+                       if "damping_law" in rows and len(rows) else "")
+                ax.set_ylabel(f"{model}{law}\n{ylabel}")
             else:
                 ax.set_ylabel(ylabel)
             ax.set_xlabel("amplitude |A| (m)")

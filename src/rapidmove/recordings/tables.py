@@ -4,7 +4,8 @@ A CSV has nowhere to put units without breaking the plain one-header-row layout 
 spreadsheets read, so :func:`write_movement_table` writes them beside it:
 ``movements.csv`` gets ``movements.units.json`` (``{"amplitude": "deg", "peak_velocity":
 "deg/s", ...}``). :func:`read_movement_table` reads it back into ``table.attrs["units"]``; a
-table without a sidecar that has the simulation's parameter columns is SI (m, m/s, s).
+table without a sidecar that has the simulation's parameter columns (``pulse_amplitude``, or
+``step_amplitude`` and ``threshold``: every command shape) is SI (m, m/s, s).
 """
 
 import json
@@ -63,7 +64,7 @@ def read_movement_table(path):
             raise DataError(f"{side}: cannot be read as units ({exc})") from None
         if not isinstance(units, dict):
             raise DataError(f"{side}: expected a JSON object of column units")
-    elif "pulse_amplitude" in table.columns:
-        units = dict(SIMULATED_UNITS)
+    elif "pulse_amplitude" in table.columns or {"step_amplitude", "threshold"} <= set(table.columns):
+        units = dict(SIMULATED_UNITS)  # every simulated model has X_s and the threshold
     table.attrs["units"] = units
     return table

@@ -29,13 +29,17 @@ def claims_to_folder(out, *, models=None, families=None, engine="batch", jobs=No
     Returns
     -------
     dict
-        ``{"summary": [...], "profiles": [...]}`` as written to ``claims.json``.
+        As written to ``claims.json``: ``models`` (name -> description), ``plants`` (name ->
+        damping law, its formula, the plant's parameters and the dead band D*),
+        ``summary`` (one entry per model x family, each with its ``damping_law``) and
+        ``profiles``.
     """
     import pandas as pd
 
     from ..analysis.claims import MODELS, claims_table
     from ..analysis.profiles import movement_profile_shape
     from ..model import PulseStep
+    from ..model.laws import LAWS
     from ..plots.claims import plot_family_grid, plot_profiles
     from ..solver import simulate
 
@@ -56,13 +60,15 @@ def claims_to_folder(out, *, models=None, families=None, engine="batch", jobs=No
             first = simulate(command, spec.plant)
             mv = simulate(command, spec.plant, sample_interval=first.stop_time / 1000)
             shown.append(mv)
-            entry = {"model": spec.name, **mv.metrics()}
+            entry = {"model": spec.name, "damping_law": spec.plant.damping_law, **mv.metrics()}
             if mv.terminated:
                 entry.update(movement_profile_shape(mv))
             profiles.append(entry)
-        _save(plot_profiles(shown, labels=[f"{m.name}: {m.description.split(':')[0]}"
-                                           for m in models.values()]), folder, "claims-profiles")
+        labels = [f"{m.name}: {m.description.split(':')[0]}\n{m.damping_law} law, F_d = "
+                  f"{LAWS[m.damping_law].formula}" for m in models.values()]
+        _save(plot_profiles(shown, labels=labels), folder, "claims-profiles")
         result = {"models": {m.name: m.description for m in models.values()},
+                  "plants": {m.name: m.to_dict() for m in models.values()},
                   "summary": summary, "profiles": profiles}
         write_json(result, folder / "claims.json")
     return result
@@ -76,6 +82,9 @@ def dimensionless_maps_to_folder(out, models=None, *, axes=None, criteria=None, 
 
     Parameters
     ----------
+    models : dict of str to ModelSpec, optional
+        Default the power-law models of :data:`rapidmove.analysis.claims.MODELS` (the groups
+        p and Pi are the power law's: a model of another damping law is a ParameterError).
     axes : dict, optional
         ``d_omega``, ``xs_over_dstar``, ``xp_over_dstar`` value specs (default
         :data:`rapidmove.analysis.mapping.DEFAULT_DIMENSIONLESS_MAP`).
@@ -90,11 +99,18 @@ def dimensionless_maps_to_folder(out, models=None, *, axes=None, criteria=None, 
     from ..analysis.claims import MODELS
     from ..analysis.grid import parse_values
     from ..analysis.mapping import DEFAULT_DIMENSIONLESS_MAP, dimensionless_map, map_summary
+    from ..errors import ParameterError
     from ..plots.map import plot_map
     from ..plots.save import save_figure
 
     out = Path(out)
-    models = MODELS if models is None else models
+    if models is None:
+        models = {k: m for k, m in MODELS.items() if m.plant.damping_law == "power"}
+    for model in models.values():
+        if model.plant.damping_law != "power":
+            raise ParameterError(f"models: {model.name!r} has damping law "
+                                 f"{model.plant.damping_law!r}; the dimensionless map uses the "
+                                 "power law's groups (p, Pi, D* = (b/k) threshold^p)")
     spec = dict(DEFAULT_DIMENSIONLESS_MAP, **(axes or {}))
     values = {name: parse_values(name, text) for name, text in spec.items()}
     result = {"axes": spec, "models": {}}
@@ -115,6 +131,7 @@ def dimensionless_maps_to_folder(out, models=None, *, axes=None, criteria=None, 
                 for suffix in (".png", ".svg"):
                     save_figure(ax.figure, folder / f"{model.name}-{kind}{suffix}")
             result["models"][model.name] = {"description": model.description,
+                                            "damping_law": model.plant.damping_law,
                                             "scales": scales.to_dict(),
                                             "summary": map_summary(cells, criteria)}
         write_json(result, folder / "summary.json")

@@ -18,7 +18,8 @@ AXIS_LABELS = {
 }
 
 
-def family_map_to_folder(out, family, axes, values, *, criteria=None, plant=None, **options):
+def family_map_to_folder(out, family, axes, values, *, criteria=None, plant=None, damping_law=None,
+                         **options):
     """Run :func:`rapidmove.analysis.mapping.family_map` and write ``map.csv``,
     ``map-linear-r2``/``map-log-r2`` heat maps (.png, .svg) and ``summary.json`` into the folder
     ``out``; return the summary.
@@ -35,27 +36,42 @@ def family_map_to_folder(out, family, axes, values, *, criteria=None, plant=None
         on the x axis.
     values : array-like
         The varied parameter's values swept in each cell.
+    plant, damping_law
+        The plant (a Plant, or its parameters with ``damping_law``; see
+        :func:`rapidmove.analysis.mapping.resolve_plant`); default the paper's.
+
+    Notes
+    -----
+    The heat maps' titles and the summary name the damping law and the plant's parameters
+    (``damping_law``, ``damping_force``, ``plant``, ``threshold_m_per_s``,
+    ``sticking_distance_m``, ``dead_band``); for a law other than the power law ``map.csv``
+    starts with a ``damping_law`` column. With ``step_amplitude`` on an axis the table has
+    ``xs_over_dstar`` (X_s over D* = F_d(threshold)/k), and the dead band's boundary X_s = D*
+    is drawn when it is the y axis.
     """
+    from ..analysis.mapping import plant_summary, plant_text, resolve_plant, sticking_distance
     from ..io.staging import output_folder
-    from ..model import Plant
-    from ..model.scales import plant_scales
     from ..plots.map import plot_map
     from ..plots.save import save_figure
 
     fam = get_family(family)
     out = Path(out)
     criteria = criteria or MapCriteria()
+    plant = resolve_plant(plant, damping_law)
+    threshold = options.get("threshold", 0.005)
     cells, _movements = family_map(fam, axes, values, criteria=criteria, plant=plant, **options)
     boundary = None
     if "step_amplitude" in axes:
-        plant_obj = plant if isinstance(plant, Plant) else Plant(**(plant or {}))
-        scales = plant_scales(plant_obj, options.get("threshold", 0.005))
-        cells.insert(len(axes), "xs_over_dstar", cells["step_amplitude"] / scales.sticking_distance)
-        boundary = scales.sticking_distance if list(axes)[1] == "step_amplitude" else None
+        d_star = sticking_distance(plant, threshold)
+        cells.insert(len(axes), "xs_over_dstar", cells["step_amplitude"] / d_star)
+        boundary = d_star if list(axes)[1] == "step_amplitude" else None
     cells = cells.rename(columns={"n_fitted": "n_direct"})
-    summary = map_summary(cells, criteria)
+    summary = map_summary(cells, criteria, damping_law=plant.damping_law)
     summary["family"] = fam.name
     summary[f"{fam.varied}_sweep"] = [float(min(values)), float(max(values)), len(values)]
+    summary.update(plant_summary(plant, threshold))
+    if plant.damping_law != "power":
+        cells.insert(0, "damping_law", plant.damping_law)
     x, y = list(axes)
     with output_folder(out) as folder:
         write_table(cells, folder / "map.csv")
@@ -63,7 +79,8 @@ def family_map_to_folder(out, family, axes, values, *, criteria=None, plant=None
             relation = ("peak velocity vs amplitude" if column == "linear_r2"
                         else "duration vs ln amplitude")
             ax = plot_map(cells, column, x=x, y=y, xlabel=AXIS_LABELS[x], ylabel=AXIS_LABELS[y],
-                          boundary=boundary, min_r2=criteria.min_r2, title=f"{fam.label}: {relation}")
+                          boundary=boundary, min_r2=criteria.min_r2,
+                          title=f"{fam.label}: {relation}\n{plant_text(plant)}")
             for suffix in (".png", ".svg"):
                 save_figure(ax.figure, folder / f"{name}{suffix}")
         write_json(summary, folder / "summary.json")

@@ -66,6 +66,52 @@ def _claims_findings(summary):
     return "\n".join(lines)
 
 
+def _cell(text):
+    """Text for a markdown table cell: its pipes (|v|) escaped."""
+    return text.replace("|", "\\|")
+
+
+def _models_table(claims):
+    """One row per model: its damping law, the force, the plant's parameters and D*."""
+    plants = claims.get("plants", {})
+    head = ("| model | damping law | F_d(v) | parameters (SI) | D* = F_d(thr)/k (mm) | "
+            "description |\n|---|---|---|---|---|---|\n")
+    rows = []
+    for name, description in claims["models"].items():
+        p = plants.get(name)
+        if p is None:
+            rows.append(f"| {name} | n/a | n/a | n/a | n/a | {_cell(description)} |")
+            continue
+        values = ", ".join(f"{k} = {v:.4g}" for k, v in p["plant"].items())
+        rows.append(f"| {name} | {p['damping_law']} | {_cell(p['damping_force'])} | {values} | "
+                    f"{1000 * p['sticking_distance_m']:.2f} | {_cell(description)} |")
+    return head + "\n".join(rows) + "\n"
+
+
+def _other_laws(claims, profiles):
+    """The bullet on the damping laws other than the power law (empty when none was run)."""
+    plants = claims.get("plants", {})
+    others = [n for n, p in plants.items() if p["damping_law"] != "power"]
+    if not others:
+        return ""
+    parts = []
+    for name in others:
+        p = plants[name]
+        fams = "; ".join(f"{e['family']}: linear R^2 = {_r2(e['peak_velocity_paper_r2'])}, "
+                         f"logarithmic R^2 = {_r2(e['duration_paper_r2'])} (best forms "
+                         f"{e['peak_velocity_best_form']}, {e['duration_best_form']}; "
+                         f"{e['n_direct']} of {e['n_terminated']} direct)"
+                         for e in claims["summary"] if e["model"] == name)
+        prof = profiles.get(name, {})
+        ttp, skew = prof.get("time_to_peak_fraction"), prof.get("skewness")
+        shape = ("" if ttp is None else
+                 f"; typical movement's time to peak {ttp:.2f} of its duration, skewness {skew:.2f}")
+        parts.append(f"**{name}** ({p['damping_law']} law F_d = {p['damping_force']}, D* = "
+                     f"{1000 * p['sticking_distance_m']:.1f} mm): {fams}{shape}")
+    return ("- **Other damping laws**, each under the same three families (all terminated "
+            "movements): " + ". ".join(parts) + ".\n")
+
+
 def _map_section(name, m):
     s, sc = m["summary"], m["scales"]
     floors = ", ".join(f"{100 * f['fraction_holds']:.1f}% at R^2 >= {f['min_r2']:g} "
@@ -152,13 +198,16 @@ computed in this run; each section states the commands it holds for.
   and {profile['critically-damped'].get('time_to_peak_fraction', float('nan')):.2f}) with long
   tails (skewness {profile['linear-viscosity'].get('skewness', float('nan')):.2f} and
   {profile['critically-damped'].get('skewness', float('nan')):.2f}).
-- **Sensitivity**: {_sensitivity_line(sens)}
+{_other_laws(r['claims'], profile)}- **Sensitivity**: {_sensitivity_line(sens)}
 
 ## Every model under every command family
 
-Models: {'; '.join(f'**{k}**: {v}' for k, v in r['claims']['models'].items())}. Families
-(literature names in `claims-figure4.png`): {'; '.join(f'{e["family"]}: {e["range"]}'
-                                                     for e in claims[:: len(r['claims']['models'])])}.
+Models, each with its damping law and parameters (D* = F_d(threshold)/k at threshold 0.005 m/s,
+the dead band within which a movement that sticks stops from X_s):
+
+{_models_table(r['claims'])}
+Families (literature names in `claims-figure4.png`): {'; '.join(
+    f'{e["family"]}: {e["range"]}' for e in claims[:: len(r['claims']['models'])])}.
 Forms are fitted by least squares to every terminated movement with a non-zero amplitude
 (reversals included) and ranked by AICc; "direct only" refits the paper's two lines to the
 movements without reversal (n/a: fewer than 3).
@@ -167,8 +216,8 @@ movements without reversal (n/a: fewer than 3).
 {_claims_findings(claims)}
 
 Figures: `claims/claims-figure4.png`, `claims/claims-figure5.png` (models x families, with the
-paper's form and the best form), `claims/claims-profiles.png` (the three models under X_p = 0.1 m,
-d = 0.1 s, X_s = 0.02 m). Tables: `claims/claims.csv`, `claims/claims-movements.csv`.
+paper's form and the best form), `claims/claims-profiles.png` (the {len(r['claims']['models'])} models under
+X_p = 0.1 m, d = 0.1 s, X_s = 0.02 m). Tables: `claims/claims.csv`, `claims/claims-movements.csv`.
 
 ## The dimensionless map
 
@@ -180,7 +229,7 @@ X_s/D* `{maps['axes']['xs_over_dstar']}`; in each, X_p/D* is swept over
 movements when there are at least {paper_map['criteria']['min_movements']} spanning a factor
 {paper_map['criteria']['min_amplitude_ratio']:g} in amplitude.
 
-{''.join(_map_section(name, m) for name, m in maps['models'].items())}
+{''.join(_map_section(name, m) for name, m in maps['models'].items())}{_unmapped(r)}
 Figures: `dimensionless/<model>-linear-r2.png`, `dimensionless/<model>-log-r2.png`; cells in
 `dimensionless/<model>-cells.csv`, numbers in `dimensionless/summary.json`.
 
@@ -214,6 +263,17 @@ See `map/map.csv` and `map/map-linear-r2.png`, `map/map-log-r2.png`.
 
 {_sensitivity_section(sens)}
 """
+
+
+def _unmapped(r):
+    plants = r["claims"].get("plants", {})
+    left = [f"{n} ({p['damping_law']} law)" for n, p in plants.items()
+            if n not in r["dimensionless"]["models"]]
+    if not left:
+        return ""
+    return (f"Not mapped here: {', '.join(left)}. Their damping force is not a single power of v, "
+            "so p and Π do not exist for them and a map in these groups would hold for no other "
+            "plant; `rapidmove map --damping-law ...` maps them in SI units.\n\n")
 
 
 def _claim_of(claims, model, family):
