@@ -59,6 +59,49 @@ case("figure-no-folder", ["figure", "pulse-step", "--out", "{work}/no/f.png"], "
 case("figure-missing-out", ["figure", "pulse-step"], "--out")
 case("figure-bad-mass", ["figure", "pulse-step", "--mass", "0", "--out", "{work}/f.png"], "--mass")
 
+# --- the rival models' flags (simulate, sweep, figure) ---
+case("simulate-law-unknown", ["simulate", "--damping-law", "stokes"], "--damping-law")
+case("simulate-law-foreign-flag", ["simulate", "--damping-law", "hill", "--damping", "4"],
+     "--damping")
+case("simulate-hill-speed-0", ["simulate", "--damping-law", "hill", "--hill-speed", "0"],
+     "--hill-speed")
+case("simulate-hill-force-neg", ["simulate", "--damping-law", "hill", "--hill-force=-1"],
+     "--hill-force")
+case("simulate-linear-damping-nan", ["simulate", "--damping-law", "power-linear",
+                                     "--linear-damping", "nan"], "--linear-damping")
+case("simulate-command-unknown", ["simulate", "--command", "sine"], "--command")
+case("simulate-command-one-number", ["simulate", "--command", "0:0,0.2"], "--command")
+case("simulate-command-late-start", ["simulate", "--command", "0.1:0"], "--command")
+case("simulate-command-backwards", ["simulate", "--command", "0:0,0.2:1,0.1:0"], "--command")
+case("simulate-command-huge", ["simulate", "--command", "0:0,1:1e30"], "--command")
+case("simulate-brake-duration-neg", ["simulate", "--command", "triphasic",
+                                     "--brake-duration=-0.1"], "--brake-duration")
+case("simulate-rise-time-abc", ["simulate", "--command", "ramp", "--rise-time", "abc"],
+     "--rise-time")
+case("simulate-shape-foreign-flag", ["simulate", "--command", "ramp", "--pulse-duration", "0.1"],
+     "--pulse-duration")
+case("sweep-breakpoints", ["sweep", "--command", "0:0,0.2:0.05", "--out", "{work}/s.csv"],
+     "--command")
+case("sweep-law-foreign-flag", ["sweep", "--damping-law", "hill", "--exponent", "0.3",
+                                "--out", "{work}/s.csv"], "--exponent")
+case("sweep-family-with-ramp", ["sweep", "--command", "ramp", "--family", "pulse-amplitude",
+                                "--out", "{work}/s.csv"], "--family")
+case("figure-command-bad", ["figure", "command", "--command", "0:0,x:1", "--out",
+                            "{work}/f.png"], "--command")
+case("figure-pulse-step-other-shape", ["figure", "pulse-step", "--command", "ramp", "--out",
+                                       "{work}/f.png"], "--command")
+
+# --- command: the inverse problem ---
+case("command-missing-amplitude", ["command", "--peak-velocity", "0.29"], "--amplitude")
+case("command-amplitude-abc", ["command", "--amplitude", "abc"], "--amplitude")
+case("command-amplitude-0", ["command", "--amplitude", "0", "--pulse-duration", "0.1"],
+     "--amplitude")
+case("command-unreachable", ["command", "--amplitude", "0.01", "--peak-velocity", "0.29"],
+     "--peak-velocity")
+case("command-two-second-targets", ["command", "--amplitude", "0.03", "--peak-velocity", "0.29",
+                                    "--duration", "0.2"], "--duration")
+case("command-format", ["command", "--amplitude", "0.03", "--format", "xml"], "--format")
+
 # --- sweep: value specs ---
 for spec in ("0:1", "0:1:0", "0:1:-3", "1:2:abc", "a,b", ",", "0.1,", "1:2:3:4", "nan", "0:inf:3",
              "1e400"):

@@ -25,6 +25,8 @@ COMMANDS = [
     ("sensitivity", "sensitivity_cmd",
      "global (Sobol) and one-at-a-time sensitivity of the main-sequence fits to the parameters"),
     ("reproduce", "reproduce_cmd", "reproduce the paper end to end: figures, tables, map, report"),
+    ("command", "command_cmd",
+     "find the pulse-step command of a target amplitude (and peak velocity or duration)"),
     ("segment", "segment_cmd", "cut a recording (EyeLink .asc, CSV) into rapid movements"),
     ("plot-main-sequence", "plot_main_sequence_cmd",
      "draw the paper's Fig. 1: main sequence of a movement table"),

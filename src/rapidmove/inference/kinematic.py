@@ -1,0 +1,492 @@
+"""Kinematic rival models fitted to the position samples of one movement.
+
+Two descriptions of a rapid movement that know nothing of muscles, springs or commands:
+
+==================  ======================================================  ==========
+model               x(t)                                                    parameters
+==================  ======================================================  ==========
+``minimum-jerk``    x_0 + A (10 tau^3 - 15 tau^4 + 6 tau^5),                x_0, A,
+                    tau = clip((t - t_0) / T, 0, 1) (Flash & Hogan 1985)    t_0, T
+``delta-lognormal`` x_0 + D_1 Phi(z_1) - D_2 Phi(z_2),                      x_0, D_1, D_2,
+                    z_i = (ln(t - t_0) - mu_i) / sigma_i, 0 for t <= t_0    t_0, mu_1, mu_2,
+                    (Plamondon 1995)                                        sigma_1, sigma_2
+==================  ======================================================  ==========
+
+:func:`fit_kinematic` fits one of them to the positions by bounded nonlinear least squares and
+reports the estimates with their linearised uncertainty, an identifiability flag, AICc and the
+position and velocity-profile errors, so that a kinematic model can be set beside a plant fit.
+"""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._checks import check_choice, check_int, check_real_array, shown
+from ..errors import ParameterError
+
+__all__ = ["KinematicFit", "KINEMATIC_MODELS", "fit_kinematic", "kinematic_position",
+           "kinematic_velocity"]
+
+#: The models and the names of their parameters, in order (units: m, s; mu in ln s).
+KINEMATIC_MODELS = {
+    "minimum-jerk": ("x0", "amplitude", "t0", "movement_time"),
+    "delta-lognormal": ("x0", "d1", "d2", "t0", "mu1", "mu2", "sigma1", "sigma2"),
+}
+#: Largest condition number of J^T J scaled to unit diagonal called identifiable. It bounds
+#: every correlation r of two estimates, (1 + r) / (1 - r) <= condition number: the delta-
+#: lognormal's D_1 and D_2 are typically correlated at r = 0.9999 (only D_1 - D_2 is sharp),
+#: which a cut at r = 0.999 would call unidentifiable in every fit.
+MAX_CONDITION = 1e8
+#: The scale parameters of each model (amplitudes, durations, widths), by index: identifiable
+#: needs each of them known to better than its own size.
+_SCALES = {"minimum-jerk": (1, 3), "delta-lognormal": (1, 2, 6, 7)}
+#: Evaluations of each start before the best one is run to convergence.
+SCREEN_EVALUATIONS = 60
+#: Upper bound of the delta-lognormal's D_1 and D_2, in amplitudes (a bound keeps the fit out
+#: of the valley D_1, D_2 -> infinity with mu_1 = mu_2, where their difference mimics one profile).
+MAX_LOGNORMAL_GAIN = 10.0
+#: tau at which the minimum-jerk profile has covered 5% and 95% of its amplitude.
+_MJ_TAU05, _MJ_TAU95 = 0.18925538, 0.81074462
+#: z of the normal distribution at 95% (the lognormal's 5%-95% spread is +-1.645 sigma).
+_Z95 = 1.6448536269514722
+_SQRT_2PI = math.sqrt(2.0 * math.pi)
+
+
+# ----------------------------------------------------------------------------- the models
+def _minimum_jerk(t, p, *, jacobian=False):
+    x0, a, t0, big_t = p
+    tau = np.clip((t - t0) / big_t, 0.0, 1.0)
+    shape = tau**3 * (10.0 - 15.0 * tau + 6.0 * tau**2)
+    x = x0 + a * shape
+    v = a / big_t * 30.0 * tau**2 * (1.0 - tau) ** 2
+    if not jacobian:
+        return x, v
+    jac = np.empty((t.size, 4))
+    jac[:, 0] = 1.0
+    jac[:, 1] = shape
+    jac[:, 2] = -v  # d tau / d t0 = -1/T inside the window, and ds/dtau = 0 outside
+    jac[:, 3] = -v * tau
+    return x, v, jac
+
+
+def _delta_lognormal(t, p, *, jacobian=False):
+    from scipy.special import ndtr
+
+    x0, d1, d2, t0, mu1, mu2, s1, s2 = p
+    x = np.full(t.size, x0, dtype=float)
+    v = np.zeros(t.size)
+    jac = np.zeros((t.size, 8)) if jacobian else None
+    live = t > t0
+    lag = t[live] - t0
+    log_lag = np.log(lag)
+    for d, mu, s, sign, cols in ((d1, mu1, s1, 1.0, (1, 4, 6)), (d2, mu2, s2, -1.0, (2, 5, 7))):
+        z = (log_lag - mu) / s
+        phi = np.exp(-0.5 * z * z) / _SQRT_2PI
+        x[live] += sign * d * ndtr(z)
+        v[live] += sign * d * phi / (s * lag)
+        if jacobian:
+            jac[live, cols[0]] = sign * ndtr(z)
+            jac[live, cols[1]] = -sign * d * phi / s
+            jac[live, cols[2]] = -sign * d * phi * z / s
+    if not jacobian:
+        return x, v
+    jac[:, 0] = 1.0
+    jac[:, 3] = -v
+    return x, v, jac
+
+
+_MODEL_FUNCTIONS = {"minimum-jerk": _minimum_jerk, "delta-lognormal": _delta_lognormal}
+
+
+def _parameter_vector(model, params):
+    names = KINEMATIC_MODELS[check_choice("model", model, tuple(KINEMATIC_MODELS))]
+    if isinstance(params, dict):
+        missing = [n for n in names if n not in params]
+        if missing:
+            raise ParameterError(f"params: missing {', '.join(missing)}; expected the parameters "
+                                 f"{', '.join(names)} of model {model!r}")
+        params = [params[n] for n in names]
+    p = check_real_array("params", params)
+    if p.shape != (len(names),):
+        raise ParameterError(f"params: got {p.size} values; expected {len(names)} "
+                             f"({', '.join(names)}) for model {model!r}")
+    return p
+
+
+def kinematic_position(model, t, params):
+    """Position x(t) (m) of a kinematic model.
+
+    Parameters
+    ----------
+    model : {"minimum-jerk", "delta-lognormal"}
+        The model (:data:`KINEMATIC_MODELS`).
+    t : array_like, shape (n,)
+        Times, s.
+    params : dict or array_like, shape (k,)
+        The model's parameters by name, or in the order of :data:`KINEMATIC_MODELS`.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n,)
+        Positions, m.
+
+    Examples
+    --------
+    >>> kinematic_position("minimum-jerk", [0.0, 0.25, 0.5], [0.0, 0.1, 0.0, 0.5]).tolist()
+    [0.0, 0.05, 0.1]
+    """
+    p = _parameter_vector(model, params)
+    return _MODEL_FUNCTIONS[model](check_real_array("t", t).reshape(-1), p)[0]
+
+
+def kinematic_velocity(model, t, params):
+    """Velocity v(t) (m/s) of a kinematic model; arguments as for :func:`kinematic_position`.
+
+    Examples
+    --------
+    >>> kinematic_velocity("minimum-jerk", [0.25], [0.0, 0.1, 0.0, 0.5]).tolist()  # 1.875 A / T
+    [0.375]
+    """
+    p = _parameter_vector(model, params)
+    return _MODEL_FUNCTIONS[model](check_real_array("t", t).reshape(-1), p)[1]
+
+
+# ----------------------------------------------------------------------------- the result
+@dataclass(frozen=True)
+class KinematicFit:
+    """A kinematic model fitted to the positions of one movement.
+
+    Attributes
+    ----------
+    model : str
+        ``"minimum-jerk"`` or ``"delta-lognormal"``.
+    names : tuple of str, shape (k,)
+        Parameter names (:data:`KINEMATIC_MODELS`); units m (x0, amplitude, d1, d2),
+        s (t0, movement_time), ln s (mu1, mu2), 1 (sigma1, sigma2).
+    estimates, standard_errors : numpy.ndarray, shape (k,)
+        Least-squares estimates and their standard errors, the square roots of the diagonal of
+        s^2 (J^T J)^-1 with s^2 = RSS / (n - k); NaN when J^T J is singular.
+    intervals : numpy.ndarray, shape (k, 2)
+        95% intervals, estimate -+ t_{0.975, n-k} standard error.
+    correlation : numpy.ndarray, shape (k, k)
+        Correlation matrix of the estimates.
+    condition_number : float
+        Condition number of J^T J scaled to unit diagonal (independent of the units).
+    identifiable : bool
+        Finite standard errors, ``condition_number`` <= :data:`MAX_CONDITION`, and every scale
+        parameter (A, T; D_1, D_2, sigma_1, sigma_2) larger than its standard error (else, e.g.
+        a negligible antagonist D_2 ~ 0 leaves mu_2 and sigma_2 undetermined).
+    at_bound : tuple of str
+        Parameters that ended on a bound (e.g. d2 = 0): their intervals are not valid.
+    rss : float
+        Residual sum of squares, m^2.
+    n, k : int
+        Number of samples and of parameters.
+    aicc : float
+        n ln(RSS/n) + 2k + 2k(k+1)/(n-k-1) (Gaussian errors; compare models on the same samples).
+    position_rms : float
+        sqrt(RSS / n), m.
+    velocity_rms : float
+        RMS of model velocity minus the finite-difference velocity of the samples, m/s (the
+        samples' own noise included: it is a profile comparison, not a fit criterion).
+    converged : bool
+        The optimiser met a convergence criterion (not the evaluation limit).
+    message : str
+        The optimiser's message for the best start.
+    """
+
+    model: str
+    names: tuple
+    estimates: np.ndarray
+    standard_errors: np.ndarray
+    intervals: np.ndarray
+    correlation: np.ndarray
+    condition_number: float
+    identifiable: bool
+    at_bound: tuple
+    rss: float
+    n: int
+    k: int
+    aicc: float
+    position_rms: float
+    velocity_rms: float
+    converged: bool
+    message: str
+
+    @property
+    def params(self) -> dict:
+        """The estimates by name."""
+        return {n: float(v) for n, v in zip(self.names, self.estimates, strict=True)}
+
+    def position(self, t):
+        """The fitted model's positions (m) at times ``t`` (s), shape (n,)."""
+        return kinematic_position(self.model, t, self.estimates)
+
+    def velocity(self, t):
+        """The fitted model's velocities (m/s) at times ``t`` (s), shape (n,)."""
+        return kinematic_velocity(self.model, t, self.estimates)
+
+    def to_dict(self) -> dict:
+        """JSON-ready: scalars, and per parameter its estimate, standard error and interval."""
+        def num(v):
+            return None if not math.isfinite(v) else float(v)
+
+        return {
+            "model": self.model,
+            "parameters": {n: {"estimate": num(e), "standard_error": num(s),
+                               "ci95": [num(lo), num(hi)]}
+                           for n, e, s, (lo, hi) in zip(self.names, self.estimates,
+                                                        self.standard_errors, self.intervals,
+                                                        strict=True)},
+            "condition_number": num(self.condition_number), "identifiable": self.identifiable,
+            "at_bound": list(self.at_bound), "rss": self.rss, "n": self.n, "k": self.k,
+            "aicc": num(self.aicc), "position_rms": self.position_rms,
+            "velocity_rms": self.velocity_rms, "converged": self.converged,
+        }
+
+
+# ----------------------------------------------------------------------------- the fit
+def _check_samples(t, x, k, model):
+    t = check_real_array("t", t)
+    x = check_real_array("x", x)
+    if t.ndim != 1 or x.ndim != 1:
+        raise ParameterError(f"t, x: got shapes {t.shape} and {x.shape}; expected 1-D arrays")
+    if t.size != x.size:
+        raise ParameterError(f"x: got {x.size} samples; expected as many as t ({t.size})")
+    if t.size < k + 2:
+        raise ParameterError(f"t: got {t.size} samples; expected at least {k + 2} for model "
+                             f"{model!r} (its k = {k} parameters + 2, for AICc)")
+    steps = np.diff(t)
+    if not np.all(steps > 0):
+        row = int(np.argmax(~(steps > 0))) + 1
+        raise ParameterError(f"t: row {row}: got {shown(t[row])} after {shown(t[row - 1])}; expected "
+                             "strictly increasing times")
+    return t, x
+
+
+@dataclass(frozen=True)
+class _Shape:
+    """What the initial guesses use, on times u = t - t[0] (s) and positions y (m) normalised
+    to start at 0 and move in the positive direction."""
+
+    amplitude: float
+    peak_speed: float
+    peak_time: float
+    t05: float
+    t50: float
+    t95: float
+    span: float
+
+
+def _crossing(u, y, level):
+    """First time y reaches ``level`` (linear interpolation between samples)."""
+    i = int(np.argmax(y >= level))
+    if i == 0:
+        return float(u[0])
+    frac = (level - y[i - 1]) / (y[i] - y[i - 1])
+    return float(u[i - 1] + frac * (u[i] - u[i - 1]))
+
+
+def _shape(u, y):
+    m = max(2, y.size // 20)
+    amplitude = float(np.median(y[-m:]))
+    # speed by finite differences, smoothed over 5 samples: for the initial guess only
+    speed = np.convolve(np.gradient(y, u), np.ones(5) / 5.0, mode="same")
+    i = int(np.argmax(speed))
+    return _Shape(amplitude, float(speed[i]), float(u[i]), _crossing(u, y, 0.05 * amplitude),
+                  _crossing(u, y, 0.5 * amplitude), _crossing(u, y, 0.95 * amplitude),
+                  float(u[-1] - u[0]))
+
+
+def _minimum_jerk_setup(s):
+    """Bounds and starts: T = 1.875 A / V_peak centred on the peak-speed time, and T from the
+    5%-95% crossing times of the positions."""
+    lower = np.array([-np.inf, 0.0, -s.span, 1e-9 * s.span])
+    upper = np.array([np.inf, np.inf, s.span, 10.0 * s.span])
+    a = s.amplitude
+    big_t = 1.875 * a / s.peak_speed
+    starts = [[0.0, a, s.peak_time - 0.5 * big_t, big_t]]
+    big_t = (s.t95 - s.t05) / (_MJ_TAU95 - _MJ_TAU05)
+    starts.append([0.0, a, s.t05 - _MJ_TAU05 * big_t, big_t])
+    return lower, upper, starts
+
+
+def _delta_lognormal_setup(s):
+    """Bounds and starts: the agonist lognormal from the 5%, 50% and 95% crossing times of the
+    positions (a single lognormal's are t_0 + exp(mu -+ 1.645 sigma) and t_0 + exp(mu)), or from
+    the peak speed and its time with sigma = 0.25; the antagonist 5% or 20% of the amplitude,
+    0.3 later in ln time, as wide. D_1, D_2 <= :data:`MAX_LOGNORMAL_GAIN` amplitudes."""
+    log_span = math.log(s.span)
+    gain = MAX_LOGNORMAL_GAIN * s.amplitude
+    lower = np.array([-np.inf, 0.0, 0.0, -s.span, log_span - 12.0, log_span - 12.0, 0.01, 0.01])
+    upper = np.array([np.inf, gain, gain, s.span, log_span + 3.0, log_span + 3.0, 3.0, 3.0])
+    agonists = []
+    skew = s.t05 + s.t95 - 2.0 * s.t50
+    if skew > 1e-9 * s.span:  # right-skewed: (t95 - t0)(t05 - t0) = (t50 - t0)^2
+        t0 = (s.t05 * s.t95 - s.t50**2) / skew
+        if t0 < s.t05:
+            mu = math.log(s.t50 - t0)
+            agonists.append((t0, mu, max(0.02, math.log((s.t95 - t0) / (s.t50 - t0)) / _Z95)))
+    sigma = 0.25  # mode exp(mu - sigma^2) after t0; peak speed D exp(sigma^2/2 - mu)/(sigma sqrt(2 pi))
+    mu = math.log(s.amplitude * math.exp(0.5 * sigma**2) / (sigma * _SQRT_2PI * s.peak_speed))
+    agonists.append((s.peak_time - math.exp(mu - sigma**2), mu, sigma))
+    starts = []
+    for t0, mu, sigma in agonists:
+        for share in (0.05, 0.2):
+            a = s.amplitude
+            starts.append([0.0, a * (1 + share), a * share, t0, mu, mu + 0.3, sigma, sigma])
+    return lower, upper, starts
+
+
+_SETUPS = {"minimum-jerk": _minimum_jerk_setup, "delta-lognormal": _delta_lognormal_setup}
+
+
+def _reframe(model, p, frame, *, inverse=False):
+    """Parameters from the normalised frame (start at 0, positive direction, time from t[0])
+    to the samples' frame ``(x_start, direction, t_start)``, or back when ``inverse``."""
+    x_start, direction, t_start = frame
+    gains, onset = (slice(1, 3), 3) if model == "delta-lognormal" else (slice(1, 2), 2)
+    q = np.array(p, dtype=float)
+    q[gains] *= direction
+    if inverse:
+        q[0], q[onset] = direction * (q[0] - x_start), q[onset] - t_start
+    else:
+        q[0], q[onset] = x_start + direction * q[0], q[onset] + t_start
+    return q
+
+
+def _covariance(jac, s2):
+    """s^2 (J^T J)^-1 through the SVD of the column-scaled J, and the scaled condition number."""
+    norms = np.linalg.norm(jac, axis=0)
+    k = jac.shape[1]
+    if not np.all(norms > 0):
+        return np.full((k, k), np.nan), math.inf
+    sv, vt = np.linalg.svd(jac / norms, full_matrices=False)[1:]
+    cond = (sv[0] / sv[-1]) ** 2 if sv[-1] > 0 else math.inf
+    if not cond < 1e28:  # numerically singular
+        return np.full((k, k), np.nan), cond
+    scaled = (vt.T / sv**2) @ vt
+    return s2 * scaled / np.outer(norms, norms), float(cond)
+
+
+def fit_kinematic(t, x, model, *, starts=None, max_evaluations=2000):
+    """Fit a kinematic model to the position samples of one movement.
+
+    Parameters
+    ----------
+    t : array_like, shape (n,)
+        Sample times, s, strictly increasing; a short rest before and after the movement
+        should be included.
+    x : array_like, shape (n,)
+        Positions, m, finite.
+    model : {"minimum-jerk", "delta-lognormal"}
+        The model (:data:`KINEMATIC_MODELS`).
+    starts : array_like, shape (s, k), optional
+        Initial parameter vectors to try instead of the default guesses (see Notes).
+    max_evaluations : int, optional
+        Most residual evaluations of one start, >= 10 (default 2000).
+
+    Returns
+    -------
+    KinematicFit
+        The best start's fit (least RSS).
+
+    Notes
+    -----
+    Minimises RSS = sum_i (x(t_i; theta) - x_i)^2 over positions only, with
+    ``scipy.optimize.least_squares`` (trust-region reflective, analytic Jacobian, bounds).
+    The velocity is not fitted too: it is derived from the same samples, so fitting both would
+    count the data twice. The samples are normalised to start at 0 and move in the positive
+    direction (so that D_1 > 0 and D_2 >= 0 for the delta-lognormal); the estimates are mapped
+    back (a movement in the negative direction has A, D_1, D_2 <= 0).
+
+    Default starts use the amplitude A (median of the last 5% of samples minus that of the
+    first 5%), the peak speed V and its time (central finite differences smoothed over 5
+    samples, for the guess only) and the 5%, 50% and 95% crossing times:
+
+    * minimum jerk: T = 1.875 A / V centred on the peak-speed time; and T from the 5%-95% times;
+    * delta-lognormal: the agonist (t_0, mu_1, sigma_1) from the crossing times as a single
+      lognormal's quantiles, or from V with sigma_1 = 0.25; D_2 = 5% or 20% of A, mu_2 = mu_1
+      + 0.3, sigma_2 = sigma_1; D_1 = A + D_2.
+
+    Standard errors are the linearised s^2 (J^T J)^-1 with s^2 = RSS / (n - k), J the Jacobian
+    at the estimate; the 95% intervals use Student's t with n - k degrees of freedom. Their
+    coverage is close to 95% for the minimum jerk and for well-separated delta-lognormals, but
+    the delta-lognormal's likelihood can be far from quadratic: in 100 random movements with
+    20 um noise the truth was up to 15 standard errors away in one (while inside the 99.9%
+    likelihood-ratio region). Where intervals matter, profile the RSS.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.arange(0.0, 0.6, 0.002)
+    >>> x = kinematic_position("minimum-jerk", t, [0.01, 0.03, 0.1, 0.3])
+    >>> fit = fit_kinematic(t, x, "minimum-jerk")
+    >>> {k: round(v, 9) for k, v in fit.params.items()}
+    {'x0': 0.01, 'amplitude': 0.03, 't0': 0.1, 'movement_time': 0.3}
+    >>> fit.converged, fit.identifiable, fit.position_rms < 1e-12
+    (True, True, True)
+    """
+    from scipy import stats
+    from scipy.optimize import least_squares
+
+    names = KINEMATIC_MODELS[check_choice("model", model, tuple(KINEMATIC_MODELS))]
+    k = len(names)
+    max_evaluations = check_int("max_evaluations", max_evaluations, low=10)
+    t, x = _check_samples(t, x, k, model)
+    func = _MODEL_FUNCTIONS[model]
+    n = t.size
+    m = max(2, n // 20)
+    x_start = float(np.median(x[:m]))
+    frame = (x_start, math.copysign(1.0, float(np.median(x[-m:])) - x_start), float(t[0]))
+    u, y = t - frame[2], frame[1] * (x - x_start)
+    shape = _shape(u, y)
+    if not (shape.amplitude > 0 and shape.peak_speed > 0):
+        raise ParameterError(f"x: got samples from {shown(x_start)} to {shown(np.median(x[-m:]))} m; "
+                             "expected a movement (its first and last 5% of samples apart)")
+    lower, upper, guesses = _SETUPS[model](shape)
+    if starts is not None:
+        given = check_real_array("starts", np.asarray(starts, dtype=float).reshape(-1))
+        if given.size == 0 or given.size % k:
+            raise ParameterError(f"starts: got {given.size} values; expected rows of {k} "
+                                 f"({', '.join(names)})")
+        guesses = [_reframe(model, row, frame, inverse=True) for row in given.reshape(-1, k)]
+    width = np.where(np.isfinite(upper - lower), upper - lower, 1.0)
+
+    def solve(p0, limit):
+        return least_squares(lambda p: func(u, p)[0] - y, p0, bounds=(lower, upper),
+                             jac=lambda p: func(u, p, jacobian=True)[2], method="trf",
+                             x_scale="jac", ftol=1e-14, xtol=1e-14, gtol=1e-14, max_nfev=limit)
+
+    # every start for a few evaluations, then the best one to convergence
+    best = None
+    for guess in guesses:
+        p0 = np.clip(np.asarray(guess, dtype=float), lower + 1e-6 * width, upper - 1e-6 * width)
+        res = solve(p0, min(SCREEN_EVALUATIONS, max_evaluations))
+        if best is None or res.cost < best.cost:
+            best = res
+    if best.status == 0:  # stopped by the screening limit
+        best = solve(best.x, max_evaluations)
+    near = 1e-9 * width
+    at_bound = tuple(name for name, p, lo, hi, tol in zip(names, best.x, lower, upper, near, strict=True)
+                     if p - lo <= tol or hi - p <= tol)
+    est = _reframe(model, best.x, frame)
+    xm, vm, jac = func(t, est, jacobian=True)
+    rss = float(np.sum((xm - x) ** 2))
+    cov, cond = _covariance(jac, rss / (n - k))
+    se = np.sqrt(np.diag(cov))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        corr = cov / np.outer(se, se)
+    half = stats.t.ppf(0.975, n - k) * se
+    aicc = (n * math.log(rss / n) if rss > 0 else -math.inf) + 2 * k + 2 * k * (k + 1) / (n - k - 1)
+    return KinematicFit(
+        model=model, names=names, estimates=est, standard_errors=se,
+        intervals=np.column_stack([est - half, est + half]), correlation=corr,
+        condition_number=float(cond),
+        identifiable=bool(np.all(np.isfinite(se)) and cond <= MAX_CONDITION
+                          and all(se[i] < abs(est[i]) for i in _SCALES[model])), at_bound=at_bound,
+        rss=rss, n=n, k=k, aicc=aicc, position_rms=math.sqrt(rss / n),
+        velocity_rms=float(np.sqrt(np.mean((vm - np.gradient(x, t)) ** 2))),
+        converged=bool(best.status > 0), message=str(best.message),
+    )
