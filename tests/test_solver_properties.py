@@ -227,3 +227,22 @@ def test_pure_step_ignores_the_pulse_amplitude(pulse_amplitude):
     assert b.peak_velocity == pytest.approx(a.peak_velocity, rel=1e-10)
     assert b.termination_time == pytest.approx(a.termination_time, abs=1e-10)
     assert b.termination_position == pytest.approx(a.termination_position, abs=1e-11)
+
+
+def test_sample_movement_agrees_with_the_trajectory_of_simulate():
+    import numpy as np
+
+    from rapidmove import Plant, PulseStep, Triphasic, simulate
+    from rapidmove.solver.sampling import sample_movement
+
+    for command, plant in ((PulseStep(0.1, 0.1, 0.02), Plant()),
+                           (Triphasic(0.1, 0.1, -0.1, 0.03, 0.02), Plant(damping_law="hill"))):
+        mv = simulate(command, plant, sample_interval=0.002, until=0.8)
+        rng = np.random.default_rng(3)
+        t = rng.permutation(mv.trajectory.t)
+        for engine in ("reference", "batch"):
+            x, v = sample_movement(command, plant, np.concatenate([[-0.01], t]), engine=engine)
+            assert x[0] == 0.0 and v[0] == 0.0
+            order = np.argsort(t)
+            np.testing.assert_allclose(x[1:][order], mv.trajectory.x, rtol=0, atol=1e-13)
+            np.testing.assert_allclose(v[1:][order], mv.trajectory.v, rtol=0, atol=1e-12)
