@@ -41,20 +41,25 @@ def mixes(n, seed=0):
 
 
 def rate(run, cols, repeat, **kw):
+    """Best wall-clock rate and best rate per CPU second (all threads' CPU time: robust to
+    other load on the machine) over ``repeat`` calls."""
     run({k: v[:50] for k, v in cols.items()}, **kw)  # compile or load the cached kernel
-    best = 0.0
+    best = best_cpu = 0.0
     table = None
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         table = run(cols, **kw)
-        best = max(best, len(table) / (time.perf_counter() - t0))
-    return best, table
+        t1, c1 = time.perf_counter(), time.process_time()
+        best = max(best, len(table) / (t1 - t0))
+        best_cpu = max(best_cpu, len(table) / (c1 - c0))
+    return best, best_cpu, table
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=100_000, help="movements per law and shape")
     ap.add_argument("--repeat", type=int, default=3, help="timed calls; the best is reported")
+    ap.add_argument("--jobs", type=int, default=None, help="threads (default: all cores)")
     ap.add_argument("--paper-only", action="store_true",
                     help="only the paper's model (for releases without damping laws)")
     args = ap.parse_args(argv)
@@ -62,15 +67,17 @@ def main(argv=None) -> int:
     from rapidmove.batch import run_movements
 
     print(f"rapidmove {rapidmove.__version__} from {rapidmove.__file__}, n = {args.n:,}")
-    print("| law | command | movements/s | terminated | median T_t (s) |")
-    print("|---|---|---:|---:|---:|")
+    print(f"jobs = {args.jobs or 'all cores'}")
+    print("| law | command | movements/s (wall) | movements per CPU second | terminated | "
+          "median T_t (s) |")
+    print("|---|---|---:|---:|---:|---:|")
     for (law, shape), cols in mixes(args.n).items():
         if args.paper_only and (law, shape) != ("power", "pulse-step"):
             continue
         kw = {} if args.paper_only else {"damping_law": law, "command": shape}
-        r, table = rate(run_movements, cols, args.repeat, **kw)
+        r, r_cpu, table = rate(run_movements, cols, args.repeat, jobs=args.jobs, **kw)
         term = table["terminated"].to_numpy()
-        print(f"| {law} | {shape} | {r:,.0f} | {term.mean():.1%} | "
+        print(f"| {law} | {shape} | {r:,.0f} | {r_cpu:,.0f} | {term.mean():.1%} | "
               f"{np.median(table['termination_time'][term]):.3f} |")
     return 0
 

@@ -10,6 +10,7 @@ import math
 import os
 import signal
 
+import numpy as np
 import pytest
 from reference import reference_metrics
 
@@ -213,3 +214,112 @@ def pytest_terminal_summary(terminalreporter):
                 f"{name:22s} {err:.3e} {units[name]:10s} (case {case_id}; "
                 f"required {TOLERANCE[name]:g})"
             )
+
+
+# ---------------------------------------------------------------------------------------------
+# Other damping laws and command shapes (tests/test_laws.py, test_linear_closed_form.py, ...)
+# ---------------------------------------------------------------------------------------------
+
+#: (group, metric) -> (worst error, case id), filled by ``record_law_errors``; a group is e.g.
+#: ``"hill / pulse-step vs scipy"``.
+LAW_WORST_ERRORS = {}
+
+
+def record_law_errors(group, case_id, errors):
+    """Keep the worst error per group and metric (shown in the terminal summary)."""
+    for name, err in errors.items():
+        key = (group, name)
+        if not math.isnan(err) and err >= LAW_WORST_ERRORS.get(key, (-1.0, ""))[0]:
+            LAW_WORST_ERRORS[key] = (err, case_id)
+
+
+class _LawErrorSummary:
+    """A terminal-summary section for LAW_WORST_ERRORS (a plugin beside this module's hook)."""
+
+    def pytest_terminal_summary(self, terminalreporter):
+        if not LAW_WORST_ERRORS:
+            return
+        units = {"peak_velocity": "(relative)", "termination_time": "s",
+                 "termination_position": "m"}
+        terminalreporter.section("worst errors per damping law and command shape")
+        for (group, name), (err, case_id) in sorted(LAW_WORST_ERRORS.items()):
+            unit = "m/s" if "closed form" in group and name == "peak_velocity" else units[name]
+            terminalreporter.write_line(f"{group:40s} {name:22s} {err:.3e} {unit:10s} ({case_id})")
+
+
+def pytest_configure(config):
+    if not config.pluginmanager.has_plugin("rapidmove-law-errors"):
+        config.pluginmanager.register(_LawErrorSummary(), "rapidmove-law-errors")
+
+
+class MovementReferenceCache:
+    """``reference.reference_movement`` results computed once per session, keyed by law, plant,
+    breakpoints, threshold, horizon and rtol."""
+
+    def __init__(self):
+        self._cache = {}
+
+    def __call__(self, law, plant, times, values, *, threshold=DEFAULT_THRESHOLD, horizon,
+                 rtol=1e-13):
+        from reference import reference_movement
+
+        key = (law, tuple(sorted((k, float(v)) for k, v in plant.items())),
+               tuple(map(float, times)), tuple(map(float, values)), float(threshold),
+               float(horizon), float(rtol))
+        if key not in self._cache:
+            self._cache[key] = reference_movement(law, plant, list(times), list(values),
+                                                  threshold=threshold, horizon=horizon, rtol=rtol)
+        return self._cache[key]
+
+
+_MOVEMENT_REFERENCE_CACHE = MovementReferenceCache()
+
+
+@pytest.fixture(scope="session")
+def movement_reference():
+    """``movement_reference(law, plant, times, values, threshold=..., horizon=..., rtol=...)``:
+    the independent SciPy reference of any law and piecewise-linear command, cached."""
+    return _MOVEMENT_REFERENCE_CACHE
+
+
+# Random plants and commands of every law and shape (fixed seeds in the tests that use them)
+
+
+def _log_uniform(rng, center, factor):
+    return float(center * np.exp(rng.uniform(-math.log(factor), math.log(factor))))
+
+
+def draw_plant(law, rng):
+    """Plant parameters within sensible factors of the defaults."""
+    plant = {"mass": _log_uniform(rng, 1.0, 2.0), "stiffness": _log_uniform(rng, 60.0, 2.0)}
+    if law == "hill":
+        plant["hill_force"] = _log_uniform(rng, 3.3, 2.0)
+        plant["hill_speed"] = _log_uniform(rng, 0.022, 2.0)
+    else:
+        plant["damping"] = _log_uniform(rng, 4.0, 2.0)
+        plant["exponent"] = float(rng.uniform(0.1, 0.5))
+        if law == "power-linear":
+            plant["linear_damping"] = _log_uniform(rng, 1.0, 4.0)
+    return plant
+
+
+def draw_command(shape, rng):
+    """Command parameters over ranges that give terminated movements, in either direction."""
+    sign = 1.0 if rng.uniform() < 0.5 else -1.0
+    xs = float(rng.uniform(0.0, 0.06))
+    if shape == "pulse-step":
+        cmd = {"pulse_amplitude": rng.uniform(0.03, 0.2), "pulse_duration": rng.uniform(0.03, 0.2),
+               "step_amplitude": xs}
+    elif shape == "triphasic":
+        cmd = {"pulse_amplitude": rng.uniform(0.05, 0.2), "pulse_duration": rng.uniform(0.03, 0.15),
+               "brake_amplitude": rng.uniform(-0.1, xs), "brake_duration": rng.uniform(0.01, 0.08),
+               "step_amplitude": xs}
+    else:
+        cmd = {"step_amplitude": rng.uniform(0.03, 0.1), "rise_time": rng.uniform(0.05, 0.4)}
+    return {k: float(sign * v if k.endswith("amplitude") else v) for k, v in cmd.items()}
+
+
+def draw_cases(law, shape, n, seed):
+    rng = np.random.default_rng(seed)
+    return [(f"{law}-{shape}-{i}", law, draw_plant(law, rng), shape, draw_command(shape, rng))
+            for i in range(n)]

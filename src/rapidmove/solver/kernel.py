@@ -53,6 +53,9 @@ STEP_LIMIT = 3
 # object creeping at |v| ~ 1e-13 m/s under a sub-threshold pulse held DOP853's error control at
 # h * slope ~ 1.9 with h ~ 2e-10 s, which took millions of steps to cross the pulse.
 _STIFF_LIMIT = 1.0
+# Largest h f'(v) of an explicit step outside the invariant set: DOP853 is stable to about 6 on
+# the negative real axis; half of that keeps the damping's mode damped, not just bounded.
+_EXPLICIT_STABLE = 3.0
 # w-mode is used below this speed, as a fraction of (command amplitude) x (natural frequency).
 _W_SPEED = 0.1
 # w-mode is entered only well inside that speed, so that a w-step has room to grow.
@@ -444,8 +447,16 @@ def simulate_kernel(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, m
             # At v = 0 that slope can be infinite (p < 1): a stuck object whose tiny drift
             # velocity rounds through zero must not restart explicit steps from rest again and
             # again.
-            stiff = (hh * force_slope(v, prm) > _STIFF_LIMIT
-                     and inside_invariant_set(x, v, c, prm, thr))
+            slope = force_slope(v, prm)
+            stiff = hh * slope > _STIFF_LIMIT and inside_invariant_set(x, v, c, prm, thr)
+            if not stiff and hh * slope > _EXPLICIT_STABLE and slope < math.inf:
+                # Outside the set an explicit step must stay within DOP853's stability
+                # interval for the damping's mode (eigenvalue about -f'(v)): the error
+                # estimate of a step does not see a mode that is small but amplified, and a
+                # strongly damped linear plant (b/m = 40 /s) took steps at h f'(v) = 7.5 whose
+                # error in T_t was 7e-9 s. At v = 0 with p < 1 the slope is infinite: there
+                # the error control itself keeps the steps small.
+                hh = _EXPLICIT_STABLE / slope
             if stiff:
                 x1, v1, a1, err = stiff_step(x, v, hh, c, s, prm, atol_x, atol_v, rtol)
                 exponent = -0.5
