@@ -323,3 +323,13 @@ def draw_cases(law, shape, n, seed):
     rng = np.random.default_rng(seed)
     return [(f"{law}-{shape}-{i}", law, draw_plant(law, rng), shape, draw_command(shape, rng))
             for i in range(n)]
+
+
+def stop_state(rerun, movement):
+    """(x, v) at ``movement.stop_time``: the last sample of the same movement simulated again by
+    ``rerun(**options)`` with a trajectory up to it (the sampling pass takes the same steps)."""
+    sampled = rerun(sample_interval=0.01, until=movement.stop_time)
+    traj = sampled.trajectory
+    assert traj.t[-1] == movement.stop_time
+    assert sampled.stop_time == movement.stop_time
+    return traj.x[-1], traj.v[-1]

@@ -111,23 +111,8 @@ def reference_metrics(params, *, horizon, rtol=1e-13):
                 return s(t - t0)
         raise ValueError(t)
 
-    crossings.sort()
-    downs = [t for t, direction in crossings if direction < 0]
-    v_end = abs(y[1])
-    if peak <= thr:
-        return {"terminated": False, "status": "below_threshold"}
-    if not downs or v_end >= thr or (crossings and crossings[-1][1] > 0):
-        return {"terminated": False, "status": "not_settled", "peak_velocity": peak}
-    t_t = downs[-1]
-    if t_t > 0.5 * horizon:
-        return {"terminated": False, "status": "not_settled", "peak_velocity": peak}
-    return {
-        "terminated": True,
-        "peak_velocity": peak,
-        "termination_time": t_t,
-        "termination_position": state(t_t)[0],
-        "reversals": sum(1 for t in reversal_times if t < t_t),
-    }
+    return _verdict(peak, crossings, reversal_times, abs(y[1]), thr, horizon, state,
+                    merge_reversals=False)
 
 
 # =============================================================================================
@@ -531,9 +516,12 @@ def _net_reversals(times):
     return out
 
 
-def _verdict(peak, crossings, reversal_times, v_end, thr, horizon, state):
+def _verdict(peak, crossings, reversal_times, v_end, thr, horizon, state, *, merge_reversals=True):
+    """The metrics from the crossings and reversals found; "remains below" judged by the
+    horizon (a last crossing in its second half does not count as settled)."""
     crossings.sort()
-    reversal_times = _net_reversals(reversal_times)
+    if merge_reversals:
+        reversal_times = _net_reversals(reversal_times)
     downs = [t for t, direction in crossings if direction < 0]
     if peak <= thr:
         return {"terminated": False, "status": "below_threshold"}

@@ -6,7 +6,7 @@ import sys
 
 import numpy as np
 import pytest
-from conftest import CASE_BY_ID, params, run
+from conftest import CASE_BY_ID, params, run, stop_state
 from scipy.integrate import solve_ivp
 
 from rapidmove import Status
@@ -21,11 +21,7 @@ _PROOF_CASES = [
 
 def _stop_state(p, movement):
     """(x, v) at ``movement.stop_time``, from a trajectory sampled up to it."""
-    sampled = run(p, sample_interval=0.01, until=movement.stop_time)
-    traj = sampled.trajectory
-    assert traj.t[-1] == movement.stop_time
-    assert sampled.stop_time == movement.stop_time
-    return traj.x[-1], traj.v[-1]
+    return stop_state(lambda **options: run(p, **options), movement)
 
 
 def _continue(p, x0, v0, seconds=20.0, method="LSODA"):

@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import DEFAULT_THRESHOLD, draw_cases
+from conftest import DEFAULT_THRESHOLD, draw_cases, stop_state
 from reference import damping_law
 from scipy.integrate import solve_ivp
 
@@ -70,11 +70,7 @@ def _simulate(case, **options):
 
 def _stop_state(case, movement):
     """(x, v) at ``movement.stop_time``, the last sample of a trajectory up to it."""
-    sampled = _simulate(case, sample_interval=0.01, until=movement.stop_time)
-    traj = sampled.trajectory
-    assert traj.t[-1] == movement.stop_time
-    assert sampled.stop_time == movement.stop_time
-    return traj.x[-1], traj.v[-1]
+    return stop_state(lambda **options: _simulate(case, **options), movement)
 
 
 def _stop_distance(law, plant, u):
