@@ -82,13 +82,15 @@ def movement_profile_shape(movement) -> dict:
     return shape
 
 
-def profile_shapes(table, *, samples=256, **solver_options):
+def profile_shapes(table, *, samples=256, engine="batch", **solver_options):
     """Profile shape of every terminated movement of a simulated movement table.
 
-    Each movement is simulated again, with its trajectory sampled at ``samples`` even intervals
-    from onset to T_t, plus the exact pulse end, peak and termination (the trapezoidal moments
-    then agree with a 4096-sample profile to about 1e-3 in skewness). The model of a row is
-    its ``damping_law`` and ``command`` columns (default the paper's: power law, pulse-step).
+    Each movement is integrated again with its speed sampled at ``samples`` even intervals
+    from onset to T_t, plus the exact breakpoints of the command, the peak and the termination
+    (the trapezoidal moments then agree with a 4096-sample profile to about 1e-3 in skewness).
+    The model of a row is its ``damping_law`` and ``command`` columns (default the paper's:
+    power law, pulse-step). ``engine`` (``batch``, compiled, or ``reference``) and
+    ``solver_options`` (``rtol``, ...) go to :func:`rapidmove.solver.sampling.sample_movement`.
 
     Returns
     -------
@@ -100,7 +102,7 @@ def profile_shapes(table, *, samples=256, **solver_options):
 
     from ..model.columns import model_from_values
     from ..model.laws import DEFAULT_LAW
-    from ..solver import simulate
+    from ..solver.sampling import sample_movement
 
     ratio = np.full(len(table), np.nan)
     skew = np.full(len(table), np.nan)
@@ -111,9 +113,12 @@ def profile_shapes(table, *, samples=256, **solver_options):
         plant, command = model_from_values(
             row, damping_law=law if isinstance(law, str) else DEFAULT_LAW,
             command=shape if isinstance(shape, str) else "pulse-step")
-        mv = simulate(command, plant, threshold=row["threshold"],
-                      sample_interval=row["termination_time"] / samples,
-                      until=row["termination_time"], **solver_options)
-        shape = movement_profile_shape(mv)
-        ratio[i], skew[i] = shape["time_to_peak_fraction"], shape["skewness"]
+        t_t, t_peak = row["termination_time"], row["peak_time"]
+        breakpoints = command.breakpoints()[0]
+        t = np.unique(np.concatenate([np.arange(samples + 1) * (t_t / samples),
+                                      breakpoints[breakpoints <= t_t], [t_peak, t_t]]))
+        _x, v = sample_movement(command, plant, t, threshold=row["threshold"], engine=engine,
+                                **solver_options)
+        shape = speed_profile_shape(t, v, start=0.0, end=t_t)
+        ratio[i], skew[i] = t_peak / t_t, shape["skewness"]
     return pd.DataFrame({"time_to_peak_fraction": ratio, "skewness": skew}, index=table.index)

@@ -64,6 +64,34 @@ def _driver_template(source_hash):
     return run_chunk
 
 
+def _sampler_template(source_hash):
+    """One movement sampled at the times ``grid`` (for fits to samples); cached like the
+    driver, so that a new process does not compile the kernel again."""
+
+    def sample_one(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, max_steps, grid,
+                   grid_x, grid_v):
+        if len(source_hash) == 0:
+            return
+        rec = (prm[0], prm[1], prm[2], prm[3], prm[4], prm[5], prm[6])
+        _simulate_kernel(  # noqa: F821  (bound in the globals, per law)
+            rec, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, max_steps, grid, grid_x,
+            grid_v,
+        )
+
+    return sample_one
+
+
+def _cached(template, source_hash, name, damping_law, kernel, **options):
+    """``template``'s function with ``_simulate_kernel`` bound to ``kernel``, compiled with a
+    disk cache under a name of its own per law (see registry.build on symbol names)."""
+    made = template(source_hash)
+    g = {"np": np, "numba": numba, "len": len, "_simulate_kernel": kernel}
+    f = types.FunctionType(made.__code__, g, name, None, made.__closure__)
+    f.__qualname__ = f"{name}_{damping_law.replace('-', '_')}"
+    f.__module__ = __name__
+    return numba.njit(cache=True, nogil=True, **options)(f)
+
+
 def compiled_kernel(damping_law="power"):
     """The compiled kernel functions and driver of one damping law, built once per process.
 
@@ -71,19 +99,20 @@ def compiled_kernel(damping_law="power"):
     -------
     dict
         Name -> numba dispatcher for each kernel function (``simulate_kernel`` takes the same
-        arguments and returns the same tuple as the plain one), plus ``run_chunk``.
+        arguments and returns the same tuple as the plain one), plus the two cached entry
+        points: ``run_chunk`` (a chunk of a batch, in parallel) and ``sample_one`` (one
+        movement sampled at given times; the record as an array).
     """
     with _lock:
         if damping_law not in _compiled:
             funcs = registry.build(damping_law, compiled=True)
-            template = _driver_template(
-                registry.sources_hash(numba.__version__, damping_law, Path(__file__).read_bytes()))
-            g = {"np": np, "numba": numba, "len": len, "_simulate_kernel": funcs["simulate_kernel"]}
-            driver = types.FunctionType(template.__code__, g, "run_chunk", None,
-                                        template.__closure__)
-            driver.__qualname__ = f"run_chunk_{damping_law.replace('-', '_')}"
-            driver.__module__ = __name__
-            funcs["run_chunk"] = numba.njit(parallel=True, cache=True, nogil=True)(driver)
+            source_hash = registry.sources_hash(numba.__version__, damping_law,
+                                                Path(__file__).read_bytes())
+            kernel = funcs["simulate_kernel"]
+            funcs["run_chunk"] = _cached(_driver_template, source_hash, "run_chunk", damping_law,
+                                         kernel, parallel=True)
+            funcs["sample_one"] = _cached(_sampler_template, source_hash, "sample_one",
+                                          damping_law, kernel)
             _compiled[damping_law] = funcs
     return _compiled[damping_law]
 

@@ -37,8 +37,9 @@ def sample_movement(command: Command, plant: Plant | None = None, times=(), *,
         As for :func:`rapidmove.simulate` (the threshold only decides when the proof of
         termination lets the metrics stop; samples are integrated to the last time).
     engine : {"reference", "batch"}
-        ``batch`` calls the compiled kernel of the plant's law (numba; compiled or loaded from
-        the cache on first use, then about 50 times faster per call).
+        ``batch`` calls the compiled kernel of the plant's law (numba; compiled once per install
+        and loaded from the disk cache on first use in a process, then about 30 times faster per
+        call).
 
     Returns
     -------
@@ -67,13 +68,15 @@ def sample_movement(command: Command, plant: Plant | None = None, times=(), *,
     grid = np.ascontiguousarray(times[order])
     gx = np.zeros(grid.shape)
     gv = np.zeros(grid.shape)
+    record = plant_record(plant)
     if engine == "batch":
         from ..batch.compiled import compiled_kernel
 
-        kernel = compiled_kernel(plant.damping_law)["simulate_kernel"]
+        kernel = compiled_kernel(plant.damping_law)["sample_one"]
+        record = np.array(record)
     else:
         kernel = reference_kernel(plant.damping_law)
-    kernel(plant_record(plant), *command_segments(command), threshold, rtol,
+    kernel(record, *command_segments(command), threshold, rtol,
            max(horizon, float(grid[-1]) if grid.size else 0.0), max_steps, grid, gx, gv)
     x = np.empty_like(gx)
     v = np.empty_like(gv)
