@@ -1,5 +1,7 @@
 """Figures of the claims: every model under every command family, and their speed profiles."""
 
+import textwrap
+
 import numpy as np
 
 __all__ = ["plot_family_grid", "plot_profiles"]
@@ -128,7 +130,9 @@ def plot_profiles(movements, *, labels=None, title=None):
         ax.set_xlabel("time (s)")
         ax.set_ylabel("speed (m/s)")
         if labels is not None:
-            ax.set_title(labels[k], fontsize="medium")
+            # wrapped: a long model description would run past the panel (and the figure)
+            lines = [textwrap.fill(line, 50) for line in str(labels[k]).splitlines()]
+            ax.set_title("\n".join(lines), fontsize="medium")
         ax.legend(fontsize="xx-small", loc="upper right")
     c = movements[0].command
     fig.suptitle(title or f"Speed profiles under one command: X_p = {c.pulse_amplitude:g} m, "
