@@ -230,6 +230,25 @@ for flag, value in (("--onset-threshold", "-1"), ("--onset-threshold", "abc"),
 case("segment-eye", ["segment", "{inputs}/recording.csv", "--eye", "both", "--out",
                      "{work}/seg.csv"], "--eye")
 case("segment-missing-out", ["segment", "{inputs}/recording.csv"], "--out")
+
+# --- fit-model: flags are checked before anything is read, fitted or written ---
+_FIT_REC = ["fit-model", "{inputs}/recording.csv", "--time-unit", "s", "--position-unit", "m"]
+case("fit-model-missing-file", ["fit-model", "{work}/none.csv", "--out", "{work}/fits"],
+     "none.csv")
+case("fit-model-missing-out", _FIT_REC, "--out")
+case("fit-model-model", [*_FIT_REC, "--model", "spline", "--out", "{work}/fits"], "--model")
+case("fit-model-pooled-kinematic", [*_FIT_REC, "--model", "min-jerk", "--pooled", "--out",
+                                    "{work}/fits"], "--pooled")
+case("fit-model-jobs", [*_FIT_REC, "--jobs", "0", "--out", "{work}/fits"], "--jobs")
+case("fit-model-sample", [*_FIT_REC, "--sample", "-1", "--out", "{work}/fits"], "--sample")
+case("fit-model-out-is-file", [*_FIT_REC, "--out", "{inputs}/recording.csv"], "--out")
+case("fit-model-movements-missing", [*_FIT_REC, "--movements", "{work}/none.csv", "--out",
+                                     "{work}/fits"], "none.csv")
+case("fit-model-movements-and-threshold", [*_FIT_REC, "--movements", "{inputs}/two-rows.csv",
+                                           "--onset-threshold", "0.1", "--out", "{work}/fits"],
+     "--onset-threshold")
+case("fit-model-asc-flag", ["fit-model", "{inputs}/truncated.asc", "--time-unit", "s", "--out",
+                            "{work}/fits"], "--time-unit")
 case("segment-px-without-thresholds", ["segment", "{inputs}/recording.csv", "--time-unit", "s",
                                        "--position-unit", "px", "--out", "{work}/seg.csv"], "px")
 case("segment-truncated-asc", ["segment", "{inputs}/truncated.asc", "--out", "{work}/seg.csv"],

@@ -66,17 +66,19 @@ def _driver_template(source_hash):
 
 def _sampler_template(source_hash):
     """One movement sampled at the times ``grid`` (for fits to samples); cached like the
-    driver, so that a new process does not compile the kernel again."""
+    driver, so that a new process does not compile the kernel again. Returns the steps taken
+    (samples past a step limit are left as the caller filled them)."""
 
     def sample_one(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, max_steps, grid,
                    grid_x, grid_v):
         if len(source_hash) == 0:
-            return
+            return -1
         rec = (prm[0], prm[1], prm[2], prm[3], prm[4], prm[5], prm[6])
-        _simulate_kernel(  # noqa: F821  (bound in the globals, per law)
+        r = _simulate_kernel(  # noqa: F821  (bound in the globals, per law)
             rec, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, max_steps, grid, grid_x,
             grid_v,
         )
+        return r[7]
 
     return sample_one
 

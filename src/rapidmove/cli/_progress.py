@@ -25,8 +25,12 @@ class ProgressBar:
         frac = done / total if total else 1.0
         width = 30
         bar = "#" * int(frac * width) + "-" * (width - int(frac * width))
-        rate = done / max(now - self.start, 1e-9)
-        self.stream.write(f"\r[{bar}] {done}/{total} {self.label} ({rate:,.0f}/s)")
+        elapsed = now - self.start
+        rate = done / max(elapsed, 1e-9)
+        # Slow work (fits: seconds each) reads better as time per item than as "0/s".
+        pace = f"{rate:,.0f}/s" if rate >= 10 or done == 0 else (
+            f"{rate:.1f}/s" if rate >= 1 else f"{elapsed / done:.1f} s each")
+        self.stream.write(f"\r[{bar}] {done}/{total} {self.label} ({pace})")
         self.shown = True
         if done >= total:
             self.stream.write("\n")

@@ -28,6 +28,14 @@ from .._checks import check_real, check_real_array, shown
 from ..errors import ParameterError
 from ..model import Plant, PulseStep
 from ..model.parameters import check_parameter
+from ._pulse_search import (
+    ACCEPT,
+    Forward,
+    dead_band_note,
+    overshoot_text,
+    solve_pulse,
+    unstarted_text,
+)
 
 __all__ = ["InverseCommand", "CommandFamily", "UnreachableTarget", "inverse_command",
            "command_family", "default_pulse_durations"]
@@ -35,17 +43,7 @@ __all__ = ["InverseCommand", "CommandFamily", "UnreachableTarget", "inverse_comm
 #: The step command X_s used when none is given (the typical movement's), m, signed like the
 #: amplitude.
 DEFAULT_STEP = 0.02
-#: Largest relative residual of an accepted solution (the simulation is accurate to ~1e-10).
-ACCEPT = 1e-8
-#: Relative width of a bracket with a non-direct end at which the root search stops: the
-#: amplitude jumps there (a target within this of the largest or smallest amplitude is refused).
-JUMP_WIDTH = 1e-9
-_MAX_DOUBLINGS = 60
 _PLURAL = {"peak_velocity": "peak velocities", "duration": "durations"}
-
-
-class _Jump(Exception):
-    pass
 
 
 class UnreachableTarget(ParameterError):
@@ -116,7 +114,7 @@ class CommandFamily:
     reason: tuple
     evaluations: int
     threshold: float = 0.005
-    misses: tuple = field(default=(), repr=False, compare=False)  # _Miss of each unreachable d
+    misses: tuple = field(default=(), repr=False, compare=False)  # Miss of each unreachable d
     dead_band: str = field(default="", repr=False, compare=False)
 
     @property
@@ -133,9 +131,9 @@ class CommandFamily:
         where = f"any d in {grid[0]:.4g} .. {grid[-1]:.4g} s with X_s = {self.step_amplitude:g} m"
         kinds = {m.kind for m in self.misses}
         if kinds == {"overshoot"}:
-            text = _overshoot_text(max(m.bound for m in self.misses), where)
+            text = overshoot_text(max(m.bound for m in self.misses), where)
         elif kinds == {"unstarted"}:
-            text = _unstarted_text(min(m.bound for m in self.misses), where, self.threshold)
+            text = unstarted_text(min(m.bound for m in self.misses), where, self.threshold)
         else:
             text = f"no direct movement of it at {where} (at d = {grid[-1]:.4g} s: {self.reason[-1]})"
         raise UnreachableTarget(f"amplitude: got {shown(self.amplitude)}; {text}{self.dead_band}")
@@ -149,125 +147,6 @@ class CommandFamily:
                              "step_amplitude": self.step_amplitude, "amplitude": self.amplitude,
                              "peak_velocity": self.peak_velocity, "duration": self.duration,
                              "reason": list(self.reason)})
-
-
-class _Forward:
-    """Simulations of pulse-steps at one X_s (positive-direction frame), cached and counted."""
-
-    def __init__(self, plant, step, threshold, sign):
-        self.plant, self.step, self.threshold, self.sign = plant, step, threshold, sign
-        self.cache = {}
-
-    def __call__(self, xp, d):
-        from ..solver import simulate
-
-        key = (float(xp), float(d))
-        if key not in self.cache:
-            cmd = PulseStep(self.sign * key[0], key[1], self.sign * self.step)
-            self.cache[key] = simulate(cmd, self.plant, threshold=self.threshold)
-        return self.cache[key]
-
-
-def _direct(mv):
-    return mv.terminated and mv.reversals == 0
-
-
-def _solve_pulse(forward, amplitude, d, guess=None):
-    """X_p >= X_s (positive frame) whose direct movement at d has ``amplitude`` > 0 and its
-    movement; or None and a :class:`_Miss` saying why none exists."""
-    from scipy.optimize import brentq
-
-    seen = {"below": -math.inf, "above": math.inf, "overshoot": False, "unstarted": False}
-    ends = {-1: (-math.inf, True), 1: (math.inf, True)}  # the bracket: X_p, direct there
-    floor = forward.step
-    scale = max(abs(floor), amplitude)
-
-    def h(xp):
-        mv = forward(xp, d)
-        if _direct(mv):
-            a = forward.sign * mv.amplitude
-            if a < amplitude:
-                seen["below"] = max(seen["below"], a)
-            else:
-                seen["above"] = min(seen["above"], a)
-            value = a - amplitude
-        elif mv.peak_velocity != mv.peak_velocity:  # never started
-            seen["unstarted"] = True
-            value = -amplitude
-        else:  # reversed (or not settled): too far, or the wrong way
-            seen["overshoot"] |= xp > 0
-            value = amplitude if xp > 0 else -amplitude
-        side = 1 if value > 0 else -1
-        if side * (ends[side][0] - xp) > 0:
-            ends[side] = (xp, _direct(mv))
-        (lo, lo_direct), (hi, hi_direct) = ends[-1], ends[1]
-        narrow = hi - lo <= JUMP_WIDTH * max(abs(lo), abs(hi), scale) < math.inf  # both sides seen
-        if narrow and not (lo_direct and hi_direct):
-            raise _Jump  # the amplitude jumps across the target (a reversal or the start)
-        return value
-
-    where = f"d = {d:g} s"
-    if h(floor) > 0:  # the pure step X_p = X_s already goes too far
-        mv = forward(floor, d)
-        if _direct(mv):
-            return None, _Miss("step", seen["above"], (
-                f"expected at least {seen['above']:.6g} m in magnitude, the amplitude of the step "
-                "alone (X_p = X_s); a smaller one needs a pulse short of the step"))
-        return None, _Miss("step", math.nan, "the step alone (X_p = X_s) overshoots and reverses, "
-                                             "and a larger pulse more so")
-    omega = forward.plant.natural_frequency
-    lo = floor
-    hi = max(guess if guess is not None else floor + max(amplitude, amplitude / (omega * d)),
-             floor + 1e-3 * scale)
-    step = hi - floor
-    try:
-        for _ in range(_MAX_DOUBLINGS):
-            if h(hi) >= 0:
-                break
-            lo, hi, step = hi, hi + step, 2 * step
-        else:
-            return None, _Miss("bracket", math.nan, f"no direct movement reaches it with X_p up to "
-                                                    f"{shown(forward.sign * hi)} m at {where}")
-        xp = brentq(h, lo, hi, xtol=1e-300, rtol=4 * np.finfo(float).eps, maxiter=200)
-        mv = forward(xp, d)
-        if _direct(mv) and abs(forward.sign * mv.amplitude / amplitude - 1) <= ACCEPT:
-            return xp, mv
-    except (_Jump, RuntimeError):  # RuntimeError: brentq not converged (a jump between directs)
-        xp = 0.5 * (ends[-1][0] + ends[1][0])
-    if seen["overshoot"] and seen["below"] > -math.inf:
-        return None, _Miss("overshoot", seen["below"], _overshoot_text(seen["below"], where))
-    if seen["unstarted"] and seen["above"] < math.inf:
-        return None, _Miss("unstarted", seen["above"],
-                           _unstarted_text(seen["above"], where, forward.threshold))
-    return None, _Miss("jump", math.nan, f"the amplitude jumps across it at X_p = "
-                                         f"{shown(forward.sign * xp)} m, {where}")
-
-
-@dataclass(frozen=True)
-class _Miss:
-    """Why no X_p exists at one d: ``kind``, the bound reached (m), the words."""
-
-    kind: str
-    bound: float
-    text: str
-
-
-def _overshoot_text(bound, where):
-    return (f"expected at most {bound:.6g} m in magnitude, the largest amplitude of a direct "
-            f"movement at {where} (larger pulses overshoot and reverse)")
-
-
-def _unstarted_text(bound, where, threshold):
-    return (f"expected at least {bound:.6g} m in magnitude, the smallest amplitude at {where}: "
-            f"a weaker pulse never drives |v| above the threshold {threshold:g} m/s")
-
-
-def _dead_band_note(forward, amplitude):
-    reach = float(forward.plant.damping_force(forward.threshold)) / forward.plant.stiffness
-    if abs(amplitude - forward.step) > reach:
-        return (f"; the dead band: a movement stops within about D* = F_d(threshold)/k = "
-                f"{reach:.6g} m of X_s = {forward.sign * forward.step:g} m")
-    return ""
 
 
 def default_pulse_durations(plant=None, *, size=16):
@@ -295,7 +174,7 @@ def _setup(amplitude, step_amplitude, plant, threshold):
     sign = math.copysign(1.0, amplitude)
     step = (DEFAULT_STEP * sign if step_amplitude is None
             else check_parameter("step_amplitude", step_amplitude))
-    return _Forward(plant, sign * step, threshold, sign), abs(amplitude)
+    return Forward(plant, sign * step, threshold, sign), abs(amplitude)
 
 
 def command_family(amplitude, *, step_amplitude=None, pulse_durations=None, plant=None,
@@ -347,9 +226,9 @@ def _family(forward, target, amplitude, pulse_durations):
     vm, tt, reasons, misses = xp.copy(), xp.copy(), [], []
     guess = None
     for i, d in enumerate(grid):
-        root, out = _solve_pulse(forward, target, float(d), guess)
+        root, out = solve_pulse(forward, target, float(d), guess)
         if root is None:
-            reasons.append(out.text + _dead_band_note(forward, target))
+            reasons.append(out.text + dead_band_note(forward, target))
             misses.append(out)
             continue
         reasons.append("")
@@ -357,7 +236,7 @@ def _family(forward, target, amplitude, pulse_durations):
         guess = forward.step + (root - forward.step) * d / grid[min(i + 1, grid.size - 1)]
     return CommandFamily(float(amplitude), forward.sign * forward.step, grid, xp, vm, tt,
                          tuple(reasons), len(forward.cache), forward.threshold, tuple(misses),
-                         _dead_band_note(forward, target))
+                         dead_band_note(forward, target))
 
 
 def _metric(name, mv):
@@ -443,10 +322,10 @@ def inverse_command(amplitude, *, peak_velocity=None, duration=None, pulse_durat
                                  "family X_p(d): see command_family), or give peak_velocity or "
                                  "duration")
         d = check_real("pulse_duration", pulse_duration, low=0, low_open=True)
-        root, out = _solve_pulse(forward, target, d)
+        root, out = solve_pulse(forward, target, d)
         if root is None:
             raise UnreachableTarget(f"amplitude: got {shown(amplitude)}; {out.text}"
-                                    + _dead_band_note(forward, target))
+                                    + dead_band_note(forward, target))
         free = ("pulse_amplitude",)
     else:
         if pulse_duration is not None:
@@ -491,7 +370,7 @@ def _solve_two(forward, target, name, goal, amplitude, pulse_durations):
         last = {"xp": forward.sign * family.pulse_amplitude[i]}
 
         def gap(d, last=last):
-            root, out = _solve_pulse(forward, target, d, last["xp"])
+            root, out = solve_pulse(forward, target, d, last["xp"])
             if root is None:
                 raise UnreachableTarget(f"amplitude: got {shown(amplitude)}; {out.text}")
             last["xp"] = root
@@ -502,7 +381,7 @@ def _solve_two(forward, target, name, goal, amplitude, pulse_durations):
         else:
             d = brentq(gap, grid[i], grid[i + 1], xtol=1e-300, rtol=4 * np.finfo(float).eps,
                        maxiter=300)
-        root, out = _solve_pulse(forward, target, d, last["xp"])
+        root, out = solve_pulse(forward, target, d, last["xp"])
         if root is not None and abs(_metric(name, out) / goal - 1) <= ACCEPT and all(
                 d != other for other, _ in sols):
             sols.append((d, root))

@@ -1,16 +1,8 @@
 """Kinematic rival models fitted to the position samples of one movement.
 
 Two descriptions of a rapid movement that know nothing of muscles, springs or commands:
-
-==================  ======================================================  ==========
-model               x(t)                                                    parameters
-==================  ======================================================  ==========
-``minimum-jerk``    x_0 + A (10 tau^3 - 15 tau^4 + 6 tau^5),                x_0, A,
-                    tau = clip((t - t_0) / T, 0, 1) (Flash & Hogan 1985)    t_0, T
-``delta-lognormal`` x_0 + D_1 Phi(z_1) - D_2 Phi(z_2),                      x_0, D_1, D_2,
-                    z_i = (ln(t - t_0) - mu_i) / sigma_i, 0 for t <= t_0    t_0, mu_1, mu_2,
-                    (Plamondon 1995)                                        sigma_1, sigma_2
-==================  ======================================================  ==========
+minimum jerk (Flash & Hogan 1985) and delta-lognormal (Plamondon 1995); their equations and
+parameters are tabled in :mod:`.kinematic_models`.
 
 :func:`fit_kinematic` fits one of them to the positions by bounded nonlinear least squares and
 reports the estimates with their linearised uncertainty, an identifiability flag, AICc and the
@@ -22,22 +14,23 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._checks import check_choice, check_int, check_real_array, shown
+from .._checks import check_choice, check_int, check_real_array
 from ..errors import ParameterError
+from . import leastsq
+from ._samples import check_samples, movement_shape, normalise
+from .kinematic_models import (
+    _MODEL_FUNCTIONS,  # noqa: F401  (kept here for the tests of the Jacobians)
+    _SQRT_2PI,
+    KINEMATIC_MODELS,
+    kinematic_position,
+    kinematic_velocity,
+    model_function,
+)
+from .leastsq import MAX_CONDITION
 
-__all__ = ["KinematicFit", "KINEMATIC_MODELS", "fit_kinematic", "kinematic_position",
-           "kinematic_velocity"]
+__all__ = ["KinematicFit", "KINEMATIC_MODELS", "MAX_CONDITION", "fit_kinematic",
+           "kinematic_position", "kinematic_velocity"]
 
-#: The models and the names of their parameters, in order (units: m, s; mu in ln s).
-KINEMATIC_MODELS = {
-    "minimum-jerk": ("x0", "amplitude", "t0", "movement_time"),
-    "delta-lognormal": ("x0", "d1", "d2", "t0", "mu1", "mu2", "sigma1", "sigma2"),
-}
-#: Largest condition number of J^T J scaled to unit diagonal called identifiable. It bounds
-#: every correlation r of two estimates, (1 + r) / (1 - r) <= condition number: the delta-
-#: lognormal's D_1 and D_2 are typically correlated at r = 0.9999 (only D_1 - D_2 is sharp),
-#: which a cut at r = 0.999 would call unidentifiable in every fit.
-MAX_CONDITION = 1e8
 #: The scale parameters of each model (amplitudes, durations, widths), by index: identifiable
 #: needs each of them known to better than its own size.
 _SCALES = {"minimum-jerk": (1, 3), "delta-lognormal": (1, 2, 6, 7)}
@@ -50,106 +43,6 @@ MAX_LOGNORMAL_GAIN = 10.0
 _MJ_TAU05, _MJ_TAU95 = 0.18925538, 0.81074462
 #: z of the normal distribution at 95% (the lognormal's 5%-95% spread is +-1.645 sigma).
 _Z95 = 1.6448536269514722
-_SQRT_2PI = math.sqrt(2.0 * math.pi)
-
-
-# ----------------------------------------------------------------------------- the models
-def _minimum_jerk(t, p, *, jacobian=False):
-    x0, a, t0, big_t = p
-    tau = np.clip((t - t0) / big_t, 0.0, 1.0)
-    shape = tau**3 * (10.0 - 15.0 * tau + 6.0 * tau**2)
-    x = x0 + a * shape
-    v = a / big_t * 30.0 * tau**2 * (1.0 - tau) ** 2
-    if not jacobian:
-        return x, v
-    jac = np.empty((t.size, 4))
-    jac[:, 0] = 1.0
-    jac[:, 1] = shape
-    jac[:, 2] = -v  # d tau / d t0 = -1/T inside the window, and ds/dtau = 0 outside
-    jac[:, 3] = -v * tau
-    return x, v, jac
-
-
-def _delta_lognormal(t, p, *, jacobian=False):
-    from scipy.special import ndtr
-
-    x0, d1, d2, t0, mu1, mu2, s1, s2 = p
-    x = np.full(t.size, x0, dtype=float)
-    v = np.zeros(t.size)
-    jac = np.zeros((t.size, 8)) if jacobian else None
-    live = t > t0
-    lag = t[live] - t0
-    log_lag = np.log(lag)
-    for d, mu, s, sign, cols in ((d1, mu1, s1, 1.0, (1, 4, 6)), (d2, mu2, s2, -1.0, (2, 5, 7))):
-        z = (log_lag - mu) / s
-        phi = np.exp(-0.5 * z * z) / _SQRT_2PI
-        x[live] += sign * d * ndtr(z)
-        v[live] += sign * d * phi / (s * lag)
-        if jacobian:
-            jac[live, cols[0]] = sign * ndtr(z)
-            jac[live, cols[1]] = -sign * d * phi / s
-            jac[live, cols[2]] = -sign * d * phi * z / s
-    if not jacobian:
-        return x, v
-    jac[:, 0] = 1.0
-    jac[:, 3] = -v
-    return x, v, jac
-
-
-_MODEL_FUNCTIONS = {"minimum-jerk": _minimum_jerk, "delta-lognormal": _delta_lognormal}
-
-
-def _parameter_vector(model, params):
-    names = KINEMATIC_MODELS[check_choice("model", model, tuple(KINEMATIC_MODELS))]
-    if isinstance(params, dict):
-        missing = [n for n in names if n not in params]
-        if missing:
-            raise ParameterError(f"params: missing {', '.join(missing)}; expected the parameters "
-                                 f"{', '.join(names)} of model {model!r}")
-        params = [params[n] for n in names]
-    p = check_real_array("params", params)
-    if p.shape != (len(names),):
-        raise ParameterError(f"params: got {p.size} values; expected {len(names)} "
-                             f"({', '.join(names)}) for model {model!r}")
-    return p
-
-
-def kinematic_position(model, t, params):
-    """Position x(t) (m) of a kinematic model.
-
-    Parameters
-    ----------
-    model : {"minimum-jerk", "delta-lognormal"}
-        The model (:data:`KINEMATIC_MODELS`).
-    t : array_like, shape (n,)
-        Times, s.
-    params : dict or array_like, shape (k,)
-        The model's parameters by name, or in the order of :data:`KINEMATIC_MODELS`.
-
-    Returns
-    -------
-    numpy.ndarray, shape (n,)
-        Positions, m.
-
-    Examples
-    --------
-    >>> kinematic_position("minimum-jerk", [0.0, 0.25, 0.5], [0.0, 0.1, 0.0, 0.5]).tolist()
-    [0.0, 0.05, 0.1]
-    """
-    p = _parameter_vector(model, params)
-    return _MODEL_FUNCTIONS[model](check_real_array("t", t).reshape(-1), p)[0]
-
-
-def kinematic_velocity(model, t, params):
-    """Velocity v(t) (m/s) of a kinematic model; arguments as for :func:`kinematic_position`.
-
-    Examples
-    --------
-    >>> kinematic_velocity("minimum-jerk", [0.25], [0.0, 0.1, 0.0, 0.5]).tolist()  # 1.875 A / T
-    [0.375]
-    """
-    p = _parameter_vector(model, params)
-    return _MODEL_FUNCTIONS[model](check_real_array("t", t).reshape(-1), p)[1]
 
 
 # ----------------------------------------------------------------------------- the result
@@ -229,9 +122,7 @@ class KinematicFit:
 
     def to_dict(self) -> dict:
         """JSON-ready: scalars, and per parameter its estimate, standard error and interval."""
-        def num(v):
-            return None if not math.isfinite(v) else float(v)
-
+        num = leastsq.json_number
         return {
             "model": self.model,
             "parameters": {n: {"estimate": num(e), "standard_error": num(s),
@@ -247,58 +138,6 @@ class KinematicFit:
 
 
 # ----------------------------------------------------------------------------- the fit
-def _check_samples(t, x, k, model):
-    t = check_real_array("t", t)
-    x = check_real_array("x", x)
-    if t.ndim != 1 or x.ndim != 1:
-        raise ParameterError(f"t, x: got shapes {t.shape} and {x.shape}; expected 1-D arrays")
-    if t.size != x.size:
-        raise ParameterError(f"x: got {x.size} samples; expected as many as t ({t.size})")
-    if t.size < k + 2:
-        raise ParameterError(f"t: got {t.size} samples; expected at least {k + 2} for model "
-                             f"{model!r} (its k = {k} parameters + 2, for AICc)")
-    steps = np.diff(t)
-    if not np.all(steps > 0):
-        row = int(np.argmax(~(steps > 0))) + 1
-        raise ParameterError(f"t: row {row}: got {shown(t[row])} after {shown(t[row - 1])}; expected "
-                             "strictly increasing times")
-    return t, x
-
-
-@dataclass(frozen=True)
-class _Shape:
-    """What the initial guesses use, on times u = t - t[0] (s) and positions y (m) normalised
-    to start at 0 and move in the positive direction."""
-
-    amplitude: float
-    peak_speed: float
-    peak_time: float
-    t05: float
-    t50: float
-    t95: float
-    span: float
-
-
-def _crossing(u, y, level):
-    """First time y reaches ``level`` (linear interpolation between samples)."""
-    i = int(np.argmax(y >= level))
-    if i == 0:
-        return float(u[0])
-    frac = (level - y[i - 1]) / (y[i] - y[i - 1])
-    return float(u[i - 1] + frac * (u[i] - u[i - 1]))
-
-
-def _shape(u, y):
-    m = max(2, y.size // 20)
-    amplitude = float(np.median(y[-m:]))
-    # speed by finite differences, smoothed over 5 samples: for the initial guess only
-    speed = np.convolve(np.gradient(y, u), np.ones(5) / 5.0, mode="same")
-    i = int(np.argmax(speed))
-    return _Shape(amplitude, float(speed[i]), float(u[i]), _crossing(u, y, 0.05 * amplitude),
-                  _crossing(u, y, 0.5 * amplitude), _crossing(u, y, 0.95 * amplitude),
-                  float(u[-1] - u[0]))
-
-
 def _minimum_jerk_setup(s):
     """Bounds and starts: T = 1.875 A / V_peak centred on the peak-speed time, and T from the
     5%-95% crossing times of the positions."""
@@ -354,20 +193,6 @@ def _reframe(model, p, frame, *, inverse=False):
     else:
         q[0], q[onset] = x_start + direction * q[0], q[onset] + t_start
     return q
-
-
-def _covariance(jac, s2):
-    """s^2 (J^T J)^-1 through the SVD of the column-scaled J, and the scaled condition number."""
-    norms = np.linalg.norm(jac, axis=0)
-    k = jac.shape[1]
-    if not np.all(norms > 0):
-        return np.full((k, k), np.nan), math.inf
-    sv, vt = np.linalg.svd(jac / norms, full_matrices=False)[1:]
-    cond = (sv[0] / sv[-1]) ** 2 if sv[-1] > 0 else math.inf
-    if not cond < 1e28:  # numerically singular
-        return np.full((k, k), np.nan), cond
-    scaled = (vt.T / sv**2) @ vt
-    return s2 * scaled / np.outer(norms, norms), float(cond)
 
 
 def fit_kinematic(t, x, model, *, starts=None, max_evaluations=2000):
@@ -428,23 +253,16 @@ def fit_kinematic(t, x, model, *, starts=None, max_evaluations=2000):
     >>> fit.converged, fit.identifiable, fit.position_rms < 1e-12
     (True, True, True)
     """
-    from scipy import stats
     from scipy.optimize import least_squares
 
     names = KINEMATIC_MODELS[check_choice("model", model, tuple(KINEMATIC_MODELS))]
     k = len(names)
     max_evaluations = check_int("max_evaluations", max_evaluations, low=10)
-    t, x = _check_samples(t, x, k, model)
-    func = _MODEL_FUNCTIONS[model]
-    n = t.size
-    m = max(2, n // 20)
-    x_start = float(np.median(x[:m]))
-    frame = (x_start, math.copysign(1.0, float(np.median(x[-m:])) - x_start), float(t[0]))
-    u, y = t - frame[2], frame[1] * (x - x_start)
-    shape = _shape(u, y)
-    if not (shape.amplitude > 0 and shape.peak_speed > 0):
-        raise ParameterError(f"x: got samples from {shown(x_start)} to {shown(np.median(x[-m:]))} m; "
-                             "expected a movement (its first and last 5% of samples apart)")
+    t, x = check_samples(t, x, k, model)
+    func = model_function(model)
+    norm, u, y = normalise(t, x)
+    frame = (norm.x_start, norm.direction, norm.t_start)
+    shape = movement_shape(u, y)
     lower, upper, guesses = _SETUPS[model](shape)
     if starts is not None:
         given = check_real_array("starts", np.asarray(starts, dtype=float).reshape(-1))
@@ -468,25 +286,16 @@ def fit_kinematic(t, x, model, *, starts=None, max_evaluations=2000):
             best = res
     if best.status == 0:  # stopped by the screening limit
         best = solve(best.x, max_evaluations)
-    near = 1e-9 * width
-    at_bound = tuple(name for name, p, lo, hi, tol in zip(names, best.x, lower, upper, near, strict=True)
-                     if p - lo <= tol or hi - p <= tol)
+    at_bound = leastsq.bound_names(names, best.x, lower, upper)
     est = _reframe(model, best.x, frame)
     xm, vm, jac = func(t, est, jacobian=True)
-    rss = float(np.sum((xm - x) ** 2))
-    cov, cond = _covariance(jac, rss / (n - k))
-    se = np.sqrt(np.diag(cov))
-    with np.errstate(invalid="ignore", divide="ignore"):
-        corr = cov / np.outer(se, se)
-    half = stats.t.ppf(0.975, n - k) * se
-    aicc = (n * math.log(rss / n) if rss > 0 else -math.inf) + 2 * k + 2 * k * (k + 1) / (n - k - 1)
+    st = leastsq.statistics(est, jac, xm - x)
     return KinematicFit(
-        model=model, names=names, estimates=est, standard_errors=se,
-        intervals=np.column_stack([est - half, est + half]), correlation=corr,
-        condition_number=float(cond),
-        identifiable=bool(np.all(np.isfinite(se)) and cond <= MAX_CONDITION
-                          and all(se[i] < abs(est[i]) for i in _SCALES[model])), at_bound=at_bound,
-        rss=rss, n=n, k=k, aicc=aicc, position_rms=math.sqrt(rss / n),
-        velocity_rms=float(np.sqrt(np.mean((vm - np.gradient(x, t)) ** 2))),
+        model=model, names=names, estimates=est, standard_errors=st.standard_errors,
+        intervals=st.intervals, correlation=st.correlation,
+        condition_number=st.condition_number,
+        identifiable=leastsq.identifiable(st, est, _SCALES[model]), at_bound=at_bound,
+        rss=st.rss, n=st.n, k=k, aicc=st.aicc, position_rms=st.position_rms,
+        velocity_rms=leastsq.velocity_rms(vm, t, x),
         converged=bool(best.status > 0), message=str(best.message),
     )

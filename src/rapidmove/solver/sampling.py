@@ -45,7 +45,8 @@ def sample_movement(command: Command, plant: Plant | None = None, times=(), *,
     -------
     x, v : numpy.ndarray, shape (n,)
         Position (m) and velocity (m/s) at ``times``, on the continuous solution (the steps
-        end at the samples or are re-integrated to them: no interpolant).
+        end at the samples or are re-integrated to them: no interpolant). NaN at times the
+        solver did not reach within ``max_steps``.
 
     Examples
     --------
@@ -66,8 +67,9 @@ def sample_movement(command: Command, plant: Plant | None = None, times=(), *,
         raise ValueError("times: got a non-finite time; expected finite times in s")
     order = np.argsort(times, kind="stable")
     grid = np.ascontiguousarray(times[order])
-    gx = np.zeros(grid.shape)
-    gv = np.zeros(grid.shape)
+    # NaN-filled: a sample the kernel did not reach (step limit) stays NaN, never a silent 0.
+    gx = np.full(grid.shape, np.nan)
+    gv = np.full(grid.shape, np.nan)
     record = plant_record(plant)
     if engine == "batch":
         from ..batch.compiled import compiled_kernel

@@ -1,0 +1,169 @@
+"""``rapidmove fit-model``: fit the plant model and its kinematic rivals to every movement of a
+recording; write the fits table, summary.json and figures into a folder.
+
+A thin layer over :func:`rapidmove.workflows.fit_model.fit_model_to_folder`. Without
+``--movements`` the recording is segmented first, with the options and defaults of
+``rapidmove segment`` (:func:`rapidmove.recordings.segment`).
+"""
+
+import sys
+import time
+
+from ._args import real
+
+#: The one-line help of the command (for the registry in ``rapidmove.cli``).
+HELP = ("fit plant models (power, hill, power-linear) and kinematic rivals to the movements "
+        "of a recording")
+
+
+def add_arguments(parser):
+    from ..workflows.fit_model import DEFAULT_SAMPLE, MODEL_CHOICES
+
+    parser.add_argument("file", metavar="RECORDING",
+                        help="recording: EyeLink .asc, or a .csv/.tsv table with a header row")
+    parser.add_argument("--movements", metavar="TABLE",
+                        help="its movement table (rapidmove segment; .csv or .parquet); default: "
+                        "segment the recording here")
+    parser.add_argument("--model", choices=MODEL_CHOICES, default="all",
+                        help="plant model (its damping law) or kinematic rival to fit; all: "
+                        "every one (default)")
+    parser.add_argument("--pooled", action="store_true",
+                        help="also fit one plant per damping law to all the movements (one "
+                        "command each)")
+    parser.add_argument("--no-profile", dest="profile", action="store_false",
+                        help="skip the profile-likelihood interval of the power law's exponent "
+                        "(it takes 4 times as long as the power law's fit)")
+    parser.add_argument("--sample", type=int, default=DEFAULT_SAMPLE, metavar="N",
+                        help=f"movements drawn in fit-samples (default {DEFAULT_SAMPLE})")
+    parser.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    parser.add_argument("--jobs", type=int, default=None,
+                        help="worker processes (default: all cores)")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    cols = parser.add_argument_group("table recordings (.csv, .tsv), as for rapidmove segment")
+    cols.add_argument("--time-column", metavar="NAME",
+                      help="time column (default: the one named t, time or timestamp)")
+    cols.add_argument("--columns", metavar="X[,Y[,Z]]",
+                      help="position columns, comma-separated (default: x, y, z, or the only "
+                      "other columns)")
+    cols.add_argument("--time-unit", choices=("s", "ms", "us"),
+                      help="unit of the time column (default: from its name, e.g. t_ms)")
+    cols.add_argument("--position-unit", metavar="UNIT",
+                      help="unit of the positions: deg, m, cm, mm, px, ... (default: from the "
+                      "column names, e.g. x_mm)")
+    cols.add_argument("--delimiter", metavar="CHAR",
+                      help="field separator (default: tab for .tsv, comma for .csv, else guessed)")
+    eye = parser.add_argument_group("eye recordings")
+    eye.add_argument("--pixels-per-degree", type=real(low=0, low_open=True), metavar="PX",
+                     help="convert screen pixels to degrees of visual angle (e.g. 21.75)")
+    eye.add_argument("--eye", choices=("left", "right"),
+                     help="eye of a binocular EyeLink recording")
+    seg = parser.add_argument_group(
+        "segmentation without --movements (defaults as for rapidmove segment, by unit)")
+    seg.add_argument("--onset-threshold", type=real(low=0, low_open=True), metavar="SPEED",
+                     help="a movement starts where the speed rises above this, unit/s "
+                     "(default: eye 40 deg/s, hand 0.05 m/s)")
+    seg.add_argument("--termination-threshold", type=real(low=0, low_open=True),
+                     metavar="SPEED", help="... and ends where it falls below this, unit/s "
+                     "(default: eye 30 deg/s, hand 0.01 m/s)")
+    seg.add_argument("--min-still", type=real(low=0), metavar="S",
+                     help="... and stays below for this long, s (default: eye 0.012, hand 0.05)")
+    seg.add_argument("--min-duration", type=real(low=0), metavar="S",
+                     help="drop shorter movements, s (default: eye 0.008, hand 0.05)")
+    seg.add_argument("--window", type=real(low=0, low_open=True), metavar="S",
+                     help="Savitzky-Golay differentiator window, s (default: eye 0.02, "
+                     "hand 0.05)")
+    seg.add_argument("--gap-factor", type=real(low=1, low_open=True), metavar="F",
+                     help="an interval longer than F nominal intervals is a gap (default 1.5)")
+
+
+_TABLE_FLAGS = (("--time-column", "time_column"), ("--columns", "columns"),
+                ("--time-unit", "time_unit"), ("--position-unit", "position_unit"),
+                ("--delimiter", "delimiter"))
+_SEGMENT_FLAGS = ("onset_threshold", "termination_threshold", "min_still", "min_duration",
+                  "window", "gap_factor")
+
+
+def _read(args):
+    from ..recordings import read_recording
+
+    options = {}
+    if args.file.lower().endswith(".asc"):
+        given = [flag for flag, name in _TABLE_FLAGS if getattr(args, name) is not None]
+        if given:
+            raise ValueError(f"{given[0]}: only for .csv/.tsv recordings, not EyeLink .asc")
+    else:
+        options = {"time_column": args.time_column,
+                   "position_columns": [c.strip() for c in args.columns.split(",")]
+                   if args.columns else None,
+                   "time_unit": args.time_unit, "position_unit": args.position_unit,
+                   "delimiter": args.delimiter}
+    return read_recording(args.file, pixels_per_degree=args.pixels_per_degree, eye=args.eye,
+                          **options)
+
+
+def _g(value, spec=".4g"):
+    """A number of the summary for the terminal: ``nan`` for None (JSON's NaN)."""
+    return "nan" if value is None or value != value else format(value, spec)
+
+
+def run(args):
+    from ..inference.compare import MODELS
+    from ..recordings import SegmentOptions
+    from . import UsageError
+    from ._outdir import check_jobs, check_output_folder
+    from ._progress import ProgressBar
+
+    check_jobs(args.jobs)  # every flag is checked before anything is written or fitted
+    if args.sample < 0:
+        raise UsageError(f"--sample: got {args.sample}; expected a whole number >= 0")
+    if args.pooled and args.model in ("min-jerk", "delta-lognormal"):
+        raise UsageError(f"--pooled: needs a plant model; got --model {args.model} (use power, "
+                         "hill, power-linear or all)")
+    given = [n for n in _SEGMENT_FLAGS if getattr(args, n) is not None]
+    if args.movements is not None and given:
+        raise UsageError(f"--{given[0].replace('_', '-')}: only without --movements (the "
+                         "movements are segmented already)")
+    out = check_output_folder("--out", args.out)
+    rec = _read(args)
+    movements = options = None
+    if args.movements is not None:
+        from ..recordings.tables import read_movement_table
+
+        movements = read_movement_table(args.movements)
+        unit = movements.attrs.get("units", {}).get("amplitude")
+        if unit and rec.position_unit and unit != rec.position_unit:
+            raise ValueError(f"--movements: got amplitudes in {unit!r}; expected the "
+                             f"recording's unit {rec.position_unit!r}")
+    else:
+        options = SegmentOptions.for_unit(rec.position_unit,
+                                          **{n: getattr(args, n) for n in _SEGMENT_FLAGS})
+    from ..workflows.fit_model import fit_model_to_folder
+
+    progress = None if args.quiet else ProgressBar("movements", min_total=1)
+    pooled_progress = None if args.quiet else ProgressBar("pooled starts", min_total=1)
+    start = time.perf_counter()
+    result = fit_model_to_folder(out, rec, movements, models=args.model, pooled=args.pooled,
+                                 segment_options=options, profile=args.profile, jobs=args.jobs,
+                                 progress=progress, pooled_progress=pooled_progress,
+                                 sample=args.sample)
+    wall = time.perf_counter() - start
+    s = result.summary
+    unit = rec.position_unit or "unit"
+    lines = [f"{s['source']}: {s['movements']} movements, {s['fitted']} fitted "
+             f"({sum(s['skipped'].values())} skipped) in {wall:.1f} s"]
+    comp = s["comparison"]
+    lines.append(f"AICc over {comp['movements_compared']} movements with every model fitted:")
+    for model in (m for m in MODELS if m in comp["models"]):
+        c = comp["models"][model]
+        lines.append(f"  {model:16s} wins {c['wins']:4d} ({_g(c['win_fraction'], '.0%')}), "
+                     f"median margin {_g(c['median_margin_when_winning'], '.3g')}; median RMS "
+                     f"position {_g(c['median_position_rms'], '.3g')} {unit}, velocity "
+                     f"{_g(c['median_velocity_rms'], '.3g')} {unit}/s")
+    for law, p in s["pooled"].items():
+        parts = [f"{n} = {_g(v['estimate'])} [{_g(v['ci95'][0])}, {_g(v['ci95'][1])}] {v['unit']}"
+                 for n, v in p["plant"].items()]
+        lines.append(f"pooled {law} plant (m = 1; u = {unit}), 95%: " + "; ".join(parts))
+    lines.append(f"wrote {out}/fits.csv, movements.csv, summary.json, fit-samples.png/.svg, "
+                 "fit-parameters.png/.svg")
+    sys.stdout.write("\n".join(lines) + "\n")
+    return 0

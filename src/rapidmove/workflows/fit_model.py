@@ -1,0 +1,293 @@
+"""Models fitted to the movements of a recording, to files: the job behind
+``rapidmove fit-model``.
+
+    recording --> segment (or a movement table) --> windows --> per movement: each model
+              --> [pooled plant per law] --> fits table, summary.json, figures
+
+Per movement and model (:mod:`rapidmove.inference.compare`): the plant model of each damping
+law asked for (pulse-step, onset, start and the plant per unit mass, :func:`fit_plant`) and
+the kinematic rivals (minimum jerk, delta-lognormal, :func:`fit_kinematic`), all on the same
+samples (:mod:`rapidmove.inference.windows`), so that AICc and RMS errors compare. With
+``pooled`` also one plant per law for the whole recording (:func:`fit_pooled`).
+"""
+
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import ParameterError
+
+__all__ = ["MODEL_CHOICES", "resolve_models", "ModelFits", "fit_models", "fit_model_to_folder",
+           "sample_windows"]
+
+#: What ``--model`` accepts: a model of :data:`rapidmove.inference.compare.MODELS`, or all.
+MODEL_CHOICES = ("power", "hill", "power-linear", "min-jerk", "delta-lognormal", "all")
+#: Movements drawn in the figure of measured against fitted movements.
+DEFAULT_SAMPLE = 6
+
+
+def resolve_models(model) -> tuple:
+    """The models of ``model`` (a name of :data:`MODEL_CHOICES`, or a sequence of them)."""
+    from ..inference.compare import MODELS
+
+    names = [model] if isinstance(model, str) else list(model)
+    out = []
+    for name in names:
+        if name not in MODEL_CHOICES:
+            raise ParameterError(f"model: got {name!r}; expected one of "
+                                 f"{', '.join(map(repr, MODEL_CHOICES))}")
+        out.extend(MODELS if name == "all" else [name])
+    return tuple(dict.fromkeys(out))
+
+
+@dataclass(frozen=True)
+class ModelFits:
+    """What :func:`fit_models` found.
+
+    Attributes
+    ----------
+    table : pandas.DataFrame
+        One row per movement and model (:func:`rapidmove.inference.compare.fit_row`; pooled
+        fits as models ``pooled-<law>``), units in ``attrs["units"]``.
+    summary : dict
+        The comparison of the models, the pooled plants, what was skipped (JSON-ready).
+    windows : list of MovementWindow
+    movements : pandas.DataFrame
+        The movement table used (segmented here unless given).
+    pooled : dict
+        Law -> PooledFit.
+    """
+
+    table: object
+    summary: dict
+    windows: list
+    movements: object
+    pooled: dict = field(default_factory=dict)
+
+
+def _worker_init(parent_pid):
+    """In each worker: the default SIGTERM (the parent's handler is inherited by fork), no
+    Ctrl-C (the parent handles it), and death with the parent (Linux)."""
+    import signal
+    import sys
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM, 0, 0, 0)  # PDEATHSIG
+        except (OSError, AttributeError):  # pragma: no cover - no prctl
+            pass
+    if os.getppid() != parent_pid:  # the parent died before prctl took effect
+        os._exit(1)
+
+
+def _fit_chunk(args):
+    from ..inference.compare import fit_window
+
+    windows, models, profile = args
+    return [fit_window(w, models, profile=profile) for w in windows]
+
+
+def _start_chunk(args):
+    """The commands of some windows with the pooled fit's start plant held."""
+    from ..inference import PLANT_NAMES, fit_plant
+    from ..model import Plant
+
+    windows, law, start = args
+    plant = Plant(1.0, **dict(zip(PLANT_NAMES[law], start, strict=True)), damping_law=law)
+    return [fit_plant(w.t, w.x, plant=plant, profile=False).estimates for w in windows]
+
+
+def _map(func, items, extra, *, jobs, progress):
+    """``func((chunk, *extra))`` over chunks of ``items``, its results in order: in this
+    process, or in ``jobs`` worker processes (each compiles or loads the kernels once; the
+    results do not depend on ``jobs``)."""
+    workers = min(jobs or os.cpu_count() or 1, len(items))
+    total = len(items)
+    if workers <= 1:
+        out = []
+        for i, item in enumerate(items):
+            out.extend(func(([item], *extra)))
+            if progress is not None:
+                progress(i + 1, total)
+        return out
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    # small chunks keep the workers evenly loaded; their order is restored below
+    size = max(1, min(8, total // (4 * workers)))
+    chunks = [items[i:i + size] for i in range(0, total, size)]
+    results = [None] * len(chunks)
+    pool = ProcessPoolExecutor(max_workers=workers, initializer=_worker_init,
+                               initargs=(os.getpid(),))
+    try:
+        futures = {pool.submit(func, (c, *extra)): i for i, c in enumerate(chunks)}
+        done = 0
+        for fut in as_completed(futures):
+            results[futures[fut]] = fut.result()
+            done += len(chunks[futures[fut]])
+            if progress is not None:
+                progress(done, total)
+    except BaseException:
+        processes = list(getattr(pool, "_processes", {}).values())
+        pool.shutdown(wait=False, cancel_futures=True)
+        for proc in processes:
+            proc.terminate()
+        for proc in processes:
+            proc.join(timeout=5)
+        raise
+    pool.shutdown(wait=True)
+    return [r for chunk in results for r in chunk]
+
+
+def fit_models(recording, movements=None, *, models="all", pooled=False, segment_options=None,
+               profile=True, jobs=None, progress=None, pooled_progress=None) -> ModelFits:
+    """Fit the models to every terminated movement of a recording.
+
+    Parameters
+    ----------
+    recording : Recording
+        Times in s, positions in ``recording.position_unit`` (kept: see
+        :mod:`rapidmove.inference.plant_model` for the plant's parameters in that unit).
+    movements : pandas.DataFrame, optional
+        Its movement table (``rapidmove segment``); default: segmented here with
+        ``segment_options`` (default :meth:`SegmentOptions.for_unit` of the unit).
+    models : str or sequence of str, optional
+        Of :data:`MODEL_CHOICES`; default all.
+    pooled : bool, optional
+        Also fit one plant per damping law among ``models`` to all the movements.
+    profile : bool, optional
+        Profile-likelihood intervals of the exponent (power laws); default True.
+    jobs : int, optional
+        Worker processes for the per-movement fits (default: all cores).
+    progress, pooled_progress : callable, optional
+        ``progress(done, total)`` over the movements, of the fits and of the pooled fits'
+        command starts (each law's).
+
+    Returns
+    -------
+    ModelFits
+    """
+    import pandas as pd
+
+    from ..inference import PLANT_LAWS, PLANT_NAMES, fit_pooled, movement_windows
+    from ..inference.compare import compare_models, pooled_rows, row_units
+    from ..recordings import SegmentOptions, segment
+
+    names = resolve_models(models)
+    laws = [m for m in names if m in PLANT_LAWS]
+    if pooled and not laws:
+        raise ParameterError(f"pooled: got True with models {', '.join(names)}; expected a plant "
+                             "model (power, hill, power-linear) among them")
+    if movements is None:
+        options = segment_options or SegmentOptions.for_unit(recording.position_unit)
+        movements = segment(recording, options)
+    windows, skipped = movement_windows(recording, movements)
+    if not windows:
+        raise ParameterError(f"movements: got {len(movements)} movements, none with a window "
+                             "to fit (terminated, enough samples); expected at least one")
+    rows = _map(_fit_chunk, windows, (names, profile), jobs=jobs, progress=progress)
+    table = pd.DataFrame([r for group in rows for r in group])
+    fits = {}
+    summary_pooled = {}
+    if pooled:
+        extra = []
+        for law in laws:
+            own = table[table["model"] == law]
+            good = own[own["converged"] & np.isfinite(own["aicc"])]
+            use = [w for w in windows if w.segment in set(good["segment"])]
+            if not use:
+                raise ParameterError(f"pooled: no movement has a converged {law} fit to start "
+                                     "the pooled fit from")
+            # the plant starts at the median of the single fits', the commands (in parallel)
+            # with it held
+            start = [float(good[n].median()) for n in PLANT_NAMES[law]]
+            commands = _map(_start_chunk, use, (law, start), jobs=jobs, progress=pooled_progress)
+            fit = fit_pooled([(w.t, w.x) for w in use], law, plant=start, commands=commands)
+            fits[law] = fit
+            extra.extend(pooled_rows(use, fit))
+            summary_pooled[law] = _pooled_summary(fit, good, use)
+        table = pd.concat([table, pd.DataFrame(extra)], ignore_index=True)
+    table.attrs["units"] = row_units(table.columns, recording.position_unit)
+    reasons = {}
+    for why in skipped.values():
+        reasons[why] = reasons.get(why, 0) + 1
+    summary = {
+        "source": recording.source, "position_unit": recording.position_unit,
+        "models": list(names), "movements": int(len(movements)), "fitted": len(windows),
+        "skipped": reasons, "profile_of_exponent": bool(profile),
+        "comparison": compare_models(table, names),
+        "pooled": summary_pooled,
+        "notes": [
+            "positions in the recording's unit; plant parameters per unit mass (m = 1): "
+            "damping b/m in unit^(1-p) s^(p-2), stiffness k/m in 1/s^2, hill_force c/m in "
+            "unit/s^2, hill_speed in unit/s, linear_damping b_1/m in 1/s",
+            "AICc and RMS errors of every model on the same samples of each movement; "
+            "velocity_rms against numpy.gradient of the samples",
+        ],
+    }
+    return ModelFits(table, summary, windows, movements, fits)
+
+
+def _pooled_summary(fit, single, windows):
+    """The pooled fit's plant and how it compares with a plant per movement (same samples)."""
+    out = fit.to_dict()
+    rss = float(single["rss"].sum())
+    n = int(single["n"].sum())
+    k = int(single["k"].sum())
+    if n == fit.n and n > k + 1:
+        from ..inference.leastsq import aicc
+
+        out["versus_plant_per_movement"] = {
+            "aicc_pooled": fit.aicc, "aicc_per_movement": aicc(rss, n, k),
+            "k_pooled": fit.k, "k_per_movement": k, "rss_pooled": fit.rss,
+            "rss_per_movement": rss,
+            "note": "AICc over all samples with one noise variance: lower is better"}
+    return out
+
+
+def sample_windows(windows, size=DEFAULT_SAMPLE):
+    """Up to ``size`` windows spread evenly over the movements' amplitudes (deterministic)."""
+    if len(windows) <= size:
+        return list(windows)
+    order = np.argsort([abs(w.amplitude) if math.isfinite(w.amplitude) else 0.0 for w in windows],
+                       kind="stable")
+    picks = np.unique(np.round(np.linspace(0, len(windows) - 1, size)).astype(int))
+    return [windows[i] for i in order[picks]]
+
+
+def fit_model_to_folder(out, recording, movements=None, *, sample=DEFAULT_SAMPLE, **options):
+    """Run :func:`fit_models` and write into the folder ``out``: ``fits.csv`` (with
+    ``fits.units.json``), ``movements.csv`` (the movement table used, with its units),
+    ``summary.json``, ``fit-samples.png``/``.svg`` (measured against fitted position and
+    velocity of ``sample`` movements) and ``fit-parameters.png``/``.svg`` (the fitted
+    parameters against amplitude). Return the :class:`ModelFits`.
+
+    The folder is written all at once when everything succeeded (see
+    :mod:`rapidmove.io.staging`); a failure leaves it as it was.
+    """
+    from ..io.jsonio import write_json
+    from ..io.staging import output_folder
+    from ..plots.fit_model import plot_fit_samples, plot_parameters
+    from ..plots.save import save_figure
+    from ..recordings.tables import write_movement_table
+
+    result = fit_models(recording, movements, **options)
+    unit = recording.position_unit
+    picked = sample_windows(result.windows, sample)
+    with output_folder(Path(out)) as folder:
+        write_movement_table(result.table, folder / "fits.csv")
+        write_movement_table(result.movements, folder / "movements.csv")
+        write_json(result.summary, folder / "summary.json")
+        fig = plot_fit_samples(picked, result.table, unit=unit)
+        for suffix in (".png", ".svg"):
+            save_figure(fig, folder / f"fit-samples{suffix}")
+        fig = plot_parameters(result.table, unit=unit)
+        for suffix in (".png", ".svg"):
+            save_figure(fig, folder / f"fit-parameters{suffix}")
+    return result
