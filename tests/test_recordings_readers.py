@@ -60,10 +60,21 @@ def test_malformed_csv_names_file_and_line(tmp_path, text, line, words):
 
 
 def test_unknown_time_unit_is_asked_for(tmp_path):
-    path = write(tmp_path, "rec.csv", "time,x\n0,1\n1,2\n")
-    with pytest.raises(ParameterError, match="time_unit"):
+    # a 60-unit spacing is 60 s, 60 ms (16.7 Hz) or 60 us (16.7 kHz): none is a usual rate
+    path = write(tmp_path, "rec.csv", "time,x\n0,1\n60,2\n120,3\n")
+    with pytest.raises(ParameterError, match="time_unit.*fits no single unit"):
         read_table_recording(path)
     assert read_table_recording(path, time_unit="s").position_unit == ""
+
+
+@pytest.mark.parametrize(("step", "unit", "seconds"), [
+    (0.002, "s", 0.002), (0.005, "s", 0.005), (2, "ms", 0.002), (5, "ms", 0.005),
+    (1, "ms", 0.001), (500, "us", 0.0005)])
+def test_time_unit_inferred_from_an_unambiguous_interval(tmp_path, step, unit, seconds):
+    path = write(tmp_path, "rec.csv", "time,x\n" + "".join(f"{k * step},{k}\n" for k in range(20)))
+    rec = read_table_recording(path)
+    assert rec.sample_interval == pytest.approx(seconds)
+    assert rec.notes == (f"time unit {unit} inferred from the {step:g} median interval",)
 
 
 def test_clock_going_back_is_a_break_not_bridged(tmp_path):
@@ -151,3 +162,135 @@ def test_cli_malformed_file_exits_2_and_writes_nothing(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "bad.asc: line 8:" in err and "Traceback" not in err
     assert list(tmp_path.iterdir()) == [path]
+
+
+def test_no_header_columns_by_position(tmp_path, capsys):
+    rows = "".join(f"{k * 8},{k * 0.1:.1f},{-k * 0.1:.1f},1\n" for k in range(50))
+    path = write(tmp_path, "pen.csv", rows)
+    with pytest.raises(DataError, match="got numbers.*--no-header"):
+        read_table_recording(path)
+    rec = read_table_recording(path, header=False, position_columns=["2", "3"],
+                               position_unit="mm")
+    assert rec.columns == ("x", "y") and rec.n == 50
+    assert rec.notes == ("time unit ms inferred from the 8 median interval",)
+    np.testing.assert_allclose(rec.t[:2], [0.0, 0.008])
+    out = tmp_path / "seg.csv"
+    assert main(["segment", str(path), "--no-header", "--columns", "2,3", "--position-unit", "mm",
+                 "--out", str(out)]) == 0
+    assert "time unit ms inferred" in capsys.readouterr().out
+
+
+def test_fields_beyond_the_csv_module_limit_and_quotes(tmp_path):
+    note = "a" * 200_000  # the csv module stops at 131072 characters
+    text = "t_s,x_m,note\n" + "".join(f'{k * 0.01},{k},"{note}, with a comma"\n' for k in range(5))
+    rec = read_table_recording(write(tmp_path, "big.csv", text))
+    assert rec.position[:, 0].tolist() == [0, 1, 2, 3, 4]
+
+
+def test_comments_blank_lines_and_missing_spellings(tmp_path):
+    text = "# made by hand\nt_s,x_m\n0,1\n\n# pause\n0.01,NaN\n0.02,.\n0.03,NULL\n0.04,5\n"
+    rec = read_table_recording(write(tmp_path, "rec.csv", text))
+    assert rec.valid.tolist() == [True, False, False, False, True]
+
+
+def test_a_jittery_clock_is_not_cut_into_runs(tmp_path):
+    rng = np.random.default_rng(3)
+    dt = rng.normal(7.5, 1.5, 20_000).clip(3, None)  # ~133 Hz tablet clock, ms
+    dt[5000] = 200.0  # one pen lift: a real gap in time
+    t = np.r_[0, np.cumsum(dt)]
+    text = "t_ms,x_mm\n" + "".join(f"{v:.3f},0\n" for v in t)
+    rec = read_table_recording(write(tmp_path, "tablet.csv", text))
+    assert rec.runs() == [(0, 5001), (5001, t.size)]
+    assert rec.gap_interval() < 0.030  # a gap of a few missing samples is still a gap
+    even = read_table_recording(write(tmp_path, "even.csv", "t_ms,x_mm\n" + "".join(
+        f"{k * 2},0\n" for k in [*range(100), *range(103, 200)])))
+    assert even.gap_interval() == pytest.approx(0.003)  # regular clock: 1.5 x 2 ms
+    assert len(even.runs()) == 2
+
+
+def test_delimiters_and_whitespace(tmp_path):
+    rec = read_table_recording(write(tmp_path, "r.txt", "t_s x_m\n0  1\n0.01\t2\n"))
+    assert rec.position[:, 0].tolist() == [1, 2]
+    rec = read_table_recording(write(tmp_path, "r.csv", "t_s;x_m\n0;1\n0.01;2\n"), delimiter=";")
+    assert rec.position[:, 0].tolist() == [1, 2]
+    with pytest.raises(ParameterError, match="delimiter: got 'ab'"):
+        read_table_recording(tmp_path / "r.csv", delimiter="ab")
+
+
+def test_several_files_and_bids_events(tmp_path, capsys):
+    import json
+
+    import pandas as pd
+
+    files = []
+    for k in range(2):
+        t = np.arange(0, 1.5, 0.005)
+        x = 0.1 * np.clip((t - 0.5) / 0.2, 0, 1) ** 2 * (3 - 2 * np.clip((t - 0.5) / 0.2, 0, 1))
+        path = tmp_path / f"trial{k}.csv"
+        pd.DataFrame({"t_s": t + 10 * k, "x_m": x}).to_csv(path, index=False)
+        files.append(str(path))
+    out, events = tmp_path / "seg.csv", tmp_path / "sub-01_events.tsv"
+    assert main(["segment", *files, "--out", str(out), "--bids-events", str(events)]) == 0
+    table = pd.read_csv(out)
+    assert table["trial"].tolist() == [1, 2] and table["terminated"].all()
+    ev = pd.read_csv(events, sep="\t")
+    assert list(ev.columns[:3]) == ["onset", "duration", "trial_type"]
+    assert ev["trial_type"].tolist() == ["movement", "movement"]
+    np.testing.assert_allclose(ev["onset"], table["onset_time"] - [0, 10], atol=1e-8)
+    side = json.loads((tmp_path / "sub-01_events.json").read_text())
+    assert side["onset"]["Units"] == "s" and side["amplitude"]["Units"] == "m"
+
+
+def test_tablet_trial_ending_with_a_pen_lift(tmp_path, capsys):
+    """Header-less, ~133 Hz jittery clock, the trace stops while the pen still moves."""
+    import pandas as pd
+
+    rng = np.random.default_rng(7)
+    t = np.r_[0, np.cumsum(rng.normal(7.5, 1.0, 120).clip(4, None))] / 1000  # s
+    u = np.clip((t - 0.3) / 0.5, 0, 1)
+    x = 50 * (u * u * (3 - 2 * u))  # mm; the minimum-jerk-like stroke is cut at 0.6 s
+    keep = t < 0.6
+    rows = "".join(f"{a * 1000:.0f} {b:.4f} {2.0:.1f} 1\n" for a, b in zip(t[keep], x[keep],
+                                                                          strict=True))
+    path = write(tmp_path, "stroke.txt", rows)
+    out = tmp_path / "seg.csv"
+    args = ["segment", str(path), "--no-header", "--columns", "2,3", "--position-unit", "mm",
+            "--out", str(out)]
+    assert main(args) == 0
+    assert pd.read_csv(out)["status"].tolist() == ["gap"]
+    assert main([*args, "--end-of-data-terminates"]) == 0
+    assert "1 of them at the end of the data" in capsys.readouterr().out
+    row = pd.read_csv(out).iloc[0]
+    assert row["status"] == "end_of_data" and row["terminated"]
+    assert row["termination_time"] == pytest.approx(t[keep][-1], abs=1e-3)
+    assert row["amplitude"] == pytest.approx(x[keep][-1] - row["start_x"], rel=1e-3)
+
+
+def test_c3d_marker_through_ezc3d(tmp_path, capsys):
+    ezc3d = pytest.importorskip("ezc3d")
+    import pandas as pd
+
+    c = ezc3d.c3d()
+    c["parameters"]["POINT"]["RATE"]["value"] = [200]
+    c["parameters"]["POINT"]["LABELS"]["value"] = ("hand", "elbow")
+    c["parameters"]["POINT"]["UNITS"]["value"] = ["mm"]
+    t = np.arange(300) / 200
+    u = np.clip((t - 0.5) / 0.3, 0, 1)
+    pts = np.zeros((4, 2, t.size))
+    pts[0, 0] = 200 * u * u * (3 - 2 * u)  # a 200 mm reach of the hand marker
+    pts[3] = 1
+    pts[:3, 1, 10] = np.nan  # the elbow marker is lost for a frame
+    c["data"]["points"] = pts
+    path = str(tmp_path / "reach.c3d")
+    c.write(path)
+    rec = read_recording(path, marker="hand")
+    assert rec.position_unit == "mm" and rec.sample_rate == 200 and rec.columns == ("x", "y", "z")
+    assert read_recording(path, marker="elbow").valid.sum() == t.size - 1
+    with pytest.raises(DataError, match="2 markers.*--marker"):
+        read_recording(path)
+    out = tmp_path / "seg.csv"
+    assert main(["segment", path, "--marker", "hand", "--out", str(out)]) == 0
+    row = pd.read_csv(out).iloc[0]
+    assert row["amplitude"] == pytest.approx(200, rel=0.02)
+    assert main(["segment", path, "--marker", "foot", "--out", str(out)]) == 2
+    assert "no marker 'foot'; the markers are hand, elbow" in capsys.readouterr().err

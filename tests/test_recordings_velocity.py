@@ -58,3 +58,43 @@ def test_short_runs_get_no_velocity():
     v = differentiate(rec, window=0.02)[:, 0]
     assert np.isnan(v[:4]).all()  # 3 samples < 5-sample window
     np.testing.assert_allclose(v[4:], 250.0)
+
+
+# --- the low-pass differentiator (segment's default) ---
+
+def _rec(t, x, unit="m"):
+    return Recording(t=t, position=x, valid=np.ones(t.size, bool), position_unit=unit)
+
+
+def test_lowpass_keeps_slow_signals_and_differentiates_on_real_time_stamps():
+    from rapidmove.recordings.lowpass import lowpass_derivative
+
+    t = np.arange(3000) / 1000.0
+    w = 2 * np.pi * 4.0  # 4 Hz: 20 times below the 80 Hz cutoff
+    v = differentiate(_rec(t, np.sin(w * t)), method="lowpass", cutoff=80.0)[:, 0]
+    np.testing.assert_allclose(v[100:-100], w * np.cos(w * t[100:-100]), atol=2e-3 * w)
+    # an irregular clock: central differences on the real times are exact for a quadratic
+    jitter = np.sort(np.random.default_rng(0).uniform(0, 1, 400))
+    got = lowpass_derivative(3 * jitter**2 - jitter, jitter, cutoff=None)
+    np.testing.assert_allclose(got[1:-1], 6 * jitter[1:-1] - 1, atol=1e-9)
+
+
+def test_noise_gain_sigma_and_cutoff_choice():
+    from rapidmove.recordings.lowpass import choose_cutoff, noise_gain, noise_sigma
+
+    rng = np.random.default_rng(1)
+    rate, sigma = 500.0, 20e-6
+    t = np.arange(20000) / rate
+    x = rng.normal(0, sigma, t.size)
+    for cutoff in (None, 80.0, 20.0):
+        v = differentiate(_rec(t, x), method="lowpass", cutoff=cutoff)[:, 0]
+        assert np.std(v[50:-50]) == pytest.approx(sigma * noise_gain(cutoff, rate), rel=0.03)
+    assert noise_sigma(x[:, None], [(0, t.size)]) == pytest.approx(sigma, rel=0.03)
+    assert choose_cutoff(200.0, 20e-6, 0.003) is None  # 2.8 mm/s unfiltered: no filter needed
+    assert choose_cutoff(200.0, 23e-6, 0.003) == pytest.approx(72.0)  # 0.9 x 0.4 x 200 Hz
+    picks = [choose_cutoff(1000.0, s, 0.003) for s in (5e-6, 20e-6, 50e-6, 200e-6)]
+    assert picks[:2] == [80.0, 80.0] and picks[2] > picks[3]
+    for s, fc in zip((50e-6, 200e-6), picks[2:], strict=True):  # the highest within budget
+        assert s * noise_gain(fc, 1000.0) <= 0.003 < s * noise_gain(fc / 0.9, 1000.0)
+    with pytest.raises(ParameterError, match="method: got 'spline'"):
+        differentiate(_rec(t, x), method="spline")

@@ -66,12 +66,12 @@ def test_several_movements_in_two_dimensions_with_defaults():
                                direction=direction, seed=1)
     table = segment(rec)  # hand defaults for metres
     assert len(table) == 3 and table.terminated.all()
-    lag = table.onset_time - onsets  # the 0.05 m/s onset is crossed some ms into the movement
-    assert ((lag > 0) & (lag < 0.04)).all()
+    # detected at 0.05 m/s, the start is walked back to 0.01 m/s and on to zero speed
+    np.testing.assert_allclose(table.onset_time, onsets, atol=0.002)
     # the hand default ends at 0.01 m/s, before the model's 0.005 m/s: a little of the slow
-    # tail is left out of the amplitude; the 50 ms window rounds the speed's corner more
-    np.testing.assert_allclose(table.amplitude, [m.amplitude for m in ms], rtol=0.1)
-    np.testing.assert_allclose(table.peak_velocity, [m.peak_velocity for m in ms], rtol=0.1)
+    # tail is left out of the amplitude
+    np.testing.assert_allclose(table.amplitude, [m.amplitude for m in ms], rtol=0.01)
+    np.testing.assert_allclose(table.peak_velocity, [m.peak_velocity for m in ms], rtol=0.02)
     assert (table.amplitude > 0).all()  # 2-D: a distance
     assert table.end_y.iloc[1] < table.start_y.iloc[1]
 
@@ -146,3 +146,88 @@ def test_main_sequence_plot_overlays_a_model_in_other_units(tmp_path):
     assert fig.main_sequence_fits["model"]["linear"]["slope"] == pytest.approx(30.0)
     same = plot_main_sequence(back, model=back)
     assert len(same.axes) == 2  # same units: the same axes
+
+
+def _saccade_with_pso(rate=1000.0, amplitude=10.0, duration=0.04, pso=0.6, noise=0.01, seed=3):
+    """A minimum-jerk saccade (deg) followed by a damped 25 Hz wobble that starts at rest:
+    a post-saccadic oscillation whose speed (about 45 deg/s) exceeds 30 deg/s again."""
+    t = np.arange(0, 0.6, 1 / rate)
+    s = np.clip((t - 0.2) / duration, 0, 1)
+    x = amplitude * (10 * s**3 - 15 * s**4 + 6 * s**5)
+    after = np.clip(t - 0.2 - duration, 0, None)
+    x = x + pso * (1 - np.cos(2 * np.pi * 25 * after)) / 2 * np.exp(-after / 0.03)
+    x = x + np.random.default_rng(seed).normal(0, noise, t.size)
+    return Recording(t=t, position=x, valid=np.ones(t.size, bool), position_unit="deg"), 0.2
+
+
+def test_eye_saccade_ends_where_the_post_saccadic_oscillation_begins():
+    rec, onset = _saccade_with_pso()
+    table = segment(rec)  # eye defaults: pso
+    assert len(table) == 1
+    row = table.iloc[0]
+    assert row.terminated and not row.artefact
+    assert row.onset_time == pytest.approx(onset, abs=0.004)
+    # the 30 deg/s crossing of a minimum-jerk saccade comes 2.6 ms before its end
+    assert row.termination_time == pytest.approx(onset + 0.04 - 0.0026, abs=0.002)
+    assert row.duration == pytest.approx(row.termination_time - row.onset_time)
+    assert row.pso_end_time > row.termination_time + 0.008  # the wobble is over later
+    assert row.amplitude == pytest.approx(10.0, rel=0.01)
+    whole = segment(rec, SegmentOptions.for_unit("deg", pso=False)).iloc[0]
+    assert whole.termination_time == whole.pso_end_time == pytest.approx(row.pso_end_time)
+    assert table.attrs["units"]["pso_end_time"] == "s"
+
+
+def test_velocity_ceiling_flags_artefacts():
+    rec, _ = _saccade_with_pso()
+    x = rec.position[:, 0].copy()
+    x[100:104] += 8.0  # 8 deg for 4 ms: a blink edge, 8000 deg/s
+    spiky = Recording(t=rec.t, position=x, valid=rec.valid, position_unit="deg")
+    table = segment(spiky)
+    assert table.status.tolist() == ["artefact", "terminated"]
+    assert table.artefact.tolist() == [True, False]
+    assert not table.terminated.iloc[0] and table.peak_velocity.iloc[0] > 1000
+    assert len(segment(spiky, SegmentOptions.for_unit("deg", max_velocity=1e5)).query(
+        "artefact")) == 0
+
+
+def test_new_options_validate():
+    with pytest.raises(ParameterError, match="start_threshold: got 50"):
+        SegmentOptions(onset_threshold=40, termination_threshold=30, min_still=0.01,
+                       start_threshold=50)
+    with pytest.raises(ParameterError, match="differentiator: got 'spline'"):
+        SegmentOptions(onset_threshold=40, termination_threshold=30, min_still=0.01,
+                       differentiator="spline")
+    with pytest.raises(ParameterError, match="pso: got 1"):
+        SegmentOptions(onset_threshold=40, termination_threshold=30, min_still=0.01, pso=1)
+    with pytest.raises(ParameterError, match="max_velocity: got -1"):
+        SegmentOptions.for_unit("deg", max_velocity=-1)
+    eye, hand = SegmentOptions.for_unit("deg"), SegmentOptions.for_unit("mm")
+    assert eye.pso and not eye.extrapolate_onset and eye.max_velocity == 1000
+    assert not hand.pso and hand.extrapolate_onset and hand.start_threshold == pytest.approx(10)
+    assert hand.noise_budget == pytest.approx(3.0) and hand.max_velocity is None
+
+
+def test_old_savgol_path_still_available():
+    m = simulated()
+    rec, onsets = recording_of([(m, 1)])
+    old = segment(rec, PAPER.with_(differentiator="savgol", start_threshold=0.01))
+    assert len(old) == 1 and old.attrs["cutoff_hz"] is None
+    assert old.peak_velocity.iloc[0] == pytest.approx(m.peak_velocity, rel=0.04)
+
+
+def test_cli_flags_reach_the_options(tmp_path, capsys):
+    import pandas as pd
+
+    from rapidmove.cli import main
+
+    rec, _ = recording_of([(simulated(), 1), (simulated(0.06), -1)])
+    csv = tmp_path / "hand.csv"
+    pd.DataFrame({"t": rec.t, "x": rec.position[:, 0]}).to_csv(csv, index=False)
+    out = tmp_path / "seg.csv"
+    assert main(["segment", str(csv), "--time-unit", "s", "--position-unit", "m", "--out",
+                 str(out), "--cutoff", "40", "--max-velocity", "0.2",
+                 "--start-threshold", "0.02"]) == 0
+    table = pd.read_csv(out)
+    assert table.artefact.tolist() == [True, False]  # V_m 0.29 and 0.12 m/s
+    assert table.status.tolist() == ["artefact", "terminated"]
+    capsys.readouterr()

@@ -2,11 +2,12 @@
 
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 
 from rapidmove.cli import main
-from rapidmove.recordings import compare_movements, read_recording, segment
+from rapidmove.recordings import compare_movements, match_movements, read_recording, segment
 
 DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "eyelink"
 ASC = DATA / "example_eyelink_events.asc"
@@ -27,11 +28,28 @@ def test_segments_match_the_trackers_saccades(recording):
     tracker = recording.events.saccade_table()
     assert len(tracker) == 213
     c = compare_movements(found, tracker, tolerance=0.008, min_amplitude=1.0)
+    # over the matched pairs whose segment ends inside valid data (not cut by a blink)
+    big = tracker[tracker.amplitude.abs() >= 1.0]
+    match = match_movements(found, big, tolerance=0.008)
+    pairs_f, pairs_r = found.iloc[match[match >= 0]], big[match >= 0]
+    ended = pairs_f.terminated.to_numpy()
+    c["ended_n"] = int(ended.sum())
+    c["peak_velocity_correlation_ended"] = float(np.corrcoef(
+        pairs_f.peak_velocity[ended], pairs_r.peak_velocity[ended])[0, 1])
+    c["median_duration_difference"] = float(np.median(
+        pairs_f.duration[ended].to_numpy() - pairs_r.duration[ended].to_numpy()))
     print(c)  # shown with pytest -s: the numbers quoted in the README
-    assert c["matched_fraction"] >= 0.90
-    assert c["median_relative_amplitude_difference"] <= 0.10
-    assert c["peak_velocity_correlation"] >= 0.9
-    assert c["unmatched_fraction"] <= 0.15
+    # issue 11's acceptance (measured: 95.1%, 3.1%, r 0.999 (0.982 over all), 1.5%, +3.0 ms)
+    assert c["matched_fraction"] >= 0.95
+    assert c["median_relative_amplitude_difference"] <= 0.05
+    assert c["peak_velocity_correlation_ended"] >= 0.95
+    assert c["peak_velocity_correlation"] >= 0.95
+    assert c["unmatched_fraction"] <= 0.10
+    assert abs(c["median_duration_difference"]) <= 0.005
+    # the saccade ends before the post-saccadic oscillation; blink spikes are flagged
+    done = found[found.terminated]
+    assert (done.pso_end_time >= done.termination_time).all()
+    assert (found.peak_velocity[found.artefact] > 1000).all()
 
 
 def test_cli_segment_then_fit_and_plot(tmp_path, capsys):

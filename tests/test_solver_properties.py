@@ -246,3 +246,19 @@ def test_sample_movement_agrees_with_the_trajectory_of_simulate():
             order = np.argsort(t)
             np.testing.assert_allclose(x[1:][order], mv.trajectory.x, rtol=0, atol=1e-13)
             np.testing.assert_allclose(v[1:][order], mv.trajectory.v, rtol=0, atol=1e-12)
+
+
+def test_sample_movement_past_the_step_limit_is_nan_not_zero():
+    import numpy as np
+
+    from rapidmove import PulseStep
+    from rapidmove.solver.sampling import sample_movement
+
+    times = [0.01, 0.15, 2.0]
+    full = sample_movement(PulseStep(0.1, 0.1, 0.02), times=times)
+    for engine in ("reference", "batch"):
+        x, v = sample_movement(PulseStep(0.1, 0.1, 0.02), times=times, max_steps=20,
+                               engine=engine)
+        # the first sample is reached within 20 steps and exact; the others never are
+        assert abs(x[0] - full[0][0]) < 1e-15 and abs(v[0] - full[1][0]) < 1e-13
+        assert np.isnan(x[1:]).all() and np.isnan(v[1:]).all()

@@ -9,7 +9,7 @@ A thin layer over :func:`rapidmove.workflows.fit_model.fit_model_to_folder`. Wit
 import sys
 import time
 
-from ._args import real
+from ._recording_args import SEGMENT_FLAGS, add_reading_flags, add_segment_flags, read_items
 
 #: The one-line help of the command (for the registry in ``rapidmove.cli``).
 HELP = ("fit plant models (power, hill, power-linear) and kinematic rivals to the movements "
@@ -39,66 +39,17 @@ def add_arguments(parser):
     parser.add_argument("--jobs", type=int, default=None,
                         help="worker processes (default: all cores)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
-    cols = parser.add_argument_group("table recordings (.csv, .tsv), as for rapidmove segment")
-    cols.add_argument("--time-column", metavar="NAME",
-                      help="time column (default: the one named t, time or timestamp)")
-    cols.add_argument("--columns", metavar="X[,Y[,Z]]",
-                      help="position columns, comma-separated (default: x, y, z, or the only "
-                      "other columns)")
-    cols.add_argument("--time-unit", choices=("s", "ms", "us"),
-                      help="unit of the time column (default: from its name, e.g. t_ms)")
-    cols.add_argument("--position-unit", metavar="UNIT",
-                      help="unit of the positions: deg, m, cm, mm, px, ... (default: from the "
-                      "column names, e.g. x_mm)")
-    cols.add_argument("--delimiter", metavar="CHAR",
-                      help="field separator (default: tab for .tsv, comma for .csv, else guessed)")
-    eye = parser.add_argument_group("eye recordings")
-    eye.add_argument("--pixels-per-degree", type=real(low=0, low_open=True), metavar="PX",
-                     help="convert screen pixels to degrees of visual angle (e.g. 21.75)")
-    eye.add_argument("--eye", choices=("left", "right"),
-                     help="eye of a binocular EyeLink recording")
-    seg = parser.add_argument_group(
-        "segmentation without --movements (defaults as for rapidmove segment, by unit)")
-    seg.add_argument("--onset-threshold", type=real(low=0, low_open=True), metavar="SPEED",
-                     help="a movement starts where the speed rises above this, unit/s "
-                     "(default: eye 40 deg/s, hand 0.05 m/s)")
-    seg.add_argument("--termination-threshold", type=real(low=0, low_open=True),
-                     metavar="SPEED", help="... and ends where it falls below this, unit/s "
-                     "(default: eye 30 deg/s, hand 0.01 m/s)")
-    seg.add_argument("--min-still", type=real(low=0), metavar="S",
-                     help="... and stays below for this long, s (default: eye 0.012, hand 0.05)")
-    seg.add_argument("--min-duration", type=real(low=0), metavar="S",
-                     help="drop shorter movements, s (default: eye 0.008, hand 0.05)")
-    seg.add_argument("--window", type=real(low=0, low_open=True), metavar="S",
-                     help="Savitzky-Golay differentiator window, s (default: eye 0.02, "
-                     "hand 0.05)")
-    seg.add_argument("--gap-factor", type=real(low=1, low_open=True), metavar="F",
-                     help="an interval longer than F nominal intervals is a gap (default 1.5)")
-
-
-_TABLE_FLAGS = (("--time-column", "time_column"), ("--columns", "columns"),
-                ("--time-unit", "time_unit"), ("--position-unit", "position_unit"),
-                ("--delimiter", "delimiter"))
-_SEGMENT_FLAGS = ("onset_threshold", "termination_threshold", "min_still", "min_duration",
-                  "window", "gap_factor")
+    add_reading_flags(parser)
+    add_segment_flags(parser, "segmentation without --movements (as for rapidmove segment; "
+                      "defaults by position unit: deg = eye, m/cm/mm = hand)")
 
 
 def _read(args):
-    from ..recordings import read_recording
-
-    options = {}
-    if args.file.lower().endswith(".asc"):
-        given = [flag for flag, name in _TABLE_FLAGS if getattr(args, name) is not None]
-        if given:
-            raise ValueError(f"{given[0]}: only for .csv/.tsv recordings, not EyeLink .asc")
-    else:
-        options = {"time_column": args.time_column,
-                   "position_columns": [c.strip() for c in args.columns.split(",")]
-                   if args.columns else None,
-                   "time_unit": args.time_unit, "position_unit": args.position_unit,
-                   "delimiter": args.delimiter}
-    return read_recording(args.file, pixels_per_degree=args.pixels_per_degree, eye=args.eye,
-                          **options)
+    """The one recording of RECORDING (``--eye both`` is for ``segment``: one eye is fitted)."""
+    if args.eye == "both":
+        raise ValueError("--eye: got 'both'; expected left, right or mean (fit-model fits one "
+                         "recording; segment each eye with rapidmove segment --eye both)")
+    return read_items(args, [args.file])[0][1]
 
 
 def _g(value, spec=".4g"):
@@ -108,10 +59,10 @@ def _g(value, spec=".4g"):
 
 def run(args):
     from ..inference.compare import MODELS
-    from ..recordings import SegmentOptions
     from . import UsageError
     from ._outdir import check_jobs, check_output_folder
     from ._progress import ProgressBar
+    from ._recording_args import segment_options
 
     check_jobs(args.jobs)  # every flag is checked before anything is written or fitted
     if args.sample < 0:
@@ -119,7 +70,7 @@ def run(args):
     if args.pooled and args.model in ("min-jerk", "delta-lognormal"):
         raise UsageError(f"--pooled: needs a plant model; got --model {args.model} (use power, "
                          "hill, power-linear or all)")
-    given = [n for n in _SEGMENT_FLAGS if getattr(args, n) is not None]
+    given = [n for n in SEGMENT_FLAGS if getattr(args, n) is not None]
     if args.movements is not None and given:
         raise UsageError(f"--{given[0].replace('_', '-')}: only without --movements (the "
                          "movements are segmented already)")
@@ -135,8 +86,7 @@ def run(args):
             raise ValueError(f"--movements: got amplitudes in {unit!r}; expected the "
                              f"recording's unit {rec.position_unit!r}")
     else:
-        options = SegmentOptions.for_unit(rec.position_unit,
-                                          **{n: getattr(args, n) for n in _SEGMENT_FLAGS})
+        options = segment_options(args, rec.position_unit)
     from ..workflows.fit_model import fit_model_to_folder
 
     progress = None if args.quiet else ProgressBar("movements", min_total=1)

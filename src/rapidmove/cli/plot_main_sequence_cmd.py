@@ -20,6 +20,10 @@ def add_arguments(parser):
     parser.add_argument("--units", metavar="UNIT",
                         help="position unit of TABLE when it has no .units.json (e.g. deg, m)")
     parser.add_argument("--title", help="title of the upper panel")
+    parser.add_argument("--label", default="measured",
+                        help="legend name of TABLE (default: measured)")
+    parser.add_argument("--model-label", default="model",
+                        help="legend name of TABLE2 (default: model)")
 
 
 def _units_for(table, unit):
@@ -38,12 +42,14 @@ def run(args):
     out = check_output_path("--out", args.out, FIGURE_SUFFIXES)
     if args.max_reversals is not None and args.max_reversals < 0:
         raise ValueError(f"--max-reversals: got {args.max_reversals}; expected a whole number >= 0")
-    if args.title is not None:
-        _check_title(args.title)
+    for flag, text in (("--title", args.title), ("--label", args.label),
+                       ("--model-label", args.model_label)):
+        if text is not None:
+            _check_title(text, flag)
     table = _units_for(read_movement_table(args.table), args.units)
     model = read_movement_table(args.model) if args.model else None
     fig = plot_main_sequence(table, model=model, max_reversals=args.max_reversals,
-                             title=args.title)
+                             title=args.title, label=args.label, model_label=args.model_label)
     save_figure(fig, out)
     for name, fits in fig.main_sequence_fits.items():
         lin, log = fits["linear"], fits["logarithmic"]
@@ -55,8 +61,8 @@ def run(args):
     return 0
 
 
-def _check_title(title):
-    """A ParameterError for a title matplotlib cannot typeset (unbalanced $...$ mathtext)."""
+def _check_title(title, flag="--title"):
+    """A ParameterError for a text matplotlib cannot typeset (unbalanced $...$ mathtext)."""
     from matplotlib.mathtext import MathTextParser
 
     from ..errors import ParameterError
@@ -70,4 +76,4 @@ def _check_title(title):
             parser.parse(f"${math}$")
         except ValueError as exc:
             reason = " ".join(str(exc).split())
-            raise ParameterError(f"--title: got {title!r}; cannot be typeset ({reason})") from None
+            raise ParameterError(f"{flag}: got {title!r}; cannot be typeset ({reason})") from None

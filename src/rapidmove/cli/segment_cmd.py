@@ -5,117 +5,122 @@ The table (.csv or .parquet) has one row per movement and the columns ``fit`` an
 """
 
 import sys
+from pathlib import Path
 
-from ._args import real
+from ._recording_args import add_reading_flags, add_segment_flags, read_items, segment_options
 
 
 def add_arguments(parser):
-    parser.add_argument("file", metavar="FILE",
-                        help="recording: EyeLink .asc, or a .csv/.tsv table with a header row")
+    parser.add_argument("file", metavar="FILE", nargs="+",
+                        help="recording: EyeLink .asc, or a .csv/.tsv table; several files go "
+                        "into one table with a trial column (1, 2, ... in the order given)")
     parser.add_argument("--out", required=True, metavar="TABLE",
                         help="movement table to write (.csv or .parquet); units go to "
                         "TABLE's name with .units.json")
-    cols = parser.add_argument_group("table recordings (.csv, .tsv)")
-    cols.add_argument("--time-column", metavar="NAME",
-                      help="time column (default: the one named t, time or timestamp)")
-    cols.add_argument("--columns", metavar="X[,Y[,Z]]",
-                      help="position columns, comma-separated (default: x, y, z, or the only "
-                      "other columns)")
-    cols.add_argument("--time-unit", choices=("s", "ms", "us"),
-                      help="unit of the time column (default: from its name, e.g. t_ms)")
-    cols.add_argument("--position-unit", metavar="UNIT",
-                      help="unit of the positions: deg, m, cm, mm, px, ... (default: from the "
-                      "column names, e.g. x_mm)")
-    cols.add_argument("--delimiter", metavar="CHAR",
-                      help="field separator (default: tab for .tsv, comma for .csv, else guessed)")
-    eye = parser.add_argument_group("eye recordings")
-    eye.add_argument("--pixels-per-degree", type=real(low=0, low_open=True), metavar="PX",
-                     help="convert screen pixels to degrees of visual angle (e.g. 21.75)")
-    eye.add_argument("--eye", choices=("left", "right"),
-                     help="eye of a binocular EyeLink recording")
+    eye = add_reading_flags(parser)
     eye.add_argument("--tracker-saccades", metavar="TABLE",
-                     help="also write the EyeLink tracker's own saccades as a movement table "
-                     "(.csv or .parquet), for comparison")
-    seg = parser.add_argument_group(
-        "segmentation (defaults by position unit: deg = eye, m/cm/mm = hand; see README)")
-    seg.add_argument("--onset-threshold", type=real(low=0, low_open=True), metavar="SPEED",
-                     help="a movement starts where the speed rises above this, unit/s "
-                     "(default: eye 40 deg/s, hand 0.05 m/s)")
-    seg.add_argument("--termination-threshold", type=real(low=0, low_open=True),
-                     metavar="SPEED", help="... and ends where it falls below this, unit/s "
-                     "(default: eye 30 deg/s, hand 0.01 m/s)")
-    seg.add_argument("--min-still", type=real(low=0), metavar="S",
-                     help="... and stays below for this long, s (default: eye 0.012, hand 0.05)")
-    seg.add_argument("--min-duration", type=real(low=0), metavar="S",
-                     help="drop shorter movements, s (default: eye 0.008, hand 0.05)")
-    seg.add_argument("--window", type=real(low=0, low_open=True), metavar="S",
-                     help="Savitzky-Golay differentiator window, s (default: eye 0.02, "
-                     "hand 0.05)")
-    seg.add_argument("--gap-factor", type=real(low=1, low_open=True), metavar="F",
-                     help="an interval longer than F nominal intervals is a gap (default 1.5)")
+                     help="also write the EyeLink tracker's own saccades (of --eye) as a "
+                     "movement table (.csv or .parquet), for comparison; blink "
+                     "pseudo-saccades are flagged (artefact, status blink/placeholder)")
+    eye.add_argument("--bids-events", metavar="EVENTS.tsv",
+                     help="also write the movements as a BIDS-style events file (onset, "
+                     "duration, trial_type, ...) with its .json sidecar")
+    seg = add_segment_flags(parser)
+    seg.add_argument("--end-of-data-terminates", action="store_true",
+                     help="a movement still going when the data stop (a pen lift, a gap, the "
+                     "end of the file) ends at the last sample: status end_of_data, fitted")
 
 
 def run(args):
+    files = list(args.file)
+    out, tracker, bids = _outputs(args, files)
+    items = read_items(args, files)
+    options = segment_options(args, items[0][1].position_unit)
+    if tracker is not None and any(one.events is None for _e, one in items):
+        raise ValueError(f"--tracker-saccades: got {args.tracker_saccades!r}; the recording "
+                         f"{args.file!r} has no tracker events (only EyeLink .asc files do)")
+    return _segment_and_write(args, items, options, out, tracker, bids)
+
+
+def _outputs(args, files):
+    """The output paths, checked before anything is read: writable, of a known type, and none
+    overwriting another or an input."""
     from ..io.atomic import check_output_path
-    from ..io.staging import staged_outputs
     from ..io.tables import TABLE_SUFFIXES
-    from ..recordings import SegmentOptions, read_recording, segment
-    from ..recordings.tables import units_path, write_movement_table
+    from ..recordings.tables import units_path
 
     out = check_output_path("--out", args.out, TABLE_SUFFIXES)
     tracker = (check_output_path("--tracker-saccades", args.tracker_saccades, TABLE_SUFFIXES)
                if args.tracker_saccades else None)
-    if tracker is not None and {tracker.resolve(), units_path(tracker).resolve()} & {
-            out.resolve(), units_path(out).resolve()}:
-        raise ValueError(f"--tracker-saccades: got {args.tracker_saccades!r}; it would overwrite "
-                         f"--out {args.out!r} or its units; expected another file name")
-    if tracker is not None and not args.file.lower().endswith(".asc"):
-        raise ValueError(f"--tracker-saccades: got {args.tracker_saccades!r}; the recording "
-                         f"{args.file!r} has no tracker events (only EyeLink .asc files do)")
-    table_options = {}
-    if args.file.lower().endswith(".asc"):
-        given = [f for f, v in (("--time-column", args.time_column), ("--columns", args.columns),
-                                ("--time-unit", args.time_unit),
-                                ("--position-unit", args.position_unit),
-                                ("--delimiter", args.delimiter)) if v is not None]
-        if given:
-            raise ValueError(f"{given[0]}: only for .csv/.tsv recordings, not EyeLink .asc")
-    else:
-        table_options = {
-            "time_column": args.time_column,
-            "position_columns": [c.strip() for c in args.columns.split(",")] if args.columns
-            else None,
-            "time_unit": args.time_unit,
-            "position_unit": args.position_unit,
-            "delimiter": args.delimiter,
-        }
-    rec = read_recording(args.file, pixels_per_degree=args.pixels_per_degree, eye=args.eye,
-                         **table_options)
-    options = SegmentOptions.for_unit(
-        rec.position_unit,
-        onset_threshold=args.onset_threshold,
-        termination_threshold=args.termination_threshold,
-        min_still=args.min_still,
-        min_duration=args.min_duration,
-        window=args.window,
-        gap_factor=args.gap_factor,
-    )
-    if tracker is not None and rec.events is None:
-        raise ValueError(f"--tracker-saccades: got {args.tracker_saccades!r}; the recording "
-                         f"{args.file!r} has no tracker events (only EyeLink .asc files do)")
-    table = segment(rec, options)
+    bids = (check_output_path("--bids-events", args.bids_events, (".tsv",))
+            if args.bids_events else None)
+    taken = {}
+    for flag, path, side in (("--out", out, units_path(out)),
+                             ("--tracker-saccades", tracker, tracker and units_path(tracker)),
+                             ("--bids-events", bids, bids and bids.with_suffix(".json"))):
+        if path is None:
+            continue
+        for p in (path, side):
+            key = p.resolve()
+            if key in taken:
+                raise ValueError(f"{flag}: got {str(path)!r}; it (or its sidecar) would overwrite "
+                                 f"{taken[key]}; expected another file name")
+            taken[key] = f"{flag} {str(path)!r}"
+    for f in files:
+        key = Path(f).resolve()
+        if key in taken:
+            raise ValueError(f"{taken[key].split()[0]}: got {f!r}, the recording itself; "
+                             "expected another file name")
+    if tracker is not None:
+        for f in files:
+            if not f.lower().endswith(".asc"):
+                raise ValueError(f"--tracker-saccades: got {args.tracker_saccades!r}; the "
+                                 f"recording {f!r} has no tracker events (only EyeLink .asc "
+                                 "files do)")
+    return out, tracker, bids
+
+
+def _segment_and_write(args, items, options, out, tracker, bids):
+    from ..io.staging import staged_outputs
+    from ..recordings.bids import write_bids_events
+    from ..recordings.many import segment_many, tracker_saccades
+    from ..recordings.tables import write_movement_table
+
+    table = segment_many(items, options, end_of_data=args.end_of_data_terminates)
+    saccades = tracker_saccades(items, eye=args.eye) if tracker is not None else None
     with staged_outputs() as stage:  # the tables and their sidecars appear together, or none
         write_movement_table(table, stage.file(out))
-        if tracker is not None:
-            write_movement_table(rec.events.saccade_table(), stage.file(tracker))
-    info = rec.summary(gap_factor=options.gap_factor)
-    unit = rec.position_unit or "unit"
+        if saccades is not None:
+            write_movement_table(saccades, stage.file(tracker))
+        if bids is not None:
+            firsts = {}
+            for extra, one in items:
+                firsts.setdefault(extra.get("trial", 1), float(one.t[0]))
+            write_bids_events(table, [firsts[k] for k in sorted(firsts)], stage.file(bids))
+    lines = []
+    for extra, one in items:
+        info = one.summary(gap_factor=options.gap_factor)
+        eye = f" ({extra['eye']} eye)" if "eye" in extra else ""
+        notes = "".join(f"; {n}" for n in one.notes)
+        lines.append(
+            f"{info['source']}{eye}: {info['samples']} samples at "
+            f"{info['sample_rate_hz']:.4g} Hz (from the {info['sample_rate_source']}), "
+            f"{info['invalid_samples']} invalid, {info['runs']} runs between gaps "
+            f"(never bridged){notes}\n")
+    unit = items[0][1].position_unit or "unit"
     ok = int(table["terminated"].sum())
+    pen = int((table["status"] == "end_of_data").sum())
+    ended = f", {pen} of them at the end of the data" if pen else ""
+    extra_files = "".join(f", {p}" for p in (tracker, bids) if p is not None)
+    flagged = ""
+    if saccades is not None:
+        flagged = (f"; tracker: {len(saccades)} saccades, {int(saccades['artefact'].sum())} "
+                   "flagged as blink pseudo-saccades or placeholders")
     sys.stdout.write(
-        f"{info['source']}: {info['samples']} samples at {info['sample_rate_hz']:.4g} Hz, "
-        f"{info['invalid_samples']} invalid, {info['runs']} runs between gaps "
-        f"(never bridged)\n"
-        f"{len(table)} movements ({ok} terminated, {len(table) - ok} cut by a gap) -> {out}\n"
+        "".join(lines)
+        + f"{len(table)} movements ({ok} terminated{ended}, {len(table) - ok} cut by a gap or "
+        f"flagged) -> {out}"
+        f"{extra_files}{flagged}\n"
         f"units: amplitude {unit}, peak_velocity {unit}/s, times s (also in "
         f"{out.stem}.units.json); onset > {options.onset_threshold:g} {unit}/s, "
         f"end < {options.termination_threshold:g} {unit}/s for {options.min_still:g} s\n"

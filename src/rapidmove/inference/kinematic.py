@@ -47,7 +47,7 @@ _Z95 = 1.6448536269514722
 
 # ----------------------------------------------------------------------------- the result
 @dataclass(frozen=True)
-class KinematicFit:
+class KinematicFit(leastsq.FitResult):
     """A kinematic model fitted to the positions of one movement.
 
     Attributes
@@ -89,28 +89,6 @@ class KinematicFit:
         The optimiser's message for the best start.
     """
 
-    model: str
-    names: tuple
-    estimates: np.ndarray
-    standard_errors: np.ndarray
-    intervals: np.ndarray
-    correlation: np.ndarray
-    condition_number: float
-    identifiable: bool
-    at_bound: tuple
-    rss: float
-    n: int
-    k: int
-    aicc: float
-    position_rms: float
-    velocity_rms: float
-    converged: bool
-    message: str
-
-    @property
-    def params(self) -> dict:
-        """The estimates by name."""
-        return {n: float(v) for n, v in zip(self.names, self.estimates, strict=True)}
 
     def position(self, t):
         """The fitted model's positions (m) at times ``t`` (s), shape (n,)."""
@@ -291,11 +269,8 @@ def fit_kinematic(t, x, model, *, starts=None, max_evaluations=2000):
     xm, vm, jac = func(t, est, jacobian=True)
     st = leastsq.statistics(est, jac, xm - x)
     return KinematicFit(
-        model=model, names=names, estimates=est, standard_errors=st.standard_errors,
-        intervals=st.intervals, correlation=st.correlation,
-        condition_number=st.condition_number,
+        model=model, names=names, estimates=est, **leastsq.FitResult.statistics_fields(st),
         identifiable=leastsq.identifiable(st, est, _SCALES[model]), at_bound=at_bound,
-        rss=st.rss, n=st.n, k=k, aicc=st.aicc, position_rms=st.position_rms,
         velocity_rms=leastsq.velocity_rms(vm, t, x),
         converged=bool(best.status > 0), message=str(best.message),
     )

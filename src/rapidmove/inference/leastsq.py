@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["MAX_CONDITION", "Statistics", "covariance", "covariance_from_normal",
+__all__ = ["MAX_CONDITION", "Statistics", "FitResult", "covariance", "covariance_from_normal",
            "arrow_covariance", "aicc",
            "statistics", "bound_names", "velocity_rms", "identifiable", "json_number"]
 
@@ -65,6 +65,44 @@ class Statistics:
     k: int
     aicc: float
     position_rms: float
+
+
+@dataclass(frozen=True)
+class FitResult:
+    """The fields every fit of a model to one movement's samples reports (the kinematic
+    rivals' :class:`~.kinematic.KinematicFit`, the plant's :class:`~.plant_fit.PlantFit`):
+    see those for their meaning."""
+
+    model: str
+    names: tuple
+    estimates: np.ndarray
+    standard_errors: np.ndarray
+    intervals: np.ndarray
+    correlation: np.ndarray
+    condition_number: float
+    identifiable: bool
+    at_bound: tuple
+    rss: float
+    n: int
+    k: int
+    aicc: float
+    position_rms: float
+    velocity_rms: float
+    converged: bool
+    message: str
+
+    @property
+    def params(self) -> dict:
+        """The estimates by name."""
+        return {n: float(v) for n, v in zip(self.names, self.estimates, strict=True)}
+
+    @staticmethod
+    def statistics_fields(st) -> dict:
+        """The fields of a :class:`Statistics` ``st``, by name, for the constructor."""
+        return {"standard_errors": st.standard_errors, "intervals": st.intervals,
+                "correlation": st.correlation, "condition_number": st.condition_number,
+                "rss": st.rss, "n": st.n, "k": st.k, "aicc": st.aicc,
+                "position_rms": st.position_rms}
 
 
 def covariance(jac, s2):

@@ -50,7 +50,7 @@ _COMMAND_SHAPES = ((1.0, 1.0), (1.6, 0.6), (0.7, 1.6))
 
 
 @dataclass(frozen=True)
-class PlantFit:
+class PlantFit(leastsq.FitResult):
     """The plant model fitted to the positions of one movement.
 
     Attributes
@@ -90,34 +90,12 @@ class PlantFit:
         may stop after the last sample (it does not change the positions).
     """
 
-    model: str
-    names: tuple
-    units: tuple
-    estimates: np.ndarray
-    standard_errors: np.ndarray
-    intervals: np.ndarray
-    correlation: np.ndarray
-    condition_number: float
-    identifiable: bool
-    at_bound: tuple
-    rss: float
-    n: int
-    k: int
-    aicc: float
-    position_rms: float
-    velocity_rms: float
-    converged: bool
-    message: str
+    units: tuple = ()
     profile_interval: np.ndarray = field(default_factory=lambda: np.full(2, np.nan))
     profile_at_bound: tuple = (False, False)
     plant_fixed: object = None
     evaluations: int = 0
     threshold: float = 0.005
-
-    @property
-    def params(self) -> dict:
-        """The estimates by name."""
-        return {n: float(v) for n, v in zip(self.names, self.estimates, strict=True)}
 
     @property
     def plant(self):
@@ -343,11 +321,9 @@ def _result(problem, theta, res, frame, t, x, prof, prof_bound):
     scales = [i for i, n in enumerate(names) if n in _SCALE_NAMES]
     return PlantFit(
         model=model.law, names=names, units=tuple(PLANT_UNITS[n] for n in names),
-        estimates=est, standard_errors=st.standard_errors, intervals=st.intervals,
-        correlation=st.correlation, condition_number=st.condition_number,
+        estimates=est, **leastsq.FitResult.statistics_fields(st),
         identifiable=leastsq.identifiable(st, est, scales),
         at_bound=leastsq.bound_names(names, theta, problem.lower, problem.upper),
-        rss=st.rss, n=st.n, k=st.k, aicc=st.aicc, position_rms=st.position_rms,
         velocity_rms=leastsq.velocity_rms(direction * v_fit, t, x),
         converged=bool(res.status > 0), message=str(res.message),
         profile_interval=np.asarray(prof, dtype=float), profile_at_bound=tuple(prof_bound),

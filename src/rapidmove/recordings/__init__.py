@@ -6,9 +6,12 @@ The movement table has the same ``amplitude``, ``peak_velocity``, ``duration``, 
 and ``reversals`` columns as a simulated one, so the fits and figures treat both alike.
 """
 
+from .bids import bids_events, write_bids_events
+from .c3d import read_c3d
 from .compare import compare_movements, match_movements
-from .eyelink import EyeLinkEvents, read_eyelink
-from .readers import read_recording, read_table_recording, split_unit
+from .eyelink import EyeLinkEvents, read_eyelink, read_eyelink_eyes
+from .many import read_eyes, segment_many, tracker_saccades
+from .readers import infer_time_unit, read_recording, read_table_recording, split_unit
 from .recording import Recording
 from .segment import SEGMENT_COLUMNS, SegmentOptions, segment, segment_units
 from .velocity import differentiate, savgol_derivative, tangential_speed, window_samples
@@ -19,6 +22,14 @@ __all__ = [
     "read_recording",
     "read_table_recording",
     "read_eyelink",
+    "read_eyelink_eyes",
+    "read_c3d",
+    "read_eyes",
+    "segment_many",
+    "tracker_saccades",
+    "bids_events",
+    "write_bids_events",
+    "infer_time_unit",
     "split_unit",
     "differentiate",
     "savgol_derivative",

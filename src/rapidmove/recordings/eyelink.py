@@ -4,81 +4,28 @@ An ASC file (SR Research ``edf2asc`` output) interleaves sample lines::
 
     257720    325.6   232.6     0.0          time_ms  x_px  y_px  pupil  (monocular)
     258984      .       .       0.0          "." : no gaze (a blink or tracking loss)
+    1408660   964.3   541.5   288.0   960.5   538.8   305.0     binocular: left, then right
 
 with event lines: ``SSACC``/``ESACC``, ``SFIX``/``EFIX``, ``SBLINK``/``EBLINK``, ``MSG``,
 ``START``/``END`` (one per recording block) and header lines (``**``, ``SAMPLES``, ``EVENTS``, ...).
-Binocular files (``xl yl pl xr yr pr``) are read one eye at a time.
+Lines that begin with a space or a tab are continuation lines of a message (calibration
+reports, coefficient tables) and are skipped. The sampling rate is the ``RATE`` of the
+``SAMPLES`` (else ``EVENTS``) header, not a guess from the sample times: a file with a few
+samples far apart is still read at its 2000 Hz. Both eyes of a binocular file are read in one
+pass (:func:`read_eyelink_eyes`); :func:`read_eyelink` returns one of them, or their mean.
 """
-
-from dataclasses import dataclass
 
 import numpy as np
 
 from .._checks import check_choice
-from ..errors import DataError
+from ..errors import DataError, ParameterError
+from .eyelink_events import EyeLinkEvents
 from .recording import Recording
 
-__all__ = ["EyeLinkEvents", "read_eyelink"]
+__all__ = ["EyeLinkEvents", "read_eyelink", "read_eyelink_eyes", "EYE_CHOICES"]
 
-
-@dataclass(frozen=True, eq=False)
-class EyeLinkEvents:
-    """What the tracker's online parser reported, times in s, positions in px.
-
-    Attributes
-    ----------
-    saccades : pandas.DataFrame
-        One row per ``ESACC``: ``eye``, ``start_time``, ``end_time``, ``duration`` (s; the
-        tracker's, i.e. end - start + one sample), ``start_x``, ``start_y``, ``end_x``,
-        ``end_y`` (px; NaN when the tracker wrote "."), ``amplitude`` (deg),
-        ``peak_velocity`` (deg/s), ``line`` (line number in the file).
-    fixations : pandas.DataFrame
-        One row per ``EFIX``: ``eye``, ``start_time``, ``end_time``, ``duration``, ``x``, ``y``
-        (mean position, px), ``pupil``, ``line``.
-    blinks : pandas.DataFrame
-        One row per ``EBLINK``: ``eye``, ``start_time``, ``end_time``, ``duration``, ``line``.
-    messages : pandas.DataFrame
-        ``time`` (s) and ``text`` of each ``MSG`` line.
-    blocks : pandas.DataFrame
-        ``start_time`` and ``end_time`` (s) of each ``START`` ... ``END`` recording block.
-    """
-
-    saccades: object
-    fixations: object
-    blinks: object
-    messages: object
-    blocks: object
-
-    def saccade_table(self, *, pixels_per_degree: float | None = None):
-        """The tracker's saccades as a movement table (``onset_time``, ``termination_time``,
-        ``duration`` in s, ``amplitude`` in deg, ``peak_velocity`` in deg/s, ``terminated``).
-
-        With ``pixels_per_degree`` the amplitude is the start-to-end pixel distance divided by
-        it (as :func:`~rapidmove.recordings.segment.segment` measures it) rather than the
-        tracker's own position-dependent conversion.
-        """
-        import pandas as pd
-
-        s = self.saccades
-        amp = s["amplitude"].to_numpy(float)
-        if pixels_per_degree is not None:
-            amp = np.hypot(s["end_x"] - s["start_x"], s["end_y"] - s["start_y"]).to_numpy(float)
-            amp = amp / float(pixels_per_degree)
-        table = pd.DataFrame({
-            "source": "tracker",
-            "segment": np.arange(len(s)),
-            "onset_time": s["start_time"].to_numpy(float),
-            "termination_time": s["end_time"].to_numpy(float),
-            "duration": s["duration"].to_numpy(float),
-            "amplitude": amp,
-            "peak_velocity": s["peak_velocity"].to_numpy(float),
-            "terminated": np.isfinite(amp),
-        })
-        table.attrs["units"] = {
-            "onset_time": "s", "termination_time": "s", "duration": "s",
-            "amplitude": "deg", "peak_velocity": "deg/s",
-        }
-        return table
+#: Values of ``eye`` for :func:`read_eyelink` (``"both"`` is for :func:`read_eyelink_eyes`).
+EYE_CHOICES = ("left", "right", "mean")
 
 
 def _number(token):
@@ -99,6 +46,203 @@ _EVENT_FIELDS = {  # keyword: (fields after the keyword, at least)
 }
 
 
+class _Parsed:
+    """Everything one pass over the file collects."""
+
+    def __init__(self, name):
+        self.name = name
+        self.t, self.left, self.right, self.block = [], [], [], []
+        self.sacc, self.fix, self.blink, self.msgs, self.blocks = [], [], [], [], []
+        self.rates = {"SAMPLES": set(), "EVENTS": set()}
+        self.eyes = set()  # eyes recorded in some block
+        self.binocular_line = None
+        self.gaze_coords = self.display_coords = None
+
+    def fail(self, lineno, why):
+        raise DataError(f"{self.name}: line {lineno}: {why}")
+
+
+def _layout(fields, lineno, parsed, current):
+    """Which eyes a block records, from its START or SAMPLES line: ("left",), ("right",) or
+    ("left", "right") (binocular: left first on the sample lines)."""
+    words = {f.upper() for f in fields}
+    eyes = tuple(e for e in ("left", "right") if e.upper() in words)
+    if not eyes:
+        return current
+    parsed.eyes.update(eyes)
+    if len(eyes) == 2 and parsed.binocular_line is None:
+        parsed.binocular_line = lineno
+    return eyes
+
+
+def _parse(path, name):
+    try:
+        text = path.read_text(encoding="utf-8", errors="replace")
+    except OSError as exc:
+        raise DataError(f"{path}: cannot be read ({exc.strerror or exc})") from None
+    p = _Parsed(name)
+    nan2 = (float("nan"), float("nan"))
+    layout = None
+    new_block = True
+    open_block = None
+    for lineno, line in enumerate(text.splitlines(), start=1):
+        if line[:1] in (" ", "\t"):
+            continue  # continuation of a message (calibration report), not a sample
+        fields = line.split()
+        if not fields or fields[0].startswith("**"):
+            continue
+        head = fields[0]
+        if head[0].isdigit():
+            eyes = layout or ("",)  # no START/SAMPLES line seen: monocular, eye unknown
+            need = 7 if len(eyes) == 2 else 4
+            if len(fields) < need:
+                what = "time xl yl pl xr yr pr" if need == 7 else "time x y pupil"
+                p.fail(lineno, f"sample line has {len(fields)} fields; expected at least {need} "
+                       f"({what})")
+            try:
+                t = float(head)
+                first = (_number(fields[1]), _number(fields[2]))
+                second = (_number(fields[4]), _number(fields[5])) if need == 7 else nan2
+            except ValueError:
+                p.fail(lineno, f"sample line is not numbers: {line.strip()!r}")
+            p.t.append(t)
+            if need == 7:
+                p.left.append(first)
+                p.right.append(second)
+            elif eyes[0] == "right":
+                p.left.append(nan2)
+                p.right.append(first)
+            else:  # left, or unknown (kept as the left slot)
+                p.left.append(first)
+                p.right.append(nan2)
+            p.block.append(new_block)
+            new_block = False
+            continue
+        if head in ("START", "SAMPLES"):
+            layout = _layout(fields, lineno, p, layout)
+        if head in ("SAMPLES", "EVENTS") and "RATE" in fields:
+            k = fields.index("RATE")
+            try:
+                p.rates[head].add(float(fields[k + 1]))
+            except (IndexError, ValueError):
+                p.fail(lineno, f"{head} line has no number after RATE: {line.strip()!r}")
+        want = _EVENT_FIELDS.get(head)
+        if want is None:
+            continue  # header lines (PRESCALER, EVENTS, INPUT, ...) carry nothing we need
+        if len(fields) - 1 < want:
+            p.fail(lineno, f"{head} line has {len(fields) - 1} fields; expected at least {want}")
+        try:
+            if head == "ESACC":
+                e, s0, s1, dur, sx, sy, ex, ey, amp, pv = fields[1:11]
+                p.sacc.append((e, float(s0) / 1e3, float(s1) / 1e3, float(dur) / 1e3,
+                               _number(sx), _number(sy), _number(ex), _number(ey), _number(amp),
+                               _number(pv), lineno))
+            elif head == "EFIX":
+                e, s0, s1, dur, ax, ay, pupil = fields[1:8]
+                p.fix.append((e, float(s0) / 1e3, float(s1) / 1e3, float(dur) / 1e3, _number(ax),
+                              _number(ay), _number(pupil), lineno))
+            elif head == "EBLINK":
+                e, s0, s1, dur = fields[1:5]
+                p.blink.append((e, float(s0) / 1e3, float(s1) / 1e3, float(dur) / 1e3, lineno))
+            elif head == "MSG":
+                rest = line.split(None, 2)
+                msg = rest[2].strip() if len(rest) > 2 else ""
+                p.msgs.append((float(fields[1]) / 1e3, msg))
+                _coords(p, msg)
+            elif head == "START":
+                open_block = float(fields[1]) / 1e3
+                new_block = True
+            elif head == "END":
+                p.blocks.append((open_block, float(fields[1]) / 1e3))
+                open_block = None
+            else:  # SSACC, SFIX, SBLINK: the matching E-line holds everything
+                float(fields[2])
+        except ValueError:
+            p.fail(lineno, f"{head} line is malformed: {line.strip()!r}")
+    if open_block is not None:
+        p.blocks.append((open_block, float("nan")))
+    if not p.t:
+        raise DataError(f"{name}: no sample lines (time x y pupil) found")
+    return p
+
+
+def _coords(p, msg):
+    words = msg.split()
+    if len(words) == 5 and words[0] in ("GAZE_COORDS", "DISPLAY_COORDS"):
+        try:
+            box = tuple(float(w) for w in words[1:])
+        except ValueError:
+            return
+        if words[0] == "GAZE_COORDS":
+            p.gaze_coords = box
+        else:
+            p.display_coords = box
+
+
+def _events(p):
+    import pandas as pd
+
+    rates = p.rates["SAMPLES"] or p.rates["EVENTS"]
+    return EyeLinkEvents(
+        saccades=pd.DataFrame(p.sacc, columns=[
+            "eye", "start_time", "end_time", "duration", "start_x", "start_y", "end_x", "end_y",
+            "amplitude", "peak_velocity", "line"]),
+        fixations=pd.DataFrame(p.fix, columns=[
+            "eye", "start_time", "end_time", "duration", "x", "y", "pupil", "line"]),
+        blinks=pd.DataFrame(p.blink, columns=["eye", "start_time", "end_time", "duration",
+                                              "line"]),
+        messages=pd.DataFrame(p.msgs, columns=["time", "text"]),
+        blocks=pd.DataFrame(p.blocks, columns=["start_time", "end_time"]),
+        rate=next(iter(rates)) if len(rates) == 1 else None,
+        gaze_coords=p.gaze_coords or p.display_coords,
+    )
+
+
+def read_eyelink_eyes(path) -> dict:
+    """Read every recorded eye of an EyeLink ASC file in one pass.
+
+    Parameters
+    ----------
+    path : str or Path
+        The ``.asc`` file.
+
+    Returns
+    -------
+    dict of str to Recording
+        ``{"left": ..., "right": ...}`` for a binocular file, one entry for a monocular one
+        (``"left"`` when the file does not say which eye). Each is as :func:`read_eyelink`
+        returns it; they share the sample times and the :class:`EyeLinkEvents` (all eyes').
+
+    Raises
+    ------
+    DataError
+        A sample or event line that cannot be read; the message names the file and the line.
+    """
+    return _read_eyes(path)[0]
+
+
+def _read_eyes(path):
+    """:func:`read_eyelink_eyes` and the line of the first binocular START/SAMPLES (or None)."""
+    from ..io.inputs import check_input_file
+    from .readers import check_sampling
+
+    path = check_input_file(path, "EyeLink .asc")
+    p = _parse(path, path.name)
+    check_sampling(p.name, p.t)
+    events = _events(p)
+    t = np.asarray(p.t) / 1e3
+    block = np.asarray(p.block, dtype=bool)
+    out = {}
+    for eye, xy in (("left", p.left), ("right", p.right)):
+        pos = np.asarray(xy, dtype=float)
+        if eye in p.eyes or (eye == "left" and not p.eyes):
+            out[eye] = Recording(
+                t=t, position=pos, valid=np.all(np.isfinite(pos), axis=1), position_unit="px",
+                source=p.name, columns=("x", "y"), block_start=block, events=events,
+                nominal_rate=events.rate)
+    return out, p.binocular_line
+
+
 def read_eyelink(path, *, eye: str | None = None) -> Recording:
     """Read the gaze samples and events of an EyeLink ASC file.
 
@@ -106,8 +250,10 @@ def read_eyelink(path, *, eye: str | None = None) -> Recording:
     ----------
     path : str or Path
         The ``.asc`` file.
-    eye : {"left", "right"}, optional
-        Which eye of a binocular recording; a monocular file needs none.
+    eye : {"left", "right", "mean"}, optional
+        Which eye of a binocular recording; ``"mean"``: the average of both eyes' positions
+        (a sample is valid where both eyes are). A monocular file needs none. For both eyes
+        apart use :func:`read_eyelink_eyes`.
 
     Returns
     -------
@@ -115,134 +261,34 @@ def read_eyelink(path, *, eye: str | None = None) -> Recording:
         ``t`` in s (the tracker's ms clock / 1000), ``position`` of shape (n, 2) in px
         (``columns = ("x", "y")``), ``valid`` False where the gaze is "." (blinks),
         ``block_start`` True at the first sample after each ``START`` (the gaps between blocks
-        are never joined), and ``events`` an :class:`EyeLinkEvents`.
+        are never joined), ``nominal_rate`` the ``RATE`` header (Hz), and ``events`` an
+        :class:`EyeLinkEvents`.
 
     Raises
     ------
     DataError
-        A sample or event line that cannot be read; the message names the file and the line.
+        A sample or event line that cannot be read, a binocular file without ``eye``, an eye
+        that was not recorded; the message names the file and the line.
     """
-    import pandas as pd
-
+    if eye == "both":
+        raise ParameterError("eye: got 'both'; read_eyelink returns one eye: expected 'left', "
+                             "'right' or 'mean' (both eyes apart: read_eyelink_eyes)")
     if eye is not None:
-        check_choice("eye", eye, ("left", "right"))
-    from ..io.inputs import check_input_file
-    from .readers import check_sampling
-
-    path = check_input_file(path, "EyeLink .asc")
-    name = path.name
-    try:
-        text = path.read_text(encoding="utf-8", errors="replace")
-    except OSError as exc:
-        raise DataError(f"{path}: cannot be read ({exc.strerror or exc})") from None
-
-    times, xs, ys, block = [], [], [], []
-    sacc, fix, blink, msgs, blocks = [], [], [], [], []
-    columns = None  # (x index, y index, fields at least) of the chosen eye
-    new_block = True
-    open_block = None
-
-    def fail(lineno, why):
-        raise DataError(f"{name}: line {lineno}: {why}")
-
-    for lineno, line in enumerate(text.splitlines(), start=1):
-        fields = line.split()
-        if not fields or fields[0].startswith("**"):
-            continue
-        head = fields[0]
-        if head[0].isdigit():
-            if columns is None:
-                columns = (1, 2, 4)  # no SAMPLES/START line seen: assume monocular
-            ix, iy, need = columns
-            if len(fields) < need:
-                fail(lineno, f"sample line has {len(fields)} fields; expected at least {need} "
-                     "(time x y pupil)")
-            try:
-                t = float(head)
-                x = _number(fields[ix])
-                y = _number(fields[iy])
-            except ValueError:
-                fail(lineno, f"sample line is not numbers: {line.strip()!r}")
-            times.append(t)
-            xs.append(x)
-            ys.append(y)
-            block.append(new_block)
-            new_block = False
-            continue
-        want = _EVENT_FIELDS.get(head)
-        if head in ("START", "SAMPLES"):
-            columns = _sample_columns(fields, eye, lineno, fail, columns)
-        if want is None:
-            continue  # header lines (PRESCALER, EVENTS, INPUT, ...) carry nothing we need
-        if len(fields) - 1 < want:
-            fail(lineno, f"{head} line has {len(fields) - 1} fields; expected at least {want}")
-        try:
-            if head == "ESACC":
-                e, s0, s1, dur, sx, sy, ex, ey, amp, pv = fields[1:11]
-                sacc.append((e, float(s0) / 1e3, float(s1) / 1e3, float(dur) / 1e3, _number(sx),
-                             _number(sy), _number(ex), _number(ey), _number(amp), _number(pv),
-                             lineno))
-            elif head == "EFIX":
-                e, s0, s1, dur, ax, ay, pupil = fields[1:8]
-                fix.append((e, float(s0) / 1e3, float(s1) / 1e3, float(dur) / 1e3, _number(ax),
-                            _number(ay), _number(pupil), lineno))
-            elif head == "EBLINK":
-                e, s0, s1, dur = fields[1:5]
-                blink.append((e, float(s0) / 1e3, float(s1) / 1e3, float(dur) / 1e3, lineno))
-            elif head == "MSG":
-                rest = line.split(None, 2)
-                msgs.append((float(fields[1]) / 1e3, rest[2].strip() if len(rest) > 2 else ""))
-            elif head == "START":
-                open_block = float(fields[1]) / 1e3
-                new_block = True
-            elif head == "END":
-                blocks.append((open_block, float(fields[1]) / 1e3))
-                open_block = None
-            else:  # SSACC, SFIX, SBLINK: the matching E-line holds everything
-                float(fields[2])
-        except ValueError:
-            fail(lineno, f"{head} line is malformed: {line.strip()!r}")
-    if open_block is not None:
-        blocks.append((open_block, float("nan")))
-    if not times:
-        raise DataError(f"{name}: no sample lines (time x y pupil) found")
-    check_sampling(name, times)
-
-    events = EyeLinkEvents(
-        saccades=pd.DataFrame(sacc, columns=[
-            "eye", "start_time", "end_time", "duration", "start_x", "start_y", "end_x", "end_y",
-            "amplitude", "peak_velocity", "line"]),
-        fixations=pd.DataFrame(fix, columns=[
-            "eye", "start_time", "end_time", "duration", "x", "y", "pupil", "line"]),
-        blinks=pd.DataFrame(blink, columns=["eye", "start_time", "end_time", "duration", "line"]),
-        messages=pd.DataFrame(msgs, columns=["time", "text"]),
-        blocks=pd.DataFrame(blocks, columns=["start_time", "end_time"]),
-    )
-    t = np.asarray(times) / 1e3
-    pos = np.column_stack([xs, ys])
-    return Recording(
-        t=t,
-        position=pos,
-        valid=np.all(np.isfinite(pos), axis=1),
-        position_unit="px",
-        source=name,
-        columns=("x", "y"),
-        block_start=np.asarray(block, dtype=bool),
-        events=events,
-    )
-
-
-def _sample_columns(fields, eye, lineno, fail, current):
-    """Where the chosen eye's x and y are on a sample line, from a START or SAMPLES line."""
-    words = {f.upper() for f in fields}
-    left, right = "LEFT" in words, "RIGHT" in words
-    if not (left or right):
-        return current
-    if left and right:
+        check_choice("eye", eye, EYE_CHOICES)
+    eyes, line = _read_eyes(path)
+    some = next(iter(eyes.values()))
+    name = some.source
+    if len(eyes) == 2:
         if eye is None:
-            fail(lineno, "binocular recording; choose eye='left' or eye='right'")
-        return (1, 2, 7) if eye == "left" else (4, 5, 7)
-    recorded = "left" if left else "right"
+            raise DataError(f"{name}: line {line}: binocular recording; choose eye='left', "
+                            "eye='right' or eye='mean' (--eye left|right|mean|both)")
+        if eye == "mean":
+            from dataclasses import replace
+
+            pos = (eyes["left"].position + eyes["right"].position) / 2.0
+            return replace(eyes["left"], position=pos, valid=np.all(np.isfinite(pos), axis=1))
+        return eyes[eye]
+    recorded = next(iter(eyes))
     if eye is not None and eye != recorded:
-        fail(lineno, f"eye={eye!r} requested but only the {recorded} eye was recorded")
-    return (1, 2, 4)
+        raise DataError(f"{name}: eye={eye!r} requested but only the {recorded} eye was recorded")
+    return some

@@ -6,7 +6,6 @@ options; options win. Empty cells and ``NaN``/``NA``/``.`` are missing samples (
 False); anything else that is not a number is an error naming the file and the line.
 """
 
-import csv
 import math
 import re
 
@@ -16,6 +15,7 @@ from .._checks import check_choice
 from ..errors import DataError, ParameterError
 from ..io.inputs import check_input_file
 from .recording import Recording
+from .table_io import read_head, read_numbers, show
 
 __all__ = [
     "TIME_UNITS",
@@ -23,6 +23,8 @@ __all__ = [
     "read_table_recording",
     "read_recording",
     "RECORDING_SUFFIXES",
+    "infer_time_unit",
+    "check_sampling",
 ]
 
 #: Time units a table may use, with their length in seconds.
@@ -30,11 +32,10 @@ TIME_UNITS = {"s": 1.0, "ms": 1e-3, "us": 1e-6}
 #: Position units the defaults know about (others are allowed; thresholds must then be given).
 POSITION_UNITS = ("m", "cm", "mm", "deg", "px")
 #: File types :func:`read_recording` knows.
-RECORDING_SUFFIXES = (".csv", ".tsv", ".txt", ".asc")
+RECORDING_SUFFIXES = (".csv", ".tsv", ".txt", ".asc", ".c3d")
 
 _TIME_NAMES = ("t", "time", "timestamp", "times")
 _POSITION_NAMES = ("x", "y", "z")
-_MISSING = {"", "nan", "na", "n/a", ".", "null", "none"}
 _UNIT_PATTERN = re.compile(r"^(?P<base>.*?)\s*(?:[_ ]|\(|\[)\s*(?P<unit>[A-Za-z]+)\s*[)\]]?$")
 
 
@@ -54,46 +55,39 @@ def split_unit(name: str) -> tuple[str, str]:
     return name, ""
 
 
-def _delimiter(path, header_line, delimiter):
-    if delimiter is not None:
-        return delimiter
-    suffix = path.suffix.lower()
-    if suffix == ".tsv":
-        return "\t"
-    if suffix == ".csv" and "," in header_line:
-        return ","
-    for candidate in ("\t", ",", ";"):
-        if candidate in header_line:
-            return candidate
-    return None  # whitespace
-
-
 def read_table_recording(path, *, time_column: str | None = None,
                          position_columns: list[str] | tuple[str, ...] | None = None,
                          time_unit: str | None = None, position_unit: str | None = None,
-                         delimiter: str | None = None) -> Recording:
-    """Read a recording from a CSV/TSV table with a header row.
+                         delimiter: str | None = None, header: bool | None = True) -> Recording:
+    """Read a recording from a CSV/TSV table.
 
     Parameters
     ----------
     path : str or Path
     time_column : str, optional
-        Default: the column named t, time or timestamp (with or without a unit suffix).
+        Default: the column named t, time or timestamp (with or without a unit suffix); without
+        a header, column ``"1"``.
     position_columns : sequence of 1-3 str, optional
         Default: the columns named x, y, z (with or without unit suffix), else every other
         column if there are one to three.
     time_unit : {"s", "ms", "us"}, optional
-        Default: from the time column's name; required if the name does not say.
+        Default: from the time column's name, else inferred from the sampling interval when
+        only one unit gives a rate from 20 Hz to 5 kHz (:func:`infer_time_unit`).
     position_unit : str, optional
         Default: from the position columns' names (they must agree), else ``""`` (unknown).
     delimiter : str, optional
-        Default: tab for .tsv, comma for .csv, else guessed from the header (tab, comma,
-        semicolon, whitespace).
+        One character. Default: tab for .tsv, comma for .csv, else guessed from the first row
+        (tab, comma, semicolon, whitespace).
+    header : bool, optional
+        True (or None): the first row names the columns. False: the file has no header row;
+        its columns are named by position, ``"1"``, ``"2"``, ... (so ``time_column="1",
+        position_columns=["2", "3"]``).
 
     Returns
     -------
     Recording
-        Times converted to s; positions as written, in ``position_unit``.
+        Times converted to s; positions as written, in ``position_unit``; ``notes`` says what
+        was inferred.
 
     Raises
     ------
@@ -101,38 +95,47 @@ def read_table_recording(path, *, time_column: str | None = None,
         The file is missing, has no usable header, lacks a named column, or has a row that is
         not numbers (the message names the file and the line).
     ParameterError
-        An option has an invalid value (e.g. an unknown time unit).
+        An option has an invalid value (e.g. an unknown time unit, a two-character delimiter).
     """
     path = check_input_file(path)
     name = path.name
     if time_unit is not None:
         check_choice("time_unit", time_unit, tuple(TIME_UNITS))
-    try:
-        lines = path.read_text(encoding="utf-8-sig").splitlines()
-    except (OSError, UnicodeDecodeError) as exc:
-        raise DataError(f"{path}: cannot be read ({exc})") from None
-    numbered = [(i, ln) for i, ln in enumerate(lines, start=1)
-                if ln.strip() and not ln.lstrip().startswith("#")]
-    if not numbered:
-        raise DataError(f"{name}: empty file; expected a header row and samples")
-    head_no, head = numbered[0]
-    sep = _delimiter(path, head, delimiter)
-
-    def split(text):
-        if sep is None:
-            return text.split()
-        return next(csv.reader([text], delimiter=sep))
-
-    header = [h.strip() for h in split(head)]
-    if all(_is_number(h) for h in header):
-        raise DataError(f"{name}: line {head_no}: expected a header row of column names, "
-                        "got numbers")
-    tcol, pcols = _choose_columns(name, header, time_column, position_columns)
+    header = True if header is None else header
+    if not isinstance(header, bool):
+        raise ParameterError(f"header: got {header!r}; expected True or False")
+    head = read_head(path, name, delimiter)
+    first = head.split()
+    if header:
+        if all(_is_number(h) for h in first):
+            raise DataError(f"{name}: line {head.lineno}: expected a header row of column names, "
+                            "got numbers (a file without one: header=False, --no-header)")
+        names = first
+    else:
+        names = [str(k) for k in range(1, len(first) + 1)]
+        if time_column is None:
+            time_column = "1"
+    if len(set(names)) != len(names):
+        dup = next(n for n in names if names.count(n) > 1)
+        raise DataError(f"{name}: line {head.lineno}: column {show(dup)} appears twice")
+    tcol, pcols = _choose_columns(name, names, time_column, position_columns)
+    index = [names.index(tcol)] + [names.index(c) for c in pcols]
+    data = read_numbers(path, name, head, len(names), index, names, skip_head=header)
+    if data.shape[0] == 0:
+        raise DataError(f"{name}: no samples after the header")
+    check_sampling(name, data[:, 0])
+    notes = []
     t_unit = time_unit or split_unit(tcol)[1]
     if t_unit not in TIME_UNITS:
-        raise ParameterError(
-            f"time_unit: {name} does not say the unit of time column {tcol!r}; expected one "
-            f"of {', '.join(TIME_UNITS)} (e.g. name it '{split_unit(tcol)[0]}_ms')")
+        t_unit = infer_time_unit(data[:, 0])
+        if t_unit is None:
+            raise ParameterError(
+                f"time_unit: {name} does not say the unit of time column {tcol!r} and its "
+                f"sampling interval ({_median_step(data[:, 0]):g}) fits no single unit at 20 Hz "
+                f"to 5 kHz; expected one of {', '.join(TIME_UNITS)} (e.g. name it "
+                f"'{split_unit(tcol)[0]}_ms')")
+        notes.append(f"time unit {t_unit} inferred from the {_median_step(data[:, 0]):g} "
+                     "median interval")
     p_unit = position_unit
     if p_unit is None:
         units = {split_unit(c)[1] for c in pcols}
@@ -140,36 +143,42 @@ def read_table_recording(path, *, time_column: str | None = None,
             raise DataError(f"{name}: position columns {pcols} have different units; "
                             "give position_unit (--position-unit)")
         p_unit = units.pop()
-    index = [header.index(tcol)] + [header.index(c) for c in pcols]
-
-    data = np.full((len(numbered) - 1, len(index)), np.nan)
-    for row, (lineno, text) in enumerate(numbered[1:]):
-        fields = split(text)
-        if len(fields) != len(header):
-            raise DataError(f"{name}: line {lineno}: {len(fields)} fields; the header has "
-                            f"{len(header)}")
-        for j, k in enumerate(index):
-            cell = fields[k].strip()
-            if cell.lower() in _MISSING:
-                continue
-            try:
-                data[row, j] = float(cell)
-            except ValueError:
-                raise DataError(f"{name}: line {lineno}: column {header[k]!r} is "
-                                f"{cell!r}, not a number") from None
-            if math.isinf(data[row, j]):
-                raise DataError(f"{name}: line {lineno}: column {header[k]!r} is infinite")
-    if data.shape[0] == 0:
-        raise DataError(f"{name}: no samples after the header")
-    check_sampling(name, data[:, 0])
     return Recording(
         t=data[:, 0] * TIME_UNITS[t_unit],
         position=data[:, 1:],
         valid=np.all(np.isfinite(data), axis=1),
         position_unit=p_unit,
         source=name,
-        columns=tuple(split_unit(c)[0] for c in pcols),
+        columns=tuple(split_unit(c)[0] if header else "xyz"[m] for m, c in enumerate(pcols)),
+        notes=tuple(notes),
     )
+
+
+def _median_step(t):
+    dt = np.diff(t[np.isfinite(t)])
+    dt = dt[dt > 0]
+    return float(np.median(dt)) if dt.size else float("nan")
+
+
+#: Sampling rates a recording's clock is assumed to have when its time unit is inferred, Hz.
+INFERENCE_RATES = (20.0, 5_000.0)
+
+
+def infer_time_unit(t) -> str | None:
+    """The time unit under which the median interval of ``t`` is a sampling rate within
+    :data:`INFERENCE_RATES`, if exactly one unit does; else None.
+
+    Examples
+    --------
+    >>> infer_time_unit([0, 0.002, 0.004]), infer_time_unit([0, 2, 4]), infer_time_unit([0, 60])
+    ('s', 'ms', None)
+    """
+    step = _median_step(np.asarray(t, dtype=float))
+    if not math.isfinite(step):
+        return None
+    low, high = INFERENCE_RATES
+    fits = [u for u, seconds in TIME_UNITS.items() if low <= 1.0 / (step * seconds) <= high]
+    return fits[0] if len(fits) == 1 else None
 
 
 def check_sampling(name, t):
@@ -220,23 +229,38 @@ def _choose_columns(name, header, time_column, position_columns):
 
 
 def read_recording(path, *, pixels_per_degree: float | None = None, eye: str | None = None,
-                   **table_options) -> Recording:
+                   marker: str | None = None, **table_options) -> Recording:
     """Read a recording, choosing the reader by file type.
 
-    ``.asc``: :func:`~rapidmove.recordings.eyelink.read_eyelink` (``eye``); ``.csv``, ``.tsv``,
-    ``.txt``: :func:`read_table_recording` (``table_options``). With ``pixels_per_degree`` the
+    ``.asc``: :func:`~rapidmove.recordings.eyelink.read_eyelink` (``eye``: "left", "right" or
+    "mean"; both eyes apart: :func:`~rapidmove.recordings.many.read_eyes`); ``.csv``, ``.tsv``,
+    ``.txt``: :func:`read_table_recording` (``table_options``); ``.c3d``:
+    :func:`~rapidmove.recordings.c3d.read_c3d` (``marker``). With ``pixels_per_degree`` the
     positions (which must be in px, or of unknown unit) are converted to degrees.
     """
     from .eyelink import read_eyelink
 
     path = check_input_file(path)
     suffix = path.suffix.lower()
-    if suffix == ".asc":
+    if marker is not None and suffix != ".c3d":
+        raise ParameterError(f"marker: got {marker!r}; only C3D files have markers, not "
+                             f"{path.name}")
+    if suffix == ".c3d":
+        from .c3d import read_c3d
+
+        given = [k for k, v in {**table_options, "eye": eye}.items() if v is not None]
+        if given:
+            raise ParameterError(f"{', '.join(given)}: not used for C3D files")
+        rec = read_c3d(path, marker=marker)
+    elif suffix == ".asc":
         given = [k for k, v in table_options.items() if v is not None]
         if given:
             raise ParameterError(f"{', '.join(given)}: not used for EyeLink files")
         rec = read_eyelink(path, eye=eye)
     elif suffix in (".csv", ".tsv", ".txt"):
+        if eye is not None:
+            raise ParameterError(f"eye: got {eye!r}; only EyeLink .asc recordings have eyes, "
+                                 f"not {path.name}")
         rec = read_table_recording(path, **table_options)
     else:
         # no identifier first: the command line would turn it into a flag (FILE is positional)

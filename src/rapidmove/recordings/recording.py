@@ -12,10 +12,13 @@ import numpy as np
 from .._checks import check_real
 from ..errors import ParameterError
 
-__all__ = ["Recording", "DEFAULT_GAP_FACTOR"]
+__all__ = ["Recording", "DEFAULT_GAP_FACTOR", "JITTER_ALLOWANCE"]
 
 #: A sample interval longer than this many nominal intervals is a gap (missing samples).
 DEFAULT_GAP_FACTOR = 1.5
+#: On an irregular clock a gap must also exceed the nominal interval's jitter by this many
+#: standard deviations (estimated from the short side of the intervals, which gaps never reach).
+JITTER_ALLOWANCE = 4.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -42,6 +45,11 @@ class Recording:
     events : object, optional
         What the recording device itself detected (:class:`~rapidmove.recordings.eyelink.EyeLinkEvents`
         for EyeLink files), kept for comparison; None for plain tables.
+    nominal_rate : float, optional
+        Sampling rate the file declares, Hz (EyeLink's ``RATE``); None: estimated from the
+        sample times (:attr:`sample_interval`).
+    notes : tuple of str
+        What the reader inferred rather than read (e.g. the time unit), for the summary.
     """
 
     t: np.ndarray
@@ -52,8 +60,13 @@ class Recording:
     columns: tuple[str, ...] = ("x",)
     block_start: np.ndarray | None = None
     events: object = field(default=None, repr=False)
+    nominal_rate: float | None = None
+    notes: tuple[str, ...] = ()
 
     def __post_init__(self):
+        if self.nominal_rate is not None:
+            object.__setattr__(self, "nominal_rate", check_real(
+                "nominal_rate", self.nominal_rate, low=0, low_open=True))
         t = np.asarray(self.t, dtype=float).reshape(-1)
         pos = np.asarray(self.position, dtype=float)
         if pos.ndim == 1:
@@ -75,6 +88,7 @@ class Recording:
             value.setflags(write=False)
             object.__setattr__(self, name, value)
         object.__setattr__(self, "columns", tuple(self.columns))
+        object.__setattr__(self, "notes", tuple(self.notes))
 
     @property
     def n(self) -> int:
@@ -88,7 +102,10 @@ class Recording:
 
     @property
     def sample_interval(self) -> float:
-        """Nominal sample interval, s: the median of the positive intervals between samples."""
+        """Nominal sample interval, s: 1 / :attr:`nominal_rate` when the file declares its rate,
+        else the median of the positive intervals between samples."""
+        if self.nominal_rate is not None:
+            return 1.0 / self.nominal_rate
         dt = np.diff(self.t)
         dt = dt[np.isfinite(dt) & (dt > 0)]
         if dt.size == 0:
@@ -100,6 +117,32 @@ class Recording:
         """Nominal sampling rate, Hz."""
         return 1.0 / self.sample_interval
 
+    @property
+    def rate_source(self) -> str:
+        """Where :attr:`sample_rate` comes from: ``"file header"`` or ``"median interval"``."""
+        return "file header" if self.nominal_rate is not None else "median interval"
+
+    def gap_interval(self, *, gap_factor: float = DEFAULT_GAP_FACTOR) -> float:
+        """The longest interval between samples that is not a gap, s.
+
+        ``gap_factor`` nominal intervals, plus, on an irregular clock (a tablet's, a
+        phone's), :data:`JITTER_ALLOWANCE` standard deviations of the intervals' jitter, so
+        that a late sample is not taken for a missing one. The jitter is estimated from the
+        short side of the positive intervals, (median - 10th percentile) / 1.28, which missing
+        samples never reach; on a regular clock it is 0 and the rule is ``gap_factor`` x the
+        nominal interval alone. A rate declared by the file (:attr:`nominal_rate`) is trusted:
+        no jitter is added.
+        """
+        gap_factor = check_real("gap_factor", gap_factor, low=1, low_open=True)
+        nominal = self.sample_interval
+        jitter = 0.0
+        if self.nominal_rate is None:
+            dt = np.diff(self.t)
+            dt = dt[np.isfinite(dt) & (dt > 0)]
+            if dt.size >= 10:
+                jitter = max(0.0, float(nominal - np.quantile(dt, 0.1)) / 1.2816)
+        return gap_factor * nominal + JITTER_ALLOWANCE * jitter
+
     def breaks(self, *, gap_factor: float = DEFAULT_GAP_FACTOR) -> np.ndarray:
         """Where the recording must not be joined to the previous sample.
 
@@ -107,15 +150,16 @@ class Recording:
         -------
         ndarray of bool, shape (n,)
             True at sample i (i >= 1) when the interval t[i] - t[i-1] is not positive (the clock
-            stood still or went back), longer than ``gap_factor`` nominal intervals (missing
-            samples), or a new block starts there. Sample 0 is always True.
+            stood still or went back), longer than :meth:`gap_interval` (missing samples: a
+            gap in time, never a late sample of a jittery clock), or a new block starts there.
+            Sample 0 is always True.
         """
-        gap_factor = check_real("gap_factor", gap_factor, low=1, low_open=True)
+        longest = self.gap_interval(gap_factor=gap_factor)
         out = np.ones(self.n, dtype=bool)
         if self.n > 1:
             dt = np.diff(self.t)
             with np.errstate(invalid="ignore"):
-                ok = (dt > 0) & (dt <= gap_factor * self.sample_interval)
+                ok = (dt > 0) & (dt <= longest)
             out[1:] = ~ok
         return out | self.block_start
 
@@ -140,7 +184,7 @@ class Recording:
         dt = np.diff(self.t)
         with np.errstate(invalid="ignore"):
             backwards = int(np.sum(dt <= 0))
-            long_gaps = int(np.sum(dt > gap_factor * self.sample_interval))
+            long_gaps = int(np.sum(dt > self.gap_interval(gap_factor=gap_factor)))
         return {
             "source": self.source,
             "samples": self.n,
@@ -149,6 +193,7 @@ class Recording:
             "time_not_increasing": backwards,
             "long_intervals": long_gaps,
             "sample_rate_hz": self.sample_rate,
+            "sample_rate_source": self.rate_source,
             "position_unit": self.position_unit,
         }
 

@@ -1,58 +1,101 @@
 """Cut a recording into rapid movements and measure each one: the measured movement table.
 
-The rule is the paper's termination rule made robust to noise, with hysteresis: a movement
-starts where the speed rises above ``onset_threshold`` and ends where it falls below
-``termination_threshold`` and then stays below it for ``min_still`` seconds. Dips shorter than
-that belong to the movement (they are where it reverses). Nothing is joined across a gap: a
-movement that runs into a blink, a missing sample or the end of the recording is kept with
-``terminated`` False, and so is one already moving at the first sample after a gap.
+The rule is the paper's termination rule made robust to noise, with hysteresis:
+
+- **detection**: the speed rises above ``onset_threshold``;
+- **start** (``onset_time``): walked back from the detection to where the speed was last below
+  ``start_threshold`` (the crossing, interpolated); for hand data (``extrapolate_onset``) moved
+  on to zero speed along the line through that crossing and the detection's, so the distance
+  covered while the speed rose is not lost;
+- **end** (the paper's rule): the speed falls below ``termination_threshold`` and then stays
+  below it for ``min_still`` seconds. Dips shorter than that belong to the movement (they are
+  where it reverses). For eye data (``pso``) the *saccade* ends at the first downward crossing
+  after its peak (``termination_time``), where the post-saccadic oscillation begins; the end
+  by the paper's rule is kept as ``pso_end_time``;
+- **amplitude** is start-to-end; a movement faster than ``max_velocity`` is an ``artefact``.
+
+Nothing is joined across a gap: a movement that runs into a blink, a missing sample or the end
+of the recording is kept with ``terminated`` False, and so is one already moving at the first
+sample after a gap. The velocity is the zero-phase low-pass differentiator of
+:mod:`~rapidmove.recordings.lowpass` (cutoff chosen from the sampling rate and the noise, at most
+``max_cutoff``, velocity noise at most ``noise_budget``).
 
 Defaults per kind of data (``SegmentOptions.for_unit``):
 
-==========  =========  ==============  ==================  =========  ======  ============
-unit        kind       onset           termination         min_still  window  min_duration
-==========  =========  ==============  ==================  =========  ======  ============
-deg         eye        40 deg/s        30 deg/s            0.012 s    0.02 s  0.008 s
-m           hand       0.05 m/s        0.01 m/s            0.05 s     0.05 s  0.05 s
-==========  =========  ==============  ==================  =========  ======  ============
+====  ====  ========  =========  =========  ========  ========  ==========  ==========  =======
+unit  kind  onset     start      end        min_still min_dur.  max_cutoff  noise       ceiling
+====  ====  ========  =========  =========  ========  ========  ==========  ==========  =======
+deg   eye   40 deg/s  30 deg/s   30 deg/s   0.012 s   0.008 s   250 Hz      5 deg/s     1000
+                                 (saccade                                               deg/s
+                                 end, PSO)
+m     hand  0.05 m/s  0.01 m/s   0.01 m/s   0.05 s    0.05 s    80 Hz       0.003 m/s   none
+                      (to zero
+                      speed)
+====  ====  ========  =========  =========  ========  ========  ==========  ==========  =======
 
 (mm and cm scale the hand thresholds; pixels need ``pixels_per_degree`` or explicit thresholds.)
-The eye onset is 40 deg/s rather than the trackers' usual 30 because the 20 ms differentiator
-spreads the rising edge of a saccade: on the 250 Hz EyeLink recording of ``shared/data`` a 30 deg/s
-crossing comes 2-8 ms before the tracker's saccade start (which also needs an acceleration
-criterion), a 40 deg/s crossing within 2-6 ms of it; the 30 deg/s termination keeps the hysteresis.
+Why: the hand start threshold is a fifth of the onset, three times the velocity noise budget;
+the eye start is the 30 deg/s crossing trackers and coders use (on the 250 Hz EyeLink recording
+of ``shared/data`` it comes a median 4 ms before the tracker's own saccade start); the eye onset
+is 40 deg/s so that noise alone rarely triggers a detection. The eye cutoff is higher than the
+hand's because saccades are three to four times shorter (their speed changes faster); the noise
+budget lowers it on noisy data. Round-trip accuracy per sampling rate is in the README
+("Accuracy of measured movements") and ``tests/test_segment_roundtrip.py``.
+
+**Shared definitions.** A measured row means what a simulated row means: ``duration`` is from the
+start (where the speed leaves rest, as the simulated T_t is from the command onset) to the end;
+``amplitude`` the position at the end minus at the start; ``peak_velocity`` the largest speed;
+``reversals`` the sign changes of the velocity before the end (a simulated movement counts every
+one before T_t; a measured one ignores swings whose speed stays below the termination threshold,
+so the two differ only for a slow swing followed by a faster one, which none of the pulse-step
+movements tested shows). With ``termination_threshold`` equal to the model's threshold and the
+hand start rule the rows agree (``tests/test_segment_roundtrip.py``): durations within 3 ms,
+amplitudes within 1%, peak velocities within 1.5% at 1000 Hz, reversals equal (0, 1 and 2).
 """
 
-import math
 from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .._checks import check_int, check_real
+from .._checks import check_choice, check_int, check_real
 from ..errors import ParameterError
+from .cut import cut_run
+from .lowpass import MAX_CUTOFF, choose_cutoff, noise_sigma
 from .recording import DEFAULT_GAP_FACTOR, Recording
-from .velocity import DEFAULT_POLYORDER, EYE_WINDOW, HAND_WINDOW, differentiate, tangential_speed
+from .velocity import (
+    DEFAULT_POLYORDER,
+    EYE_WINDOW,
+    HAND_WINDOW,
+    METHODS,
+    differentiate,
+    tangential_speed,
+)
 
-__all__ = ["SegmentOptions", "segment", "SEGMENT_COLUMNS", "segment_units"]
+__all__ = ["SegmentOptions", "segment", "SEGMENT_COLUMNS", "segment_units", "velocity_for"]
 
 #: Columns of the measured movement table, in order (plus ``start_<c>`` / ``end_<c>`` per
 #: position coordinate ``c``).
 SEGMENT_COLUMNS = (
     "source", "segment", "onset_time", "termination_time", "duration", "amplitude",
-    "peak_velocity", "time_to_peak", "reversals", "terminated", "status",
+    "peak_velocity", "time_to_peak", "reversals", "terminated", "status", "pso_end_time",
+    "artefact",
 )
+
+#: The automatic cutoff keeps the velocity noise below this fraction of the termination
+#: threshold (standard deviation).
+NOISE_BUDGET = 1.0 / 3.0
 
 _HAND_SCALE = {"m": 1.0, "cm": 100.0, "mm": 1000.0}
 
 
 @dataclass(frozen=True)
 class SegmentOptions:
-    """Thresholds and windows of the segmentation; validated on construction.
+    """Thresholds and the differentiator of the segmentation; validated on construction.
 
     Parameters
     ----------
     onset_threshold : float
-        A movement starts where the speed rises above this, position unit / s, > 0.
+        A movement is detected where the speed rises above this, position unit / s, > 0.
     termination_threshold : float
         ... and ends where it falls below this (unit / s, > 0, <= onset_threshold) ...
     min_still : float
@@ -60,11 +103,38 @@ class SegmentOptions:
     min_duration : float
         Movements shorter than this (s, >= 0) are dropped as noise spikes.
     window : float
-        Savitzky-Golay differentiator window, s, > 0.
+        Savitzky-Golay window, s, > 0 (``differentiator="savgol"`` only).
     polyorder : int
         Its polynomial degree, 1..5.
     gap_factor : float
         A sample interval longer than this many nominal intervals is a gap, > 1.
+    differentiator : {"lowpass", "savgol"}
+        ``lowpass`` (default): zero-phase Butterworth low-pass, then central differences
+        (:mod:`~rapidmove.recordings.lowpass`); ``savgol``: the Savitzky-Golay differentiator
+        of ``window`` s (the only one before version 0.2).
+    cutoff : float, optional
+        Low-pass cutoff, Hz, > 0; None (default): chosen from the sampling rate and the noise
+        (the velocity noise at most ``termination_threshold`` / 3), at most ``max_cutoff``.
+    max_cutoff : float
+        Highest automatic cutoff, Hz, > 0 (default 80).
+    noise_budget : float, optional
+        The automatic cutoff is the highest at which the velocity noise (standard deviation)
+        is at most this, unit/s, > 0; None (default): ``termination_threshold`` / 3.
+    start_threshold : float, optional
+        The movement starts where the speed was last below this before the detection, unit/s,
+        > 0, <= onset_threshold; None (default): ``termination_threshold``.
+    extrapolate_onset : bool
+        Move the start back from the crossing of ``start_threshold`` to zero speed, along the
+        straight line through it and the crossing of ``onset_threshold`` (hand data: the time
+        the movement leaves rest). False (eye data, as trackers and coders mark a saccade's
+        start): the crossing itself.
+    pso : bool
+        Eye data: the saccade ends at the first downward crossing of the termination threshold
+        after its peak (``termination_time``), the post-saccadic oscillation after it ends by
+        the paper's rule (``pso_end_time``). False: both are the paper's end.
+    max_velocity : float, optional
+        A movement faster than this (unit/s, > 0) is an artefact (a blink, a tracker glitch):
+        ``status`` "artefact", ``terminated`` False. None: no ceiling.
     """
 
     onset_threshold: float
@@ -74,11 +144,23 @@ class SegmentOptions:
     window: float = EYE_WINDOW
     polyorder: int = DEFAULT_POLYORDER
     gap_factor: float = DEFAULT_GAP_FACTOR
+    differentiator: str = "lowpass"
+    cutoff: float | None = None
+    max_cutoff: float = MAX_CUTOFF
+    noise_budget: float | None = None
+    start_threshold: float | None = None
+    extrapolate_onset: bool = False
+    pso: bool = False
+    max_velocity: float | None = None
 
     def __post_init__(self):
         onset = check_real("onset_threshold", self.onset_threshold, low=0, low_open=True)
         term = check_real("termination_threshold", self.termination_threshold, low=0,
                           low_open=True, high=onset)
+        check_choice("differentiator", self.differentiator, tuple(reversed(METHODS)))
+        for name in ("pso", "extrapolate_onset"):
+            if not isinstance(getattr(self, name), (bool, np.bool_)):
+                raise ParameterError(f"{name}: got {getattr(self, name)!r}; expected True or False")
         values = {
             "onset_threshold": onset,
             "termination_threshold": term,
@@ -87,7 +169,15 @@ class SegmentOptions:
             "window": check_real("window", self.window, low=0, low_open=True),
             "polyorder": check_int("polyorder", self.polyorder, low=1, high=5),
             "gap_factor": check_real("gap_factor", self.gap_factor, low=1, low_open=True),
+            "max_cutoff": check_real("max_cutoff", self.max_cutoff, low=0, low_open=True),
+            "pso": bool(self.pso),
+            "extrapolate_onset": bool(self.extrapolate_onset),
         }
+        for name, high in (("cutoff", None), ("start_threshold", onset), ("max_velocity", None),
+                           ("noise_budget", None)):
+            value = getattr(self, name)
+            if value is not None:
+                values[name] = check_real(name, value, low=0, low_open=True, high=high)
         for name, value in values.items():
             object.__setattr__(self, name, value)
 
@@ -97,12 +187,15 @@ class SegmentOptions:
         hand), with any field replaced by ``overrides`` (None values are ignored)."""
         overrides = {k: v for k, v in overrides.items() if v is not None}
         if unit == "deg":
-            base = dict(onset_threshold=40.0, termination_threshold=30.0, min_still=0.012,
-                        min_duration=0.008, window=EYE_WINDOW)
+            base = dict(onset_threshold=EYE["onset"], termination_threshold=EYE["termination"],
+                        start_threshold=EYE["start"], min_still=0.012, min_duration=0.008,
+                        window=EYE_WINDOW, pso=True, max_velocity=EYE["ceiling"],
+                        max_cutoff=EYE["max_cutoff"], noise_budget=EYE["noise"])
         elif unit in _HAND_SCALE:
             s = _HAND_SCALE[unit]
             base = dict(onset_threshold=0.05 * s, termination_threshold=0.01 * s,
-                        min_still=0.05, min_duration=0.05, window=HAND_WINDOW)
+                        start_threshold=0.01 * s, min_still=0.05, min_duration=0.05,
+                        window=HAND_WINDOW, extrapolate_onset=True, noise_budget=0.003 * s)
         else:
             missing = [k for k in ("onset_threshold", "termination_threshold", "min_still")
                        if k not in overrides]
@@ -119,6 +212,8 @@ class SegmentOptions:
             base["termination_threshold"] = base["onset_threshold"]
         base["termination_threshold"] = min(base["termination_threshold"],
                                             base["onset_threshold"])
+        if base.get("start_threshold") is not None:
+            base["start_threshold"] = min(base["start_threshold"], base["onset_threshold"])
         return cls(**base)
 
     def with_(self, **changes) -> "SegmentOptions":
@@ -126,17 +221,43 @@ class SegmentOptions:
         return replace(self, **changes)
 
 
+#: Eye defaults, deg/s.
+EYE = {"onset": 40.0, "termination": 30.0, "start": 30.0, "ceiling": 1000.0, "max_cutoff": 250.0,
+       "noise": 5.0}
+
+
 def segment_units(position_unit: str, columns=()) -> dict:
     """Units of the columns of a measured movement table with positions in ``position_unit``."""
     u = position_unit or "unit"
     units = {
-        "onset_time": "s", "termination_time": "s", "duration": "s", "time_to_peak": "s",
-        "amplitude": u, "peak_velocity": f"{u}/s", "reversals": "1", "segment": "1",
+        "onset_time": "s", "termination_time": "s", "pso_end_time": "s", "duration": "s",
+        "time_to_peak": "s", "amplitude": u, "peak_velocity": f"{u}/s", "reversals": "1",
+        "segment": "1",
     }
     for c in columns:
         units[f"start_{c}"] = u
         units[f"end_{c}"] = u
     return units
+
+
+def velocity_for(recording: Recording, options: SegmentOptions):
+    """The velocity (n, d), unit/s, that :func:`segment` uses, and the cutoff (Hz; None: no
+    filter or ``savgol``)."""
+    if options.differentiator == "savgol":
+        return differentiate(recording, window=options.window, polyorder=options.polyorder,
+                             gap_factor=options.gap_factor), None
+    cutoff = options.cutoff
+    if cutoff is None:
+        runs = recording.runs(gap_factor=options.gap_factor)
+        sigma = noise_sigma(recording.position, runs)
+        budget = options.noise_budget
+        if budget is None:
+            budget = NOISE_BUDGET * options.termination_threshold
+        cutoff = choose_cutoff(recording.sample_rate, sigma, budget,
+                               max_cutoff=options.max_cutoff)
+    vel = differentiate(recording, method="lowpass", cutoff=cutoff,
+                        gap_factor=options.gap_factor)
+    return vel, cutoff
 
 
 def segment(recording: Recording, options: SegmentOptions | None = None):
@@ -154,33 +275,39 @@ def segment(recording: Recording, options: SegmentOptions | None = None):
     pandas.DataFrame
         One row per movement, columns :data:`SEGMENT_COLUMNS` then ``start_<c>``, ``end_<c>``:
 
-        - ``onset_time``, ``termination_time`` (s, on the recording's clock): the upward
-          crossing of the onset threshold and the downward crossing of the termination
-          threshold, interpolated linearly between samples;
+        - ``onset_time`` (s, on the recording's clock): where the movement starts, the last
+          upward crossing of ``start_threshold`` before the speed exceeds ``onset_threshold``;
+        - ``termination_time``: where it ends, the downward crossing of the termination
+          threshold after which the speed stays below for ``min_still`` (the paper's rule);
+          for eye data (``pso``) the saccade's end, the first downward crossing after the peak;
+          both crossings interpolated linearly between samples;
         - ``duration`` = termination - onset (s);
         - ``amplitude``: start-to-end distance (positions interpolated at the two times);
           signed (end minus start) for 1-D recordings, Euclidean for 2-D/3-D;
         - ``peak_velocity``: the largest sampled speed (unit/s), ``time_to_peak`` from onset (s);
-        - ``reversals``: sign changes of the velocity along the start-to-end direction, counting
-          only excursions beyond the termination threshold (so noise at rest does not count);
+        - ``reversals``: sign changes of the velocity along the start-to-end direction before
+          the end, not counting swings whose speed stays below the termination threshold;
         - ``terminated``, ``status``: ``"terminated"``; ``"gap"`` (ran into a gap or the end of
           the recording before staying still: end, duration and amplitude are NaN);
-          ``"starts_at_gap"`` (already moving at the first sample after a gap: onset unknown).
+          ``"starts_at_gap"`` (already moving at the first sample after a gap: onset unknown);
+          ``"artefact"`` (faster than ``max_velocity``: measured, never fitted);
+        - ``pso_end_time``: the end by the paper's rule (equal to ``termination_time`` unless
+          ``pso``), s; ``artefact``: True for ``status`` "artefact".
 
-        ``attrs["units"]`` maps columns to units, ``attrs["options"]`` holds the options used.
+        ``attrs["units"]`` maps columns to units, ``attrs["options"]`` holds the options used,
+        ``attrs["cutoff_hz"]`` the low-pass cutoff (None: none).
     """
     import pandas as pd
 
     if options is None:
         options = SegmentOptions.for_unit(recording.position_unit)
-    vel = differentiate(recording, window=options.window, polyorder=options.polyorder,
-                        gap_factor=options.gap_factor)
+    vel, cutoff = velocity_for(recording, options)
     speed = tangential_speed(vel)
     rows = []
     for start, stop in recording.runs(gap_factor=options.gap_factor):
         if np.isnan(speed[start]):
-            continue  # shorter than the differentiator window
-        rows.extend(_segment_run(recording, vel, speed, start, stop, options))
+            continue  # shorter than the differentiator needs
+        rows.extend(cut_run(recording, vel, speed, start, stop, options))
     columns = list(SEGMENT_COLUMNS) + [f"start_{c}" for c in recording.columns] + [
         f"end_{c}" for c in recording.columns]
     table = pd.DataFrame(rows, columns=[c for c in columns if c != "segment"])
@@ -188,109 +315,8 @@ def segment(recording: Recording, options: SegmentOptions | None = None):
     table["source"] = recording.source
     table["reversals"] = table["reversals"].astype("Int64")
     table["terminated"] = table["terminated"].astype(bool)
+    table["artefact"] = table["artefact"].astype(bool)
     table.attrs["units"] = segment_units(recording.position_unit, recording.columns)
     table.attrs["options"] = dict(options.__dict__)
+    table.attrs["cutoff_hz"] = cutoff
     return table
-
-
-def _crossing(t, s, i, level):
-    """Time where s crosses ``level`` between samples i - 1 and i (linear interpolation)."""
-    s0, s1 = s[i - 1], s[i]
-    frac = 0.0 if s1 == s0 else (level - s0) / (s1 - s0)
-    return t[i - 1] + min(max(frac, 0.0), 1.0) * (t[i] - t[i - 1])
-
-
-def _position_at(t, pos, time, i):
-    """Position at ``time`` in [t[i - 1], t[i]], linearly interpolated."""
-    if i <= 0 or t[i] == t[i - 1]:
-        return pos[i]
-    w = (time - t[i - 1]) / (t[i] - t[i - 1])
-    return (1 - w) * pos[i - 1] + w * pos[i]
-
-
-def _reversals(v_along, level):
-    """Sign changes of ``v_along`` among the samples beyond +-level."""
-    big = v_along[np.abs(v_along) > level]
-    if big.size < 2:
-        return 0
-    return int(np.count_nonzero(np.diff(np.sign(big))))
-
-
-def _segment_run(rec, vel, speed, start, stop, opt):
-    t, pos = rec.t, rec.position
-    s = speed[start:stop]
-    above = np.flatnonzero(s > opt.onset_threshold) + start
-    below = s < opt.termination_threshold
-    dt = rec.sample_interval
-    # samples needed below threshold after the crossing so that min_still s have elapsed
-    still = max(1, math.ceil(opt.min_still / dt - 1e-9) + 1)
-    rows = []
-    i = start
-    while True:
-        k = np.searchsorted(above, i)
-        if k >= above.size:
-            break
-        i0 = int(above[k])
-        status = "terminated"
-        onset = _crossing(t, speed, i0, opt.onset_threshold) if i0 > start else t[i0]
-        if i0 == start:
-            status = "starts_at_gap"
-        # the first sample j after i0 that begins `still` samples below threshold
-        j = i0 + 1
-        end = None
-        while j < stop:
-            rel = j - start
-            if below[rel]:
-                window = below[rel:rel + still]
-                if window.size == still and window.all():
-                    end = j
-                    break
-                if window.size < still and window.all():
-                    break  # still too briefly before the run ends: cannot prove it stopped
-                j += int(np.argmin(window))  # jump to the next sample back above threshold
-            else:
-                j += 1
-        if end is None:
-            last = stop
-            status = "gap" if status == "terminated" else status
-            term = np.nan
-        else:
-            last = end
-            term = _crossing(t, speed, end, opt.termination_threshold)
-        seg = slice(i0, last)
-        ipk = i0 + int(np.argmax(speed[seg]))
-        duration = term - onset
-        if end is not None and status == "terminated" and duration < opt.min_duration:
-            i = end
-            continue
-        p0 = _position_at(t, pos, onset, i0)
-        if end is not None:
-            p1 = _position_at(t, pos, term, end)
-            delta = p1 - p0
-            amplitude = float(delta[0]) if rec.ndim == 1 else float(np.linalg.norm(delta))
-        else:
-            p1 = np.full(rec.ndim, np.nan)
-            delta = pos[last - 1] - p0
-            amplitude = np.nan
-        norm = np.linalg.norm(delta)
-        direction = delta / norm if norm > 0 else np.eye(rec.ndim)[0]
-        v_along = vel[seg] @ direction
-        terminated = status == "terminated"
-        rows.append({
-            "source": rec.source,
-            "onset_time": float(onset),
-            "termination_time": float(term),
-            "duration": float(duration) if terminated else np.nan,
-            "amplitude": amplitude if terminated else np.nan,
-            "peak_velocity": float(speed[ipk]),
-            "time_to_peak": float(t[ipk] - onset),
-            "reversals": _reversals(v_along, opt.termination_threshold) if terminated else None,
-            "terminated": terminated,
-            "status": status,
-            **{f"start_{c}": float(p0[m]) for m, c in enumerate(rec.columns)},
-            **{f"end_{c}": float(p1[m]) for m, c in enumerate(rec.columns)},
-        })
-        if end is None:
-            break
-        i = end
-    return rows

@@ -1,6 +1,13 @@
-"""Velocity of a recording: a Savitzky-Golay smoothing differentiator, run by run.
+"""Velocity of a recording, run by run: a zero-phase low-pass then central differences, or a
+Savitzky-Golay smoothing differentiator.
 
-The differentiator fits a polynomial of degree ``polyorder`` to a window of samples centred on
+``method="lowpass"`` (what :func:`~rapidmove.recordings.segment` uses by default) filters each
+run with a zero-phase Butterworth low-pass at a cutoff chosen from the sampling rate and the
+noise, then takes central differences on the real time stamps: :mod:`.lowpass` describes the
+rule and the peak-velocity bias it leaves. ``method="savgol"`` (the default of
+:func:`differentiate`, the segmentation's before version 0.2) is described here.
+
+The Savitzky-Golay differentiator fits a polynomial of degree ``polyorder`` to a window of samples centred on
 each sample and takes its slope (``scipy.signal.savgol_filter(..., deriv=1)``). The window is
 given in seconds and turned into samples at the recording's rate, so the same default smooths
 over the same time span whatever the sampling rate:
@@ -25,7 +32,7 @@ import math
 
 import numpy as np
 
-from .._checks import check_int, check_real
+from .._checks import check_choice, check_int, check_real
 from .recording import DEFAULT_GAP_FACTOR, Recording
 
 __all__ = [
@@ -36,7 +43,11 @@ __all__ = [
     "savgol_derivative",
     "differentiate",
     "tangential_speed",
+    "METHODS",
 ]
+
+#: Differentiators :func:`differentiate` knows.
+METHODS = ("savgol", "lowpass")
 
 #: Default differentiator window for eye movements, s.
 EYE_WINDOW = 0.02
@@ -44,6 +55,8 @@ EYE_WINDOW = 0.02
 HAND_WINDOW = 0.05
 #: Default polynomial degree of the differentiator.
 DEFAULT_POLYORDER = 2
+#: Runs shorter than this get no ``lowpass`` velocity.
+LOWPASS_MIN_SAMPLES = 5
 
 
 def window_samples(window: float, sample_rate: float, *, polyorder: int = DEFAULT_POLYORDER) -> int:
@@ -97,28 +110,47 @@ def savgol_derivative(position, sample_interval: float, *, window_length: int,
 
 def differentiate(recording: Recording, *, window: float = EYE_WINDOW,
                   polyorder: int = DEFAULT_POLYORDER, gap_factor: float = DEFAULT_GAP_FACTOR,
-                  deriv: int = 1) -> np.ndarray:
+                  deriv: int = 1, method: str = "savgol",
+                  cutoff: float | None = None) -> np.ndarray:
     """Velocity (or smoothed position, ``deriv=0``) of a recording, run by run.
 
     Parameters
     ----------
     recording : Recording
     window : float
-        Differentiator window, s (see the module table for the defaults per kind of data).
+        Savitzky-Golay window, s (see the module table for the defaults per kind of data).
     polyorder : int
-        Polynomial degree, 1..5.
+        Its polynomial degree, 1..5.
     gap_factor : float
         An interval longer than this many nominal intervals is a gap.
     deriv : int
         0, 1 or 2.
+    method : {"savgol", "lowpass"}
+        The differentiator (module docstring).
+    cutoff : float, optional
+        For ``lowpass``: the low-pass cutoff, Hz, > 0; None: no filter, central differences
+        only (:func:`~rapidmove.recordings.lowpass.choose_cutoff` picks one from the noise).
 
     Returns
     -------
     ndarray, shape (n, d)
         Velocity in ``recording.position_unit`` per s; NaN at invalid samples and in runs shorter
-        than the window.
+        than the window (``savgol``) or than 5 samples (``lowpass``).
     """
     deriv = check_int("deriv", deriv, low=0, high=2)
+    check_choice("method", method, METHODS)
+    if method == "lowpass":
+        from .lowpass import lowpass_derivative
+
+        if cutoff is not None:
+            cutoff = check_real("cutoff", cutoff, low=0, low_open=True)
+        out = np.full(recording.position.shape, np.nan)
+        for start, stop in recording.runs(gap_factor=gap_factor):
+            if stop - start >= LOWPASS_MIN_SAMPLES:
+                out[start:stop] = lowpass_derivative(recording.position[start:stop],
+                                                     recording.t[start:stop], cutoff=cutoff,
+                                                     deriv=deriv)
+        return out
     n_win = window_samples(window, recording.sample_rate, polyorder=polyorder)
     out = np.full(recording.position.shape, np.nan)
     for start, stop in recording.runs(gap_factor=gap_factor):

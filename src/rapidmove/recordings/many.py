@@ -1,0 +1,160 @@
+"""Several recordings in one movement table: files (``trial``) and eyes (``eye``).
+
+``rapidmove segment a.csv b.csv c.csv`` and ``--eye both`` on a binocular EyeLink file both end
+here: each recording is segmented on its own (nothing is joined across files or eyes) and the
+tables are stacked, with a ``trial`` column (1, 2, ... in the order the files were given) and an
+``eye`` column (``"left"``, ``"right"``; ``"mean"`` for the binocular average) where they apply.
+``segment`` numbers the movements within each recording (and eye).
+"""
+
+from ..errors import DataError
+
+__all__ = ["read_eyes", "segment_many", "tracker_saccades", "end_of_data_terminates"]
+
+
+def read_eyes(path, *, eye: str | None = None, pixels_per_degree: float | None = None,
+              geometry=None, **table_options) -> list:
+    """The recordings of one file, as ``[(eye label or None, Recording), ...]``.
+
+    ``eye="both"`` on an EyeLink file gives every recorded eye (read in one pass), labelled
+    ``"left"``/``"right"``; ``"left"``, ``"right"`` or ``"mean"`` one recording so labelled;
+    no ``eye`` (a monocular or table recording) one recording labelled None. Pixels become
+    degrees with ``pixels_per_degree`` (one constant) or ``geometry`` (a
+    :class:`~rapidmove.recordings.geometry.ScreenGeometry`: sample by sample).
+    """
+    from .eyelink import read_eyelink_eyes
+    from .geometry import to_degrees
+    from .readers import read_recording
+
+    if geometry is not None and pixels_per_degree is not None:
+        from ..errors import ParameterError
+
+        raise ParameterError("pixels_per_degree: give it or the screen geometry, not both")
+    items = _read(path, eye, pixels_per_degree, table_options, read_eyelink_eyes, read_recording)
+    if geometry is not None:
+        items = [(e, to_degrees(r, geometry)) for e, r in items]
+    return items
+
+
+def _read(path, eye, pixels_per_degree, table_options, read_eyelink_eyes, read_recording):
+    if eye == "both" and str(path).lower().endswith(".asc"):
+        given = [k for k, v in table_options.items() if v is not None]
+        if given:
+            from ..errors import ParameterError
+
+            raise ParameterError(f"{', '.join(given)}: not used for EyeLink files")
+        recs = read_eyelink_eyes(path)
+        if pixels_per_degree is not None:
+            recs = {k: r.in_degrees(pixels_per_degree) for k, r in recs.items()}
+        return list(recs.items())
+    if eye == "both":
+        from ..errors import ParameterError
+
+        raise ParameterError(f"eye: got 'both' for {path}; only EyeLink .asc files have eyes")
+    rec = read_recording(path, pixels_per_degree=pixels_per_degree, eye=eye, **table_options)
+    return [(eye, rec)]
+
+
+def end_of_data_terminates(table, recording, options):
+    """``table`` with each movement that ran into the end of its run (status ``"gap"``: a pen
+    lift, the end of the file, missing samples) ended at the run's last sample instead.
+
+    Tablet and stylus data: the trace stops when the pen leaves the surface, often while it is
+    still moving, so the paper's end (speed below threshold for ``min_still``) never comes. With
+    this rule such a movement gets ``termination_time`` = the time of the last sample before the
+    gap, ``duration``, ``amplitude`` and ``end_<c>`` from that sample, ``terminated`` True and
+    ``status`` ``"end_of_data"`` (so ``fit`` uses it); ``reversals`` stay unknown. Rows of other
+    statuses are unchanged. ``table`` is the one :func:`~rapidmove.recordings.segment.segment`
+    made of ``recording`` with ``options``; a new table is returned.
+    """
+    import numpy as np
+
+    table = table.copy()
+    gap = (table["status"] == "gap").to_numpy(bool)
+    if not gap.any():
+        return table
+    runs = np.asarray(recording.runs(gap_factor=options.gap_factor), dtype=int).reshape(-1, 2)
+    first_t = recording.t[runs[:, 0]]
+    t, pos = recording.t, recording.position
+    for row in np.flatnonzero(gap):
+        onset = float(table["onset_time"].iloc[row])
+        k = int(np.searchsorted(first_t, onset + 1e-12, side="right")) - 1
+        if k < 0:
+            continue
+        last = runs[k, 1] - 1
+        if not t[last] > onset:
+            continue
+        p0 = np.array([table[f"start_{c}"].iloc[row] for c in recording.columns], dtype=float)
+        delta = pos[last] - p0
+        amplitude = float(delta[0]) if recording.ndim == 1 else float(np.linalg.norm(delta))
+        updates = {"termination_time": float(t[last]), "duration": float(t[last]) - onset,
+                   "amplitude": amplitude, "terminated": True, "status": "end_of_data"}
+        if "pso_end_time" in table.columns:
+            updates["pso_end_time"] = float(t[last])
+        for m, c in enumerate(recording.columns):
+            updates[f"end_{c}"] = float(pos[last, m])
+        for col, value in updates.items():
+            table.loc[table.index[row], col] = value
+    return table
+
+
+def segment_many(items, options, *, end_of_data: bool = False):
+    """Segment each recording and stack the tables.
+
+    Parameters
+    ----------
+    items : list of (dict, Recording)
+        Extra columns for each recording's rows (e.g. ``{"trial": 2, "eye": "left"}``), and
+        the recording. Every recording must have the same position unit.
+    options : SegmentOptions
+    end_of_data : bool
+        Accept the end of a run as a movement's end (:func:`end_of_data_terminates`).
+
+    Returns
+    -------
+    pandas.DataFrame
+        The rows of :func:`~rapidmove.recordings.segment.segment` for every recording, in
+        order, the extra columns inserted after ``segment``; ``attrs`` of the first table.
+    """
+    import pandas as pd
+
+    from .segment import segment
+
+    units = {rec.position_unit for _extra, rec in items}
+    if len(units) > 1:
+        names = ", ".join(f"{rec.source} ({rec.position_unit or 'unknown'})"
+                          for _e, rec in items)
+        raise DataError(f"recordings in different position units cannot share a table: {names}")
+    tables = []
+    for extra, rec in items:
+        table = segment(rec, options)
+        if end_of_data:
+            table = end_of_data_terminates(table, rec, options)
+        for k, (col, value) in enumerate(extra.items()):
+            table.insert(2 + k, col, value)
+        tables.append(table)
+    attrs = dict(tables[0].attrs)
+    table = pd.concat(tables, ignore_index=True) if len(tables) > 1 else tables[0]
+    table.attrs = attrs
+    return table
+
+
+def tracker_saccades(items, *, eye: str | None = None):
+    """The EyeLink tracker's saccades of every file in ``items`` as one movement table (each
+    file's events once, whatever the number of eyes read from it), ``trial`` as in ``items``,
+    filtered to ``eye`` when it is "left" or "right"."""
+    import pandas as pd
+
+    tables, seen = [], set()
+    for extra, rec in items:
+        if rec.events is None or id(rec.events) in seen:
+            continue
+        seen.add(id(rec.events))
+        table = rec.events.saccade_table(eye=eye if eye in ("left", "right") else None)
+        if "trial" in extra:
+            table.insert(2, "trial", extra["trial"])
+        tables.append(table)
+    attrs = dict(tables[0].attrs)
+    table = pd.concat(tables, ignore_index=True) if len(tables) > 1 else tables[0]
+    table.attrs = attrs
+    return table

@@ -1,0 +1,168 @@
+"""Round trip: model movements, sampled with noise, segmented, compared with the simulator's truth.
+
+The truth is the simulator's own (onset = the command's onset, V_m, T_t, X_t, reversals), and the
+recordings are chained movements of two damping laws, both directions, 1-D and 2-D, at 100 to
+1000 Hz. The tolerances are the ones reached (fixed seeds), stated per sampling rate; the
+benchmark ``benchmarks/bench_segment_accuracy.py`` prints the same errors as a table.
+"""
+
+import numpy as np
+import pytest
+
+from rapidmove import Plant, PulseStep, simulate
+from rapidmove.recordings import SegmentOptions, segment
+from rapidmove.recordings.synthetic import chained_recording, scaled_model
+
+POWER = Plant(mass=1, damping=4, stiffness=60, exponent=0.2)  # the paper's plant
+HILL = Plant(damping_law="hill")
+THRESHOLD = 0.005  # m/s, the paper's
+
+#: Direct movements of 7-39 mm, V_m 0.12-0.37 m/s (paper Figs. 3-5), two laws.
+HAND = [(PulseStep(xp, 0.1, 0.02), POWER, THRESHOLD) for xp in (0.06, 0.08, 0.1, 0.115)] + [
+    (PulseStep(xp, 0.1, 0.02), HILL, THRESHOLD) for xp in (0.07, 0.09)]
+
+#: Worst |relative error| of amplitude and peak velocity, worst |onset error| (s), reached at
+#: 20 um noise over 4 seeds of the 6 HAND movements, per sampling rate (Hz).
+HAND_TOLERANCE = {100: (0.01, 0.05, 0.01), 200: (0.01, 0.04, 0.005),
+                  500: (0.01, 0.022, 0.0035), 1000: (0.012, 0.023, 0.0025)}
+
+
+def errors(table, truth):
+    """Relative amplitude and peak velocity errors, onset errors (s), of matched rows."""
+    assert len(table) == len(truth), table[["onset_time", "status"]]
+    assert table.terminated.all(), table.status.tolist()
+    amp = (table.amplitude.to_numpy() / truth.amplitude.to_numpy()) - 1
+    pv = (table.peak_velocity.to_numpy() / truth.peak_velocity.to_numpy()) - 1
+    onset = table.onset_time.to_numpy() - truth.onset_time.to_numpy()
+    return amp, pv, onset
+
+
+def hand_errors(rate, noise=20e-6, seeds=range(4), movements=HAND, **kw):
+    out = [errors(segment(rec), truth) for rec, truth in (
+        chained_recording(movements, rate=rate, noise=noise, seed=s, **kw) for s in seeds)]
+    return [np.concatenate(parts) for parts in zip(*out, strict=True)]
+
+
+@pytest.mark.parametrize("rate", [100, 200, 500, 1000])
+def test_hand_movements_at_each_sampling_rate(rate):
+    amp, pv, onset = hand_errors(rate)
+    tol_amp, tol_pv, tol_onset = HAND_TOLERANCE[rate]
+    assert np.abs(amp).max() <= tol_amp
+    assert np.abs(pv).max() <= tol_pv
+    assert np.abs(onset).max() <= tol_onset
+    if rate <= 200:
+        assert np.abs(onset).max() <= 1.0 / rate  # within one sample
+    # no residual bias of the amplitude; the peak is low on average (the rounded corner)
+    assert abs(amp.mean()) < 0.003 and -0.045 < pv.mean() < 0.005
+
+
+def test_issue_targets_at_200_hz_and_20_um():
+    amp, pv, onset = hand_errors(200, seeds=range(8))
+    assert np.abs(amp).max() <= 0.02
+    assert np.abs(pv).max() <= 0.04
+    assert np.abs(onset).max() <= 0.005
+
+
+@pytest.mark.parametrize(("noise", "tol_pv"), [(10e-6, 0.04), (50e-6, 0.05)])
+def test_other_noise_levels_at_200_hz(noise, tol_pv):
+    amp, pv, onset = hand_errors(200, noise=noise)
+    assert np.abs(amp).max() <= 0.01
+    assert np.abs(pv).max() <= tol_pv
+    assert np.abs(onset).max() <= 0.0075
+
+
+@pytest.mark.parametrize("rate", [200, 1000])
+def test_two_dimensional_movements_in_random_directions(rate):
+    rng = np.random.default_rng(7)
+    angles = rng.uniform(0, 2 * np.pi, len(HAND))
+    directions = np.column_stack([np.cos(angles), np.sin(angles)])
+    rec, truth = chained_recording(HAND, rate=rate, noise=20e-6, seed=3, directions=directions)
+    table = segment(rec)
+    truth["amplitude"] = truth.amplitude.abs()
+    amp, pv, onset = errors(table, truth)
+    tol_amp, tol_pv, tol_onset = HAND_TOLERANCE[rate]
+    assert np.abs(amp).max() <= tol_amp and np.abs(pv).max() <= tol_pv
+    assert np.abs(onset).max() <= tol_onset
+    ends = table[["end_x", "end_y"]].to_numpy() - table[["start_x", "start_y"]].to_numpy()
+    cos = np.sum(ends * directions, axis=1) / np.linalg.norm(ends, axis=1)
+    assert (cos > 0.999).all()
+
+
+def test_random_movements_of_both_laws():
+    # Hill's law creeps at 5-10 mm/s (below the hand termination threshold, 0.01 m/s) for
+    # 0.2-1 s after small pulses (< 0.07 m) or back after large ones (> 0.1 m): the model's
+    # T_t at 0.005 m/s is then a different event; those are left out here
+    rng = np.random.default_rng(11)
+    moves = [(PulseStep(rng.uniform(0.065, 0.115), rng.uniform(0.09, 0.11), 0.02), POWER,
+              THRESHOLD) if k % 2 else (PulseStep(rng.uniform(0.07, 0.1), rng.uniform(0.09, 0.11),
+                                                  0.02), HILL, THRESHOLD) for k in range(10)]
+    # reached: 4.05% at 200 Hz (the smallest, V_m 0.15 m/s), 3.1% at 500 Hz (noise: the
+    # velocity noise left at the 80 Hz cutoff is 3 mm/s)
+    for rate, (tol_amp, tol_pv, tol_onset) in ((200, (0.01, 0.041, 0.005)),
+                                               (500, (0.01, 0.032, 0.0035))):
+        amp, pv, onset = hand_errors(rate, seeds=[5], movements=moves, rest=0.3)
+        assert np.abs(amp).max() <= tol_amp
+        assert np.abs(pv).max() <= tol_pv
+        assert np.abs(onset).max() <= tol_onset
+
+
+# --- eye: the same model in deg, 3.3 times faster (saccades of 3-13 deg lasting 45-60 ms) ---
+
+ALPHA, BETA = 320.0, 0.3  # deg per m, and the time scale
+#: the truth at the eye termination threshold (30 deg/s), where the measured saccade ends
+EYE = [(*scaled_model(PulseStep(xp, 0.1, 0.02), plant, THRESHOLD, ALPHA, BETA)[:2], 30.0)
+       for xp, plant in ((0.06, POWER), (0.08, POWER), (0.1, POWER), (0.115, POWER),
+                         (0.07, HILL), (0.09, HILL))]
+#: reached at 0.02 deg noise over 3 seeds: amplitude, peak velocity (the model's corner at
+#: t = d is sharp on a 50 ms saccade: sampling alone misses ~8% of it at 200 Hz), onset (s)
+EYE_TOLERANCE = {200: (0.025, 0.11, 0.0055), 500: (0.03, 0.07, 0.005),
+                 1000: (0.02, 0.045, 0.0055)}
+
+
+def test_scaled_model_is_the_rescaled_movement():
+    cmd, plant, thr = scaled_model(PulseStep(0.1, 0.1, 0.02), POWER, THRESHOLD, ALPHA, BETA)
+    paper, eye = simulate(PulseStep(0.1, 0.1, 0.02), POWER), simulate(cmd, plant, threshold=thr)
+    assert eye.peak_velocity == pytest.approx(paper.peak_velocity * ALPHA / BETA, rel=1e-6)
+    assert eye.termination_time == pytest.approx(paper.termination_time * BETA, rel=1e-6)
+    assert eye.termination_position == pytest.approx(paper.termination_position * ALPHA,
+                                                     rel=1e-6)
+
+
+@pytest.mark.parametrize("rate", [200, 500, 1000])
+def test_eye_movements(rate):
+    parts = [errors(segment(rec), truth) for rec, truth in (
+        chained_recording(EYE, rate=rate, noise=0.02, seed=s, rest=0.2, unit="deg")
+        for s in range(3))]
+    amp, pv, onset = (np.concatenate(p) for p in zip(*parts, strict=True))
+    tol_amp, tol_pv, tol_onset = EYE_TOLERANCE[rate]
+    assert np.abs(amp).max() <= tol_amp
+    assert np.abs(pv).max() <= tol_pv
+    # the eye start is the 30 deg/s crossing (as trackers mark it), 2-3 ms after the command
+    assert np.abs(onset).max() <= tol_onset and onset.mean() > 0
+
+
+# --- shared definitions: a measured row means what a simulated row means ---
+
+@pytest.mark.parametrize("xp", [0.08, 0.1, 0.2, 0.3])
+def test_measured_row_equals_simulated_row(xp):
+    """Segmented with the model's own threshold, a sampled model movement gives the model's
+    duration (from the start), amplitude, peak velocity and reversals (0, 1 and 2 here)."""
+    cmd = PulseStep(xp, 0.1, 0.02)
+    mv = simulate(cmd, POWER)
+    rec, truth = chained_recording([(cmd, POWER, THRESHOLD)], rate=1000, noise=1e-6, rest=1.0)
+    options = SegmentOptions.for_unit("m", termination_threshold=THRESHOLD,
+                                      start_threshold=THRESHOLD, onset_threshold=0.02,
+                                      min_still=0.2)
+    table = segment(rec, options)
+    assert len(table) == 1
+    row = table.iloc[0]
+    assert row.reversals == mv.reversals
+    # after two reversals the speed crosses the threshold at 0.5 mm/s^2: 0.1 mm/s of noise
+    # moves the crossing by ~20 ms
+    tol = 0.003 if mv.reversals < 2 else 0.03
+    assert row.duration == pytest.approx(mv.duration, abs=tol)
+    assert row.onset_time + row.duration == pytest.approx(truth.termination_time[0], abs=tol)
+    assert row.amplitude == pytest.approx(mv.amplitude, rel=0.01, abs=2e-4)
+    assert row.peak_velocity == pytest.approx(mv.peak_velocity, rel=0.015)
+    assert row.time_to_peak == pytest.approx(mv.peak_time, abs=0.003)
+    assert row.pso_end_time == row.termination_time and not row.artefact
