@@ -127,3 +127,17 @@ def test_simulate_plot_draws_a_ramp_movement(tmp_path):
     out = tmp_path / "ramp.svg"
     assert main(["simulate", "--command", "ramp", "--plot", str(out)]) == 0
     assert out.stat().st_size > 1000
+
+
+@pytest.mark.parametrize("value, n", [("-0.02:0.02:3", 3), ("-0.02,0.03", 2), ("-1e-2", 1)])
+def test_negative_ranges_and_lists_are_values_not_flags(tmp_path, capsys, value, n):
+    out = tmp_path / "s.csv"
+    assert main(["sweep", "--step-amplitude", value, "--out", str(out), "--quiet"]) == 0
+    assert f"{n} movement" in capsys.readouterr().out
+    table = pd.read_csv(out)
+    assert len(table) == n and table["step_amplitude"].iloc[0] < 0
+
+
+def test_a_negative_looking_word_is_still_a_missing_value(capsys):
+    assert main(["simulate", "--step-amplitude", "-x"]) == 2
+    assert "--step-amplitude" in capsys.readouterr().err

@@ -19,7 +19,7 @@ def run(tmp_path_factory):
     out = tmp_path_factory.mktemp("sens") / "out"
     stdout, stderr = io.StringIO(), io.StringIO()
     with contextlib.redirect_stdout(stdout), contextlib.redirect_stderr(stderr):
-        code = main(["sensitivity", *SMALL, "--out", str(out)])
+        code = main(["sensitivity", *SMALL, "--out", str(out), "--progress"])
     return code, out, stdout.getvalue(), stderr.getvalue()
 
 
@@ -42,10 +42,11 @@ def test_small_run_writes_every_file(run):
     assert 0 <= summary["fraction_unfittable"]["fittable"] <= 1
     assert set(summary["ranking"]) == {*sobol["output"]}
     assert summary["files"] == list(FILES)
-    # the text report: ranges with units, the ranking; the progress bar on stderr
+    # the text report: ranges with units, the ranking; progress lines on stderr (--progress:
+    # stderr is not a terminal here)
     assert "m 0.5-2 kg" in stdout and "k 30-120 N/m" in stdout and "p 0.1-0.4," in stdout
     assert "parameters by total Sobol index S_T" in stdout and "fittable [1]" in stdout
-    assert "movements" in stderr and "[" in stderr
+    assert "movements" in stderr and "\r" not in stderr
 
 
 def test_json_format_fixed_parameter_and_no_oat(tmp_path, capsys):

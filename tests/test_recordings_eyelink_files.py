@@ -90,7 +90,7 @@ def test_tracker_saccades_respect_the_eye_and_flag_blinks(tmp_path, capsys):
     assert main(["segment", str(path), "--eye", "right", "--pixels-per-degree", "30",
                  "--out", str(tmp_path / "seg.csv"), "--tracker-saccades", str(tracker)]) == 0
     assert pd.read_csv(tracker)["eye"].tolist() == ["right"]
-    assert "1 saccades, 1 flagged" in capsys.readouterr().out
+    assert "1 saccade, 1 flagged" in capsys.readouterr().out
 
 
 def test_placeholder_amplitude_is_not_a_movement():

@@ -31,4 +31,42 @@ __all__ = [
     "RapidmoveError",
     "ParameterError",
     "DataError",
+    # loaded on first use (they import pandas, scipy or numba):
+    "sample_movement",
+    "run_movements",
+    "read_recording",
+    "segment",
+    "SegmentOptions",
+    "fit_plant",
+    "fit_pooled",
+    "fit_kinematic",
+    "inverse_command",
 ]
+
+#: Public names whose modules import heavy dependencies: imported when first used, so that
+#: ``import rapidmove`` stays fast.
+_LAZY = {
+    "sample_movement": "rapidmove.solver.sampling",
+    "run_movements": "rapidmove.batch.engine",
+    "read_recording": "rapidmove.recordings",
+    "segment": "rapidmove.recordings",
+    "SegmentOptions": "rapidmove.recordings",
+    "fit_plant": "rapidmove.inference",
+    "fit_pooled": "rapidmove.inference",
+    "fit_kinematic": "rapidmove.inference",
+    "inverse_command": "rapidmove.inference",
+}
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        import importlib
+
+        value = getattr(importlib.import_module(_LAZY[name]), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'rapidmove' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))

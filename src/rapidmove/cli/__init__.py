@@ -61,14 +61,17 @@ def _sigterm_raises():
         signal.signal(signal.SIGTERM, previous)
 
 
+_NUMBER = r"(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|inf|infinity|nan"
+_NEGATIVE_VALUE = re.compile(rf"^-(?:{_NUMBER})(?:[:,]\s*[-+]?(?:{_NUMBER}))*$", re.IGNORECASE)
+
+
 class _Parser(argparse.ArgumentParser):
     def __init__(self, *args, **kwargs):
         super().__init__(*args, **kwargs)
-        # A negative number in any float spelling (-1e-3, -inf) is a value, not a flag
-        # (argparse's own pattern knows only -1 and -0.5).
-        self._negative_number_matcher = re.compile(
-            r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|infinity|nan)$", re.IGNORECASE
-        )
+        # A negative number in any float spelling (-1e-3, -inf), and a range or list that
+        # starts with one (-0.02:0.12:100, -0.1,0.1), is a value, not a flag (argparse's own
+        # pattern knows only -1 and -0.5).
+        self._negative_number_matcher = _NEGATIVE_VALUE
 
     def _subparser(self, name):
         """The parser of command ``name`` (argparse keeps it in its subparsers action)."""

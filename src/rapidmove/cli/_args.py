@@ -165,3 +165,12 @@ def add_solver_flags(parser):
         help=f"longest movement time simulated, s (default {DEFAULT_HORIZON:g})",
     )
     return group
+
+
+def add_engine_flags(parser):
+    """``--engine`` and ``--jobs`` of the commands that simulate many movements."""
+    parser.add_argument("--engine", choices=("batch", "reference"), default="batch",
+                        help="batch: the compiled kernel in parallel (default); reference: the "
+                        "same kernel in plain Python, one movement at a time (slow)")
+    parser.add_argument("--jobs", type=int, default=None,
+                        help="threads of the batch engine (default: all cores)")

@@ -8,6 +8,8 @@ whether the slopes differ (:func:`rapidmove.analysis.groups.fit_groups`).
 import json
 import sys
 
+from .._text import count
+
 
 def add_arguments(parser):
     parser.add_argument("table", metavar="FILE", help="movement table (.csv or .parquet)")
@@ -24,7 +26,8 @@ def add_arguments(parser):
                         "fixed parameters (and plant parameters) that vary in the table")
     parser.add_argument("--max-reversals", type=int, default=None, metavar="N",
                         help="use only movements with at most N reversals")
-    parser.add_argument("--format", choices=("text", "json"), default="text")
+    parser.add_argument("--format", choices=("text", "json"), default="text",
+                        help="text for people (default) or json for programs")
 
 
 def run(args):
@@ -62,11 +65,11 @@ def run(args):
     unit_text = ", ".join(f"{c} {units[c]}" for c in ("amplitude", *RELATIONS) if c in units)
     out.write(f"units: {unit_text or 'unknown (the table has no units sidecar)'}\n")
     if by is None:
-        out.write(f"{result['n']} movements (terminated, non-zero amplitude)\n")
+        out.write(f"{count(result['n'], 'movement')} (terminated, non-zero amplitude)\n")
         _write_forms(out, result, units)
         return 0
-    out.write(f"{result['n']} movements (terminated, non-zero amplitude) in {len(result['groups'])} "
-              f"groups by {', '.join(result['by'])}\n")
+    out.write(f"{count(result['n'], 'movement')} (terminated, non-zero amplitude) in "
+              f"{count(len(result['groups']), 'group')} by {', '.join(result['by'])}\n")
     for group in result["groups"]:
         out.write(f"\n== {_key_text(group['key'])} (n = {group['n']})"
                   + (f": {group['message']}\n" if group["fits"] is None else "\n"))
@@ -163,7 +166,7 @@ def _run_paper(args):
         return 0
     lin, log = fits["linear"], fits["logarithmic"]
     sys.stdout.write(
-        f"{fits['n']} movements (terminated, non-zero amplitude)\n"
+        f"{count(fits['n'], 'movement')} (terminated, non-zero amplitude)\n"
         f"linear:      peak_velocity = {lin['slope']:.6g} (+/- {lin['slope_stderr']:.2g}) * "
         f"|amplitude| + {lin['intercept']:.6g} (+/- {lin['intercept_stderr']:.2g});  "
         f"R^2 = {lin['r2']:.5f}\n"

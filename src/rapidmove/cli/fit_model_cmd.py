@@ -9,6 +9,8 @@ A thin layer over :func:`rapidmove.workflows.fit_model.fit_model_to_folder`. Wit
 import sys
 import time
 
+from .._text import count
+from ._progress import add_progress_flags
 from ._recording_args import SEGMENT_FLAGS, add_reading_flags, add_segment_flags, read_items
 
 #: The one-line help of the command (for the registry in ``rapidmove.cli``).
@@ -38,7 +40,7 @@ def add_arguments(parser):
     parser.add_argument("--out", required=True, metavar="DIR", help="output folder")
     parser.add_argument("--jobs", type=int, default=None,
                         help="worker processes (default: all cores)")
-    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_progress_flags(parser)
     add_reading_flags(parser)
     add_segment_flags(parser, "segmentation without --movements (as for rapidmove segment; "
                       "defaults by position unit: deg = eye, m/cm/mm = hand)")
@@ -61,7 +63,7 @@ def run(args):
     from ..inference.compare import MODELS
     from . import UsageError
     from ._outdir import check_jobs, check_output_folder
-    from ._progress import ProgressBar
+    from ._progress import progress_bar
     from ._recording_args import segment_options
 
     check_jobs(args.jobs)  # every flag is checked before anything is written or fitted
@@ -89,8 +91,8 @@ def run(args):
         options = segment_options(args, rec.position_unit)
     from ..workflows.fit_model import fit_model_to_folder
 
-    progress = None if args.quiet else ProgressBar("movements", min_total=1)
-    pooled_progress = None if args.quiet else ProgressBar("pooled starts", min_total=1)
+    progress = progress_bar(args, "movements", min_total=1)
+    pooled_progress = progress_bar(args, "pooled starts", min_total=1)
     start = time.perf_counter()
     result = fit_model_to_folder(out, rec, movements, models=args.model, pooled=args.pooled,
                                  segment_options=options, profile=args.profile, jobs=args.jobs,
@@ -99,10 +101,11 @@ def run(args):
     wall = time.perf_counter() - start
     s = result.summary
     unit = rec.position_unit or "unit"
-    lines = [f"{s['source']}: {s['movements']} movements, {s['fitted']} fitted "
+    lines = [f"{s['source']}: {count(s['movements'], 'movement')}, {s['fitted']} fitted "
              f"({sum(s['skipped'].values())} skipped) in {wall:.1f} s"]
     comp = s["comparison"]
-    lines.append(f"AICc over {comp['movements_compared']} movements with every model fitted:")
+    lines.append(f"AICc over {count(comp['movements_compared'], 'movement')} with every model "
+                 "fitted:")
     for model in (m for m in MODELS if m in comp["models"]):
         c = comp["models"][model]
         lines.append(f"  {model:16s} wins {c['wins']:4d} ({_g(c['win_fraction'], '.0%')}), "

@@ -1,6 +1,7 @@
 """``rapidmove map``: where in command space the main-sequence relations hold."""
 
-from ._args import add_solver_flags
+from ._args import add_engine_flags, add_solver_flags
+from ._progress import add_progress_flags
 
 #: Cell axes (the family's fixed parameters, x axis first) and the swept values, per family.
 FAMILY_DEFAULTS = {
@@ -60,9 +61,8 @@ def add_arguments(parser):
                         help="also compare the competing forms in each cell (AICc); slower")
     add_solver_flags(parser)
     parser.add_argument("--out", required=True, metavar="DIR", help="output folder")
-    parser.add_argument("--engine", choices=("batch", "reference"), default="batch")
-    parser.add_argument("--jobs", type=int, default=None)
-    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_engine_flags(parser)
+    add_progress_flags(parser)
 
 
 def run(args):
@@ -75,7 +75,7 @@ def run(args):
     from ..model.parameters import PARAMETERS
     from . import UsageError
     from ._outdir import check_jobs, check_output_folder
-    from ._progress import ProgressBar
+    from ._progress import progress_bar
 
     check_jobs(args.jobs)  # every flag is checked before anything is written
     criteria = MapCriteria(args.min_movements, args.min_amplitude_ratio, args.min_r2)
@@ -93,7 +93,7 @@ def run(args):
     threshold = given.pop("threshold", PARAMETERS["threshold"].default)
     plant = Plant(**given, damping_law=law)
     common = {"engine": args.engine, "jobs": args.jobs, "rtol": args.rtol, "horizon": args.horizon,
-              "progress": None if args.quiet else ProgressBar()}
+              "progress": progress_bar(args)}
     names = FAMILY_DEFAULTS[args.family]
     wrong = [n for n in ("pulse_duration", "step_amplitude", "pulse_amplitude", "pulse_ratio")
              if getattr(args, n) is not None and (args.dimensionless or n not in names)]

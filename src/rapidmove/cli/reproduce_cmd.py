@@ -1,23 +1,25 @@
 """``rapidmove reproduce``: the paper end to end, into one folder."""
 
+from ._args import add_engine_flags
+from ._progress import add_progress_flags
+
 
 def add_arguments(parser):
     parser.add_argument("--out", default="rapidmove-reproduction", metavar="DIR",
                         help="output folder (default rapidmove-reproduction)")
-    parser.add_argument("--engine", choices=("batch", "reference"), default="batch")
-    parser.add_argument("--jobs", type=int, default=None)
-    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_engine_flags(parser)
+    add_progress_flags(parser)
 
 
 def run(args):
     from ..workflows.reproduce import reproduce
     from ._outdir import check_jobs, check_output_folder
-    from ._progress import ProgressBar
+    from ._progress import progress_bar
 
     check_jobs(args.jobs)  # every flag is checked before anything is written
     out = check_output_folder("--out", args.out)
     result = reproduce(out, engine=args.engine, jobs=args.jobs,
-                       progress=None if args.quiet else ProgressBar("map movements"))
+                       progress=progress_bar(args, "map movements"))
     amp = result["amplitude_fits"]
     print(f"Figures 2-5, tables and report written to {out}/ in {result['seconds']:.1f} s")
     print(f"pulse amplitude varied: linear R^2 = {amp['linear']['r2']:.5f}, "

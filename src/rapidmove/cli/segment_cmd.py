@@ -7,6 +7,7 @@ The table (.csv or .parquet) has one row per movement and the columns ``fit`` an
 import sys
 from pathlib import Path
 
+from .._text import count
 from ._recording_args import add_reading_flags, add_segment_flags, read_items, segment_options
 
 
@@ -103,9 +104,9 @@ def _segment_and_write(args, items, options, out, tracker, bids):
         eye = f" ({extra['eye']} eye)" if "eye" in extra else ""
         notes = "".join(f"; {n}" for n in one.notes)
         lines.append(
-            f"{info['source']}{eye}: {info['samples']} samples at "
+            f"{info['source']}{eye}: {count(info['samples'], 'sample')} at "
             f"{info['sample_rate_hz']:.4g} Hz (from the {info['sample_rate_source']}), "
-            f"{info['invalid_samples']} invalid, {info['runs']} runs between gaps "
+            f"{info['invalid_samples']} invalid, {count(info['runs'], 'run')} between gaps "
             f"(never bridged){notes}\n")
     unit = items[0][1].position_unit or "unit"
     ok = int(table["terminated"].sum())
@@ -114,11 +115,11 @@ def _segment_and_write(args, items, options, out, tracker, bids):
     extra_files = "".join(f", {p}" for p in (tracker, bids) if p is not None)
     flagged = ""
     if saccades is not None:
-        flagged = (f"; tracker: {len(saccades)} saccades, {int(saccades['artefact'].sum())} "
+        flagged = (f"; tracker: {count(len(saccades), 'saccade')}, {int(saccades['artefact'].sum())} "
                    "flagged as blink pseudo-saccades or placeholders")
     sys.stdout.write(
         "".join(lines)
-        + f"{len(table)} movements ({ok} terminated{ended}, {len(table) - ok} cut by a gap or "
+        + f"{count(len(table), 'movement')} ({ok} terminated{ended}, {len(table) - ok} cut by a gap or "
         f"flagged) -> {out}"
         f"{extra_files}{flagged}\n"
         f"units: amplitude {unit}, peak_velocity {unit}/s, times s (also in "

@@ -1,6 +1,7 @@
 """``rapidmove sensitivity``: Sobol and one-at-a-time sensitivity of the main-sequence fits."""
 
-from ._args import add_solver_flags
+from ._args import add_engine_flags, add_solver_flags
+from ._progress import add_progress_flags
 
 
 def add_arguments(parser):
@@ -44,9 +45,8 @@ def add_arguments(parser):
     parser.add_argument("--format", choices=("text", "json"), default="text",
                         help="what is printed: a short ranking (text) or the summary (json)")
     add_solver_flags(parser)
-    parser.add_argument("--engine", choices=("batch", "reference"), default="batch")
-    parser.add_argument("--jobs", type=int, default=None)
-    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_engine_flags(parser)
+    add_progress_flags(parser)
 
 
 def parse_range(name, text):
@@ -114,7 +114,7 @@ def run(args):
     from ..errors import ParameterError
     from ..workflows.sensitivity import sensitivity_to_folder
     from ._outdir import check_jobs, check_output_folder
-    from ._progress import ProgressBar
+    from ._progress import progress_bar
 
     check_jobs(args.jobs)  # every flag is checked before anything is written
     out = check_output_folder("--out", args.out)
@@ -129,6 +129,6 @@ def run(args):
                                     pulse_amplitudes=amplitudes, scale=args.scale, oat=args.oat,
                                     engine=args.engine, jobs=args.jobs, rtol=args.rtol,
                                     horizon=args.horizon,
-                                    progress=None if args.quiet else ProgressBar())
+                                    progress=progress_bar(args))
     print(json.dumps(summary, indent=2) if args.format == "json" else _text(summary, out))
     return 0

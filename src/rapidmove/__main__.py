@@ -1,0 +1,8 @@
+"""``python -m rapidmove``: the same command line as ``rapidmove``."""
+
+import sys
+
+from .cli import main
+
+if __name__ == "__main__":
+    sys.exit(main())
