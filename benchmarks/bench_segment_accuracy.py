@@ -76,7 +76,8 @@ def score(cases, tables):
     """Per rate: movements found / true, and the errors of the matched ones."""
     rows = {}
     for (rate, _, truth), tab in zip(cases, tables, strict=True):
-        r = rows.setdefault(rate, {"found": 0, "true": 0, "amp": [], "pv": [], "onset": []})
+        r = rows.setdefault(rate, {"found": 0, "true": 0, "amp": [], "pv": [], "onset": [],
+                                   "samples": []})
         on = np.asarray(tab["onset_time"])
         r["found"] += on.size
         r["true"] += len(truth)
@@ -89,12 +90,13 @@ def score(cases, tables):
             r["amp"].append(tab["amplitude"][k] / row.amplitude - 1)
             r["pv"].append(tab["peak_velocity"][k] / row.peak_velocity - 1)
             r["onset"].append(on[k] - row.onset_time)
+            r["samples"].append((on[k] - row.onset_time) * rate)
     return rows
 
 
-def stats(values, scale=100.0):
+def stats(values, scale=100.0, digits=1):
     v = np.asarray(values) * scale
-    return f"{v.mean():+.1f} / {np.abs(v).max():.1f}" if v.size else "-"
+    return f"{v.mean():+.{digits}f} / {np.abs(v).max():.{digits}f}" if v.size else "-"
 
 
 def main(argv=None):
@@ -120,13 +122,15 @@ def main(argv=None):
     shown = noise * 1e6 if args.kind == "hand" else noise
     print(f"{args.kind}, noise {shown:g} {unit}, {args.seeds} seeds x 6 movements per rate; "
           "mean / worst |error|")
-    print("\n| rate | version | found / true | amplitude % | peak velocity % | onset ms |")
-    print("|---:|---|---:|---:|---:|---:|")
+    print("\n| rate | version | found / true | amplitude % | peak velocity % | onset ms | "
+          "onset samples |")
+    print("|---:|---|---:|---:|---:|---:|---:|")
     for rate in RATES:
         for name, res in results.items():
             r = res[rate]
             print(f"| {rate} Hz | {name} | {r['found']} / {r['true']} | {stats(r['amp'])} | "
-                  f"{stats(r['pv'])} | {stats(r['onset'], 1000.0)} |")
+                  f"{stats(r['pv'])} | {stats(r['onset'], 1000.0)} | "
+                  f"{stats(r['samples'], 1.0, 2)} |")
     return 0
 
 

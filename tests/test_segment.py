@@ -205,6 +205,36 @@ def test_new_options_validate():
     assert eye.pso and not eye.extrapolate_onset and eye.max_velocity == 1000
     assert not hand.pso and hand.extrapolate_onset and hand.start_threshold == pytest.approx(10)
     assert hand.noise_budget == pytest.approx(3.0) and hand.max_velocity is None
+    # the start and peak fits are for hand data (the model's step in force); eye data keep the
+    # 30 deg/s crossing and the sampled peak that trackers and coders use
+    assert hand.fit_onset and hand.peak_window == pytest.approx(0.09)
+    assert not eye.fit_onset and eye.peak_window is None
+    with pytest.raises(ParameterError, match="peak_window: got 0"):
+        SegmentOptions.for_unit("m", peak_window=0)
+    with pytest.raises(ParameterError, match="fit_onset: got 'yes'"):
+        SegmentOptions.for_unit("m", fit_onset="yes")
+
+
+def test_without_the_fits_the_sampled_peak_and_extrapolated_start_are_kept():
+    """The fits change the measure, not the detection: with them off, the peak is the largest
+    sampled speed and the start the chord extrapolation."""
+    from rapidmove.recordings.segment import velocity_for
+    from rapidmove.recordings.synthetic import chained_recording
+    from rapidmove.recordings.velocity import tangential_speed
+
+    cmd = rapidmove.PulseStep(0.08, 0.1, 0.02)
+    rec, truth = chained_recording([(cmd, rapidmove.Plant(), 0.005)] * 2, rate=500, noise=20e-6, seed=1)
+    plain = SegmentOptions.for_unit("m").with_(fit_onset=False, peak_window=None)
+    old, new = segment(rec, plain), segment(rec, SegmentOptions.for_unit("m"))
+    speed = tangential_speed(velocity_for(rec, plain)[0])
+    assert old.peak_velocity.tolist() == pytest.approx(
+        [speed[(rec.t >= a) & (rec.t <= b)].max() for a, b in zip(
+            old.onset_time, old.termination_time, strict=True)])
+    assert len(old) == len(new) == 2
+    assert (old.termination_time == new.termination_time).all()
+    # the fits are closer to the truth
+    assert (np.abs(new.onset_time - truth.onset_time) <= 0.002).all()
+    assert (np.abs(new.peak_velocity / truth.peak_velocity - 1) <= 0.01).all()
 
 
 def test_old_savgol_path_still_available():

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from rapidmove import Plant, PulseStep, simulate
-from rapidmove.recordings import SegmentOptions, segment
+from rapidmove.recordings import Recording, SegmentOptions, segment
 from rapidmove.recordings.synthetic import chained_recording, scaled_model
 
 POWER = Plant(mass=1, damping=4, stiffness=60, exponent=0.2)  # the paper's plant
@@ -22,9 +22,11 @@ HAND = [(PulseStep(xp, 0.1, 0.02), POWER, THRESHOLD) for xp in (0.06, 0.08, 0.1,
     (PulseStep(xp, 0.1, 0.02), HILL, THRESHOLD) for xp in (0.07, 0.09)]
 
 #: Worst |relative error| of amplitude and peak velocity, worst |onset error| (s), reached at
-#: 20 um noise over 4 seeds of the 6 HAND movements, per sampling rate (Hz).
-HAND_TOLERANCE = {100: (0.01, 0.05, 0.01), 200: (0.01, 0.04, 0.005),
-                  500: (0.01, 0.022, 0.0035), 1000: (0.012, 0.023, 0.0025)}
+#: 20 um noise over 4 seeds of the 6 HAND movements, per sampling rate (Hz); reached: amplitude
+#: 0.66-0.79%, peak 1.9 / 0.9 / 0.8 / 0.4%, onset 3.5 / 3.0 / 1.8 / 1.8 ms (0.35, 0.60, 0.91
+#: and 1.82 samples: at 1000 Hz the noise allows little better, see README).
+HAND_TOLERANCE = {100: (0.01, 0.025, 0.004), 200: (0.01, 0.015, 0.0035),
+                  500: (0.01, 0.01, 0.002), 1000: (0.01, 0.01, 0.002)}
 
 
 def errors(table, truth):
@@ -50,25 +52,32 @@ def test_hand_movements_at_each_sampling_rate(rate):
     assert np.abs(amp).max() <= tol_amp
     assert np.abs(pv).max() <= tol_pv
     assert np.abs(onset).max() <= tol_onset
-    if rate <= 200:
+    if rate <= 500:
         assert np.abs(onset).max() <= 1.0 / rate  # within one sample
-    # no residual bias of the amplitude; the peak is low on average (the rounded corner)
-    assert abs(amp.mean()) < 0.003 and -0.045 < pv.mean() < 0.005
+    if rate >= 500:
+        assert np.abs(pv).max() <= 0.02  # the issue's target
+    # no residual bias: amplitude (the end at 0.01 m/s, the truth's at 0.005 m/s, -0.2%), peak
+    # (the fit of the corner), onset (-0.1 to -0.7 ms: the paper's v^0.2 damping makes the
+    # first 0.5 ms faster than any smooth fit of the rise)
+    assert -0.003 < amp.mean() < 0.0 and abs(pv.mean()) < 0.003
+    assert -0.0008 < onset.mean() < 0.0
 
 
 def test_issue_targets_at_200_hz_and_20_um():
     amp, pv, onset = hand_errors(200, seeds=range(8))
     assert np.abs(amp).max() <= 0.02
-    assert np.abs(pv).max() <= 0.04
-    assert np.abs(onset).max() <= 0.005
+    assert np.abs(pv).max() <= 0.04 and np.abs(pv).max() <= 0.015  # reached: 1.3%
+    assert np.abs(onset).max() <= 0.005 and np.abs(onset).max() <= 0.0035  # reached: 3.0 ms
 
 
-@pytest.mark.parametrize(("noise", "tol_pv"), [(10e-6, 0.04), (50e-6, 0.05)])
-def test_other_noise_levels_at_200_hz(noise, tol_pv):
+@pytest.mark.parametrize(("noise", "tol_pv", "tol_onset"), [(10e-6, 0.006, 0.0025),
+                                                           (50e-6, 0.032, 0.006)])
+def test_other_noise_levels_at_200_hz(noise, tol_pv, tol_onset):
+    # reached: peak 0.46% / 3.1%, onset 2.4 / 5.7 ms (at 50 um a little over one sample)
     amp, pv, onset = hand_errors(200, noise=noise)
     assert np.abs(amp).max() <= 0.01
     assert np.abs(pv).max() <= tol_pv
-    assert np.abs(onset).max() <= 0.0075
+    assert np.abs(onset).max() <= tol_onset
 
 
 @pytest.mark.parametrize("rate", [200, 1000])
@@ -88,22 +97,50 @@ def test_two_dimensional_movements_in_random_directions(rate):
     assert (cos > 0.999).all()
 
 
-def test_random_movements_of_both_laws():
+def random_movements(n=10, seed=11):
     # Hill's law creeps at 5-10 mm/s (below the hand termination threshold, 0.01 m/s) for
     # 0.2-1 s after small pulses (< 0.07 m) or back after large ones (> 0.1 m): the model's
     # T_t at 0.005 m/s is then a different event; those are left out here
-    rng = np.random.default_rng(11)
-    moves = [(PulseStep(rng.uniform(0.065, 0.115), rng.uniform(0.09, 0.11), 0.02), POWER,
-              THRESHOLD) if k % 2 else (PulseStep(rng.uniform(0.07, 0.1), rng.uniform(0.09, 0.11),
-                                                  0.02), HILL, THRESHOLD) for k in range(10)]
-    # reached: 4.05% at 200 Hz (the smallest, V_m 0.15 m/s), 3.1% at 500 Hz (noise: the
-    # velocity noise left at the 80 Hz cutoff is 3 mm/s)
-    for rate, (tol_amp, tol_pv, tol_onset) in ((200, (0.01, 0.041, 0.005)),
-                                               (500, (0.01, 0.032, 0.0035))):
-        amp, pv, onset = hand_errors(rate, seeds=[5], movements=moves, rest=0.3)
-        assert np.abs(amp).max() <= tol_amp
-        assert np.abs(pv).max() <= tol_pv
-        assert np.abs(onset).max() <= tol_onset
+    rng = np.random.default_rng(seed)
+    return [(PulseStep(rng.uniform(0.065, 0.115), rng.uniform(0.09, 0.11), 0.02), POWER,
+             THRESHOLD) if k % 2 else (PulseStep(rng.uniform(0.07, 0.1), rng.uniform(0.09, 0.11),
+                                                 0.02), HILL, THRESHOLD) for k in range(n)]
+
+
+@pytest.mark.parametrize(("rate", "tol_pv", "tol_onset"), [
+    (100, 0.012, 0.003), (200, 0.013, 0.0035), (500, 0.01, 0.0022), (1000, 0.008, 0.0015)])
+def test_random_movements_of_both_laws(rate, tol_pv, tol_onset):
+    # reached: peak 0.95 / 1.1 / 0.7 / 0.55%, onset 2.3 / 3.1 / 2.07 / 1.3 ms (0.23, 0.61, 1.03
+    # and 1.3 samples)
+    amp, pv, onset = hand_errors(rate, seeds=[5], movements=random_movements(), rest=0.3)
+    assert np.abs(amp).max() <= 0.006
+    assert np.abs(pv).max() <= tol_pv
+    assert np.abs(onset).max() <= tol_onset
+
+
+@pytest.mark.parametrize("rate", [200, 1000])
+def test_smooth_peak_is_not_made_a_corner(rate):
+    """Not the model: a minimum-jerk movement (no corner at its peak, 0.15-0.5 s). The fit of
+    the peak (a cubic each side of a possible corner) stays within 2.5% (reached: mean +0.2 to
+    +1.1%, worst 2.4%)."""
+    errs, starts = [], []
+    for seed in range(6):
+        rng = np.random.default_rng(seed)
+        for duration in (0.15, 0.2, 0.3, 0.5):
+            t = np.arange(0.0, 1.5, 1.0 / rate) + rng.uniform(0, 1.0 / rate)
+            s = np.clip((t - 0.4) / duration, 0.0, 1.0)
+            x = 0.03 * (10 * s**3 - 15 * s**4 + 6 * s**5) + rng.normal(0, 20e-6, t.size)
+            rec = Recording(t=t, position=x, valid=np.ones(t.size, bool), position_unit="m",
+                            source="min-jerk")
+            table = segment(rec)
+            assert len(table) == 1 and table.terminated.all()
+            errs.append(table.peak_velocity[0] / (1.875 * 0.03 / duration) - 1)
+            starts.append(table.onset_time[0] - 0.4)
+    errs = np.array(errs)
+    assert np.abs(errs).max() <= 0.025 and 0 < errs.mean() < 0.012
+    # its speed rises as t^2, not as the model's (t): the start comes late, by 6-24 ms (the
+    # chord extrapolation alone: 3-39 ms), the later the slower the movement
+    assert 0.003 < np.min(starts) and np.max(starts) < 0.025
 
 
 # --- eye: the same model in deg, 3.3 times faster (saccades of 3-13 deg lasting 45-60 ms) ---

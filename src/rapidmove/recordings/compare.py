@@ -59,7 +59,7 @@ def compare_movements(found, reference, *, tolerance: float = 0.008,
         ``reference_n``: reference movements >= min_amplitude; ``matched_fraction``: the share of
         them matched by a found onset within tolerance; ``median_onset_difference`` (s, found
         minus reference); ``median_relative_amplitude_difference``: median of
-        |A_found - A_ref| / A_ref over matched pairs whose found movement terminated;
+        ``|A_found - A_ref| / A_ref`` over matched pairs whose found movement terminated;
         ``peak_velocity_correlation``: Pearson r of the peak velocities of the matched pairs
         (all of them); ``found_n``: found movements >= min_amplitude; ``unmatched_fraction``:
         the share of those whose onset is within tolerance of no reference onset (any size).

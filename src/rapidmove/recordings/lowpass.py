@@ -23,6 +23,9 @@ at 60 Hz and 0.7% at 80 Hz, so the usual 6-20 Hz of hand kinematics would bias t
 4-15%. :data:`MAX_CUTOFF` = 80 Hz is the default bound; the eye defaults of
 :meth:`~rapidmove.recordings.SegmentOptions.for_unit` allow 250 Hz, since saccades are three to
 four times shorter than hand movements. The noise budget then lowers the cutoff on noisy data.
+For hand data the segmentation does not read the peak off this velocity: it fits the positions
+around it (``peak_window``, :mod:`~rapidmove.recordings.cut`), which removes both the rounding
+and the noise on the largest sample; the filtered speed still detects and ends the movements.
 """
 
 import math

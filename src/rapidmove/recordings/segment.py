@@ -6,13 +6,20 @@ The rule is the paper's termination rule made robust to noise, with hysteresis:
 - **start** (``onset_time``): walked back from the detection to where the speed was last below
   ``start_threshold`` (the crossing, interpolated); for hand data (``extrapolate_onset``) moved
   on to zero speed along the line through that crossing and the detection's, so the distance
-  covered while the speed rose is not lost;
+  covered while the speed rose is not lost, and then (``fit_onset``) refined by a least-squares
+  fit of the positions from 0.1 s before to 0.03 s after it: at rest (a slow drift allowed),
+  then leaving rest with zero velocity, the speed rising linearly at first and the acceleration
+  falling, as the model's does under a step in force;
 - **end** (the paper's rule): the speed falls below ``termination_threshold`` and then stays
   below it for ``min_still`` seconds. Dips shorter than that belong to the movement (they are
   where it reverses). For eye data (``pso``) the *saccade* ends at the first downward crossing
   after its peak (``termination_time``), where the post-saccadic oscillation begins; the end
   by the paper's rule is kept as ``pso_end_time``;
-- **amplitude** is start-to-end; a movement faster than ``max_velocity`` is an ``artefact``.
+- **amplitude** is start-to-end; a movement faster than ``max_velocity`` is an ``artefact``;
+- **peak velocity**: the largest sampled speed; for hand data (``peak_window``) the peak of a
+  least-squares fit of the positions within 0.09 s (at most 3/4 of the time to peak) of it, a
+  cubic on each side of a possible corner (the model's speed has one where the pulse ends, which
+  the low-pass and the sampling round off; a smooth peak is the case without a corner).
 
 Nothing is joined across a gap: a movement that runs into a blink, a missing sample or the end
 of the recording is kept with ``terminated`` False, and so is one already moving at the first
@@ -85,6 +92,9 @@ SEGMENT_COLUMNS = (
 #: threshold (standard deviation).
 NOISE_BUDGET = 1.0 / 3.0
 
+#: Half-width of the hand peak fit, s (``peak_window``).
+HAND_PEAK_WINDOW = 0.09
+
 _HAND_SCALE = {"m": 1.0, "cm": 100.0, "mm": 1000.0}
 
 
@@ -135,6 +145,14 @@ class SegmentOptions:
     max_velocity : float, optional
         A movement faster than this (unit/s, > 0) is an artefact (a blink, a tracker glitch):
         ``status`` "artefact", ``terminated`` False. None: no ceiling.
+    fit_onset : bool
+        With ``extrapolate_onset``: refine the start by a least-squares fit of the positions
+        around it (at rest, then leaving rest with the speed rising from zero and the
+        acceleration falling; :func:`~rapidmove.recordings.cut.cut_run`). Hand default True.
+    peak_window : float, optional
+        Measure the peak velocity by a fit of the positions within this many seconds of the
+        sampled peak (a cubic on each side of a corner, so a sharp peak as the model's is not
+        rounded off), s, > 0; None: the largest sampled speed. Hand default 0.05 s.
     """
 
     onset_threshold: float
@@ -152,13 +170,15 @@ class SegmentOptions:
     extrapolate_onset: bool = False
     pso: bool = False
     max_velocity: float | None = None
+    fit_onset: bool = False
+    peak_window: float | None = None
 
     def __post_init__(self):
         onset = check_real("onset_threshold", self.onset_threshold, low=0, low_open=True)
         term = check_real("termination_threshold", self.termination_threshold, low=0,
                           low_open=True, high=onset)
         check_choice("differentiator", self.differentiator, tuple(reversed(METHODS)))
-        for name in ("pso", "extrapolate_onset"):
+        for name in ("pso", "extrapolate_onset", "fit_onset"):
             if not isinstance(getattr(self, name), (bool, np.bool_)):
                 raise ParameterError(f"{name}: got {getattr(self, name)!r}; expected True or False")
         values = {
@@ -172,9 +192,10 @@ class SegmentOptions:
             "max_cutoff": check_real("max_cutoff", self.max_cutoff, low=0, low_open=True),
             "pso": bool(self.pso),
             "extrapolate_onset": bool(self.extrapolate_onset),
+            "fit_onset": bool(self.fit_onset),
         }
         for name, high in (("cutoff", None), ("start_threshold", onset), ("max_velocity", None),
-                           ("noise_budget", None)):
+                           ("noise_budget", None), ("peak_window", None)):
             value = getattr(self, name)
             if value is not None:
                 values[name] = check_real(name, value, low=0, low_open=True, high=high)
@@ -195,7 +216,8 @@ class SegmentOptions:
             s = _HAND_SCALE[unit]
             base = dict(onset_threshold=0.05 * s, termination_threshold=0.01 * s,
                         start_threshold=0.01 * s, min_still=0.05, min_duration=0.05,
-                        window=HAND_WINDOW, extrapolate_onset=True, noise_budget=0.003 * s)
+                        window=HAND_WINDOW, extrapolate_onset=True, noise_budget=0.003 * s,
+                        fit_onset=True, peak_window=HAND_PEAK_WINDOW)
         else:
             missing = [k for k in ("onset_threshold", "termination_threshold", "min_still")
                        if k not in overrides]
@@ -276,7 +298,8 @@ def segment(recording: Recording, options: SegmentOptions | None = None):
         One row per movement, columns :data:`SEGMENT_COLUMNS` then ``start_<c>``, ``end_<c>``:
 
         - ``onset_time`` (s, on the recording's clock): where the movement starts, the last
-          upward crossing of ``start_threshold`` before the speed exceeds ``onset_threshold``;
+          upward crossing of ``start_threshold`` before the speed exceeds ``onset_threshold``
+          (hand data: moved back to where it leaves rest, ``extrapolate_onset``, ``fit_onset``);
         - ``termination_time``: where it ends, the downward crossing of the termination
           threshold after which the speed stays below for ``min_still`` (the paper's rule);
           for eye data (``pso``) the saccade's end, the first downward crossing after the peak;
@@ -284,7 +307,8 @@ def segment(recording: Recording, options: SegmentOptions | None = None):
         - ``duration`` = termination - onset (s);
         - ``amplitude``: start-to-end distance (positions interpolated at the two times);
           signed (end minus start) for 1-D recordings, Euclidean for 2-D/3-D;
-        - ``peak_velocity``: the largest sampled speed (unit/s), ``time_to_peak`` from onset (s);
+        - ``peak_velocity``: the largest sampled speed (unit/s), or with ``peak_window`` (hand
+          data) the peak of the fit of the positions around it; ``time_to_peak`` from onset (s);
         - ``reversals``: sign changes of the velocity along the start-to-end direction before
           the end, not counting swings whose speed stays below the termination threshold;
         - ``terminated``, ``status``: ``"terminated"``; ``"gap"`` (ran into a gap or the end of

@@ -173,7 +173,7 @@ def tangential_speed(velocity) -> np.ndarray:
     Returns
     -------
     ndarray, shape (n,)
-        |v| for 1-D input, sqrt(sum_j v_j^2) for 2-D/3-D; NaN where any coordinate is NaN.
+        ``|v|`` for 1-D input, sqrt(sum_j v_j^2) for 2-D/3-D; NaN where any coordinate is NaN.
 
     Examples
     --------
