@@ -33,7 +33,8 @@ def simulate_json(capsys, *args):
     status = call(["simulate", "--format", "json", *args])
     out, err = capsys.readouterr()
     assert status == 0, err
-    assert err == ""
+    # stderr names the files written, nothing else; stdout is the result alone
+    assert all(line.startswith("wrote ") for line in err.splitlines()), err
     assert out.endswith("\n") and out.count("\n") == 1, "exactly one line of JSON"
     return json.loads(out)
 
@@ -151,7 +152,7 @@ def test_figure_pulse_step(tmp_path, capsys, suffix):
     path = tmp_path / f"fig2{suffix}"
     assert call(["figure", "pulse-step", "--out", str(path), "--pulse-amplitude", "0.08"]) == 0
     out, err = capsys.readouterr()
-    assert err == "" and str(path) in out
+    assert out == "" and err == f"wrote {path}\n"
     data = path.read_bytes()
     assert len(data) > 1000 and data.startswith(MAGIC[suffix])
     assert [p.name for p in tmp_path.iterdir()] == [path.name]
@@ -235,11 +236,24 @@ def test_bad_parameter_value(capsys, tmp_path, name, value):
                        folder=tmp_path)
 
 
-@pytest.mark.parametrize("name", PARAMETER_NAMES)
+_COMMAND_NAMES = [n for n in PARAMETER_NAMES if n in ("pulse_amplitude", "pulse_duration",
+                                                       "step_amplitude")]
+_PLANT_NAMES = [n for n in PARAMETER_NAMES if n not in _COMMAND_NAMES]
+
+
+@pytest.mark.parametrize("name", _COMMAND_NAMES)
 def test_bad_parameter_value_of_figure(capsys, tmp_path, name):
     argv = ["figure", "pulse-step", "--out", str(tmp_path / "f.png"), FLAGS[name], "nan"]
     assert_usage_error(capsys, argv, FLAGS[name], "'nan'", "expected " + _VALID[name],
                        folder=tmp_path)
+
+
+@pytest.mark.parametrize("name", _PLANT_NAMES)
+def test_figure_has_no_plant_flags(capsys, tmp_path, name):
+    """The figure draws the command alone: a plant flag would do nothing, so it is unknown."""
+    argv = ["figure", "pulse-step", "--out", str(tmp_path / "f.png"), FLAGS[name], "1"]
+    err = assert_usage_error(capsys, argv, FLAGS[name], "rapidmove figure", folder=tmp_path)
+    assert "unrecognized arguments" in err
 
 
 @pytest.mark.parametrize(

@@ -81,9 +81,23 @@ class _Parser(argparse.ArgumentParser):
         raise KeyError(name)
 
     def error(self, message):  # one line, no usage dump: the message names the flag
+        if message.startswith("unrecognized arguments"):
+            message += self._suggestion(message.split(":", 1)[1].split())
         if message.startswith(("unrecognized arguments", "the following arguments are required")):
             message += f" (the valid flags: {self.prog} --help)"
         raise UsageError(f"{self.prog}: {message}")
+
+    def _suggestion(self, words):
+        """'; did you mean --pulse-amplitude?' for the first unknown flag close to a real one."""
+        import difflib
+
+        flags = [f for f in self._option_string_actions if f.startswith("--")]
+        for word in words:
+            if word.startswith("--"):
+                close = difflib.get_close_matches(word.split("=", 1)[0], flags, n=1, cutoff=0.6)
+                if close:
+                    return f"; did you mean {close[0]}?"
+        return ""
 
 
 def _version():
@@ -95,19 +109,36 @@ def _version():
         return "0+unknown"
 
 
+class _HelpFormatter(argparse.RawDescriptionHelpFormatter):
+    """Flags' help wrapped as usual; the description and the examples kept as written."""
+
+
 def build_parser():
+    from ._examples import epilog
+    from ._outputs import OUTPUT_FLAGS
+
     parser = _Parser(
         prog="rapidmove",
         allow_abbrev=False,
         description="Rapid movements of nonlinear muscle models (Karniel & Inbar 1999). "
         "All model quantities are SI: m, s, kg, N/m.",
+        epilog="examples:\n  rapidmove simulate --format json\n"
+               "  rapidmove reproduce --out rapidmove-reproduction\n"
+               "  rapidmove COMMAND --help      (each command's flags and examples)",
+        formatter_class=_HelpFormatter,
     )
     parser.add_argument("--version", action="version", version=f"rapidmove {_version()}")
     sub = parser.add_subparsers(dest="subcommand", metavar="COMMAND", parser_class=_Parser)
     for name, module, help_text in COMMANDS:
-        p = sub.add_parser(name, help=help_text, description=help_text, allow_abbrev=False)
+        p = sub.add_parser(name, help=help_text, description=help_text, allow_abbrev=False,
+                           formatter_class=_HelpFormatter)
         p.set_defaults(_module=module)
         importlib.import_module(f"{__name__}.{module}").add_arguments(p)
+        writes = any(a.dest in OUTPUT_FLAGS for a in p._actions)
+        if writes and "--quiet" not in p._option_string_actions:
+            p.add_argument("--quiet", action="store_true",
+                           help="no messages on stderr (the 'wrote FILE' lines); errors only")
+        p.epilog = epilog(name, writes=writes)
     return parser
 
 
@@ -138,8 +169,14 @@ def _run(argv):
             return 2
         if extra:  # name the command whose flags were wrong, and point to its own help
             parser._subparser(args.subcommand).error(f"unrecognized arguments: {' '.join(extra)}")
+        from ._outputs import report, snapshot
+
         module = importlib.import_module(f"{__name__}.{args._module}")
-        return int(module.run(args) or 0)
+        before = snapshot(args)
+        status = int(module.run(args) or 0)
+        if status == 0:
+            report(before, args)
+        return status
     except UsageError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -8,6 +8,8 @@ from ..model.parameters import PARAMETERS
 
 #: The documented typical movement: the paper's plant, d = 0.1 s, X_s = 0.02 m, X_p = 0.1 m.
 TYPICAL_COMMAND = dict(SHAPES["pulse-step"].TYPICAL)
+#: The parameters of the commands (of some shape), as opposed to the plant's.
+COMMAND_PARAMETERS = tuple(dict.fromkeys(n for cls in SHAPES.values() for n in cls.PARAMETERS))
 #: Typical values of every command parameter (for help texts and defaults).
 _TYPICAL = {k: v for shape in ("ramp", "triphasic", "pulse-step") for k, v in SHAPES[shape].TYPICAL.items()}
 
@@ -77,20 +79,27 @@ def add_model_flags(parser, *, piecewise=True):
     """``--damping-law`` and ``--command`` (a shape, or breakpoints when ``piecewise``)."""
     group = parser.add_argument_group("model")
     add_damping_law_flag(group)
+    add_command_flag(group, piecewise=piecewise)
+    return group
+
+
+def add_command_flag(group, *, piecewise=True):
+    """``--command``: a shape, or breakpoints t:x,... when ``piecewise``."""
     shapes = [s for s in SHAPES if SHAPES[s].PARAMETERS]
     extra = (" or breakpoints t:x,t:x,... (s:m; linear between them, a jump where two share a "
              "time, constant after the last), e.g. 0:0.1,0.1:0.1,0.1:0.02") if piecewise else ""
     group.add_argument("--command", dest="command", default="pulse-step",
                        metavar="SHAPE" + ("|BREAKPOINTS" if piecewise else ""),
                        help=f"command x_eq(t): {', '.join(shapes)} (default pulse-step){extra}")
-    return group
 
 
-def add_parameter_flags(parser, *, type_for=None, metavar="VALUE", title=None):
-    """Add every parameter flag (``--mass`` ... ``--threshold``) in SI units, default None (the
-    law's or shape's own default is filled in by :func:`model_values`)."""
+def add_parameter_flags(parser, *, type_for=None, metavar="VALUE", title=None, names=None):
+    """Add the parameter flags (``--mass`` ... ``--threshold``; only ``names`` if given) in SI
+    units, default None (the law's or shape's own default is filled in by :func:`model_values`)."""
     group = parser.add_argument_group(title or "movement parameters (SI units)")
     for name, spec in PARAMETERS.items():
+        if names is not None and name not in names:
+            continue
         group.add_argument(
             spec.flag,
             dest=name,

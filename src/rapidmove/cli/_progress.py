@@ -76,7 +76,8 @@ class ProgressBar:
 def add_progress_flags(parser):
     """``--quiet`` and ``--progress``, for commands that report progress."""
     group = parser.add_mutually_exclusive_group()
-    group.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    group.add_argument("--quiet", action="store_true",
+                       help="nothing on stderr but errors: no progress, no 'wrote FILE' lines")
     group.add_argument("--progress", action="store_true",
                        help="progress as plain lines on stderr even when it is not a terminal "
                        "(default: a bar on a terminal only)")

@@ -1,6 +1,6 @@
 """``rapidmove figure pulse-step``: the paper's Fig. 2, for any command."""
 
-from ._args import add_model_flags, add_parameter_flags, model_values
+from ._args import COMMAND_PARAMETERS, add_command_flag, add_parameter_flags, model_values
 
 
 def add_arguments(parser):
@@ -8,9 +8,10 @@ def add_arguments(parser):
                         help="which figure: pulse-step (Fig. 2, the paper's command) or command "
                              "(Fig. 2 for the command given by --command)")
     parser.add_argument("--out", required=True, metavar="FILE", help="output file (.png, .svg, .pdf)")
-    group = add_model_flags(parser)
-    group.title = "command"
-    add_parameter_flags(parser, title="command parameters (SI units)")
+    add_command_flag(parser.add_argument_group("command"))
+    # the figure draws the command alone: no plant, so no plant flags
+    add_parameter_flags(parser, title="command parameters (SI units)", names=COMMAND_PARAMETERS)
+    parser.set_defaults(damping_law="power")
 
 
 def run(args):
@@ -28,5 +29,4 @@ def run(args):
     _plant, command = model_from_values(values, command=command if command is not None else shape)
     ax = plot_command(command)
     save_figure(ax.figure, out)
-    print(f"wrote {out}")
     return 0

@@ -116,7 +116,5 @@ def run(args):
         parts = [f"{n} = {_g(v['estimate'])} [{_g(v['ci95'][0])}, {_g(v['ci95'][1])}] {v['unit']}"
                  for n, v in p["plant"].items()]
         lines.append(f"pooled {law} plant (m = 1; u = {unit}), 95%: " + "; ".join(parts))
-    lines.append(f"wrote {out}/fits.csv, movements.csv, summary.json, fit-samples.png/.svg, "
-                 "fit-parameters.png/.svg")
     sys.stdout.write("\n".join(lines) + "\n")
     return 0

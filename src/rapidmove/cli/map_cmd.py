@@ -118,7 +118,6 @@ def run(args):
         result = dimensionless_maps_to_folder(out, {"map": model}, axes=axes, criteria=criteria,
                                               forms=args.forms, threshold=threshold, **common)
         summary = result["models"]["map"]["summary"]
-        files = "map-cells.csv, heat maps and summary.json"
     else:
         from ..workflows.mapping import family_map_to_folder
 
@@ -127,8 +126,6 @@ def run(args):
         summary = family_map_to_folder(out, args.family, {n: values[n] for n in list(names)[:2]},
                                        values[varied], criteria=criteria, plant=plant,
                                        threshold=threshold, forms=args.forms, **common)
-        files = "map.csv, heat maps and summary.json"
     print(json.dumps({"damping_law": law, **{k: summary[k] for k in (
         "n_cells", "n_testable", "n_holds", "fraction_holds", "fraction_untestable")}}))
-    print(f"wrote {out}/{files}")
     return 0

@@ -57,7 +57,6 @@ def run(args):
             f"{name}: n = {fits['n']}; peak_velocity = {lin['slope']:.4g} |A| "
             f"{lin['intercept']:+.4g} (R^2 = {lin['r2']:.3f}); duration = {log['slope']:.4g} "
             f"ln|A| {log['intercept']:+.4g} (R^2 = {log['r2']:.3f})\n")
-    sys.stdout.write(f"wrote {out}\n")
     return 0
 
 

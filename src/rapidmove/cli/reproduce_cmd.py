@@ -21,7 +21,7 @@ def run(args):
     result = reproduce(out, engine=args.engine, jobs=args.jobs,
                        progress=progress_bar(args, "map movements"))
     amp = result["amplitude_fits"]
-    print(f"Figures 2-5, tables and report written to {out}/ in {result['seconds']:.1f} s")
+    print(f"reproduced in {result['seconds']:.1f} s: Figures 2-5, tables, maps and report in {out}/")
     print(f"pulse amplitude varied: linear R^2 = {amp['linear']['r2']:.5f}, "
           f"logarithmic R^2 = {amp['logarithmic']['r2']:.5f} (n = {amp['n']})")
     m = result["map"]

@@ -1,5 +1,6 @@
 """``rapidmove sensitivity``: Sobol and one-at-a-time sensitivity of the main-sequence fits."""
 
+from .._text import count
 from ._args import add_engine_flags, add_solver_flags
 from ._progress import add_progress_flags
 
@@ -78,8 +79,9 @@ def _text(summary, out):
 
     amps = summary["pulse_amplitudes_m"]
     lines = [
-        f"main-sequence sensitivity: N = {summary['n']}, {summary['n_samples']} samples, "
-        f"{summary['n_movements']} movements (X_p {amps['min']:g}-{amps['max']:g} m x {amps['num']}), "
+        f"main-sequence sensitivity: N = {summary['n']}, {count(summary['n_samples'], 'sample')}, "
+        f"{count(summary['n_movements'], 'movement')} "
+        f"(X_p {amps['min']:g}-{amps['max']:g} m x {amps['num']}), "
         f"{summary['sampling']}",
         "ranges: " + ", ".join(f"{SYMBOLS[k]} {span_text(r['low'], r['high'])}{_unit(k)}"
                                for k, r in summary["ranges"].items()),
@@ -102,7 +104,6 @@ def _text(summary, out):
         output, _, text = w.partition(": ")
         notes.setdefault(text, []).append(output)
     lines += [f"note: {', '.join(outputs)}: {text}" for text, outputs in notes.items()]
-    lines.append(f"wrote {out}/" + ", ".join(summary["files"]))
     return "\n".join(lines)
 
 

@@ -4,12 +4,22 @@ import textwrap
 
 import numpy as np
 
+from .._text import count
+from .legend import place_legend
+from .style import BLUE, ORANGE, VERMILLION, scenario_text
+
 __all__ = ["plot_family_grid", "plot_profiles"]
 
 _RELATIONS = {
     "peak_velocity": ("peak velocity (m/s)", "Fig. 4: peak velocity vs amplitude"),
     "duration": ("duration (s)", "Fig. 5: duration vs amplitude"),
 }
+
+
+def _formula(fit):
+    """The fitted equation, short: 'V = 5.809 * |A| + 0.03284' (SI units)."""
+    left, _, right = fit.formula().partition(" = ")
+    return f"{'V' if left == 'peak_velocity' else 'T'} = {right}"
 
 
 def plot_family_grid(movements, fits, relation="peak_velocity", *, models=None, families=None,
@@ -57,26 +67,27 @@ def plot_family_grid(movements, fits, relation="peak_velocity", *, models=None, 
             amp = np.abs(rows["amplitude"].to_numpy(float)[keep])
             y = rows[relation].to_numpy(float)[keep]
             direct = (rows["reversals"].to_numpy(float, na_value=np.nan)[keep] == 0)
-            ax.plot(amp[direct], y[direct], "o", ms=3.5, color="C0", label="direct")
-            ax.plot(amp[~direct], y[~direct], "o", ms=3.5, mfc="none", color="C0",
+            ax.plot(amp[direct], y[direct], "o", ms=3.5, color=BLUE, label="direct")
+            ax.plot(amp[~direct], y[~direct], "o", ms=3.5, mfc="none", color=BLUE,
                     label="with reversals")
             ranked = fits.get((model, family), {}).get(relation, [])
             if ranked:
                 grid = np.linspace(amp.min(), amp.max(), 200)
                 for fit in ranked:
                     if fit.form == PAPER_FORMS[relation]:
-                        ax.plot(grid, fit.predict(grid), "-", color="C3", lw=1.2,
-                                label=f"paper ({fit.form}) $R^2$={fit.r2:.3f}, "
+                        ax.plot(grid, fit.predict(grid), "-", color=VERMILLION, lw=1.2,
+                                label=f"paper ({fit.form}): {_formula(fit)}\n$R^2$={fit.r2:.3f}, "
                                       f"$\\Delta$AICc={fit.delta_aicc:.1f}")
                 if ranked[0].form != PAPER_FORMS[relation]:
                     best = ranked[0]
                     ax.plot(grid, best.predict(grid), "--", color="k", lw=1.0,
-                            label=f"best: {best.form} $R^2$={best.r2:.3f}")
+                            label=f"best ({best.form}): {_formula(best)}\n$R^2$={best.r2:.3f}")
             else:
                 ax.text(0.5, 0.5, "no form fitted\n(too few terminated movements)", ha="center",
                         va="center", transform=ax.transAxes, fontsize="small")
             if i == 0:
-                ax.set_title(get_family(family).label, fontsize="medium")
+                scene = scenario_text(movements[movements["family"] == family], sep="\n")
+                ax.set_title(f"{get_family(family).label}\n{scene}", fontsize="small")
             if j == 0:
                 law = (f" ({rows['damping_law'].iloc[0]} law)"
                        if "damping_law" in rows and len(rows) else "")
@@ -85,8 +96,11 @@ def plot_family_grid(movements, fits, relation="peak_velocity", *, models=None, 
                 ax.set_ylabel(ylabel)
             ax.set_xlabel("amplitude |A| (m)")
             ax.xaxis.set_major_locator(MaxNLocator(4))
-            ax.legend(fontsize="xx-small", loc="best")
-    fig.suptitle(title or f"{default_title}: every model under every command family")
+    fig.suptitle(title or f"{default_title}: every model under every command family\n"
+                          "(fitted equations in SI units: |A| in m, V in m/s, T in s)")
+    fig.draw_without_rendering()  # the layout once, then every panel's legend where it is free
+    for ax in axes.ravel():
+        place_legend(ax, settle=False, fontsize="xx-small")
     return fig
 
 
@@ -96,7 +110,7 @@ def plot_profiles(movements, *, labels=None, title=None):
     Parameters
     ----------
     movements : sequence of Movement
-        Simulated with a trajectory; each panel shows |v| against time, the pulse end t = d,
+        Simulated with a trajectory; each panel shows ``|v|`` against time, the pulse end t = d,
         the peak and the termination, with the profile's shape in the legend.
     labels : sequence of str, optional
         Panel titles (e.g. the model names).
@@ -111,30 +125,33 @@ def plot_profiles(movements, *, labels=None, title=None):
     from ..analysis.profiles import movement_profile_shape
 
     movements = list(movements)
-    fig = Figure(figsize=(3.8 * len(movements), 3.2), layout="constrained")
+    fig = Figure(figsize=(3.8 * len(movements), 4.4), layout="constrained")
     axes = np.atleast_1d(fig.subplots(1, len(movements), squeeze=False)[0])
     for k, (ax, mv) in enumerate(zip(axes, movements, strict=True)):
         tr = mv.trajectory
-        ax.plot(tr.t, np.abs(tr.v), "-", color="C1", label="speed |v|")
+        ax.plot(tr.t, np.abs(tr.v), "-", color=ORANGE, label="speed |v|")
         ax.axvline(mv.command.pulse_duration, color="0.5", ls=":",
                    label=f"pulse end d = {mv.command.pulse_duration:g} s")
-        ax.axhline(mv.threshold, color="0.7", lw=0.8)
+        ax.axhline(mv.threshold, color="0.7", lw=0.8,
+                   label=f"termination threshold {mv.threshold:g} m/s")
         if mv.terminated:
             shape = movement_profile_shape(mv)
             ax.axvline(mv.termination_time, color="k", lw=0.8, ls="--",
                        label=f"termination {mv.termination_time:.3f} s")
-            ax.plot([mv.peak_time], [mv.peak_velocity], "o", color="C3",
+            ax.plot([mv.peak_time], [mv.peak_velocity], "o", color=VERMILLION,
                     label=f"peak {mv.peak_velocity:.3f} m/s at {mv.peak_time:.3f} s\n"
                           f"time to peak / duration = {shape['time_to_peak_fraction']:.2f}\n"
-                          f"skewness = {shape['skewness']:.2f}; {mv.reversals} reversals")
+                          f"skewness = {shape['skewness']:.2f}; {count(mv.reversals, 'reversal')}")
         ax.set_xlabel("time (s)")
         ax.set_ylabel("speed (m/s)")
         if labels is not None:
             # wrapped: a long model description would run past the panel (and the figure)
-            lines = [textwrap.fill(line, 50) for line in str(labels[k]).splitlines()]
+            lines = [textwrap.fill(line, 42) for line in str(labels[k]).splitlines()]
             ax.set_title("\n".join(lines), fontsize="medium")
-        ax.legend(fontsize="xx-small", loc="upper right")
     c = movements[0].command
     fig.suptitle(title or f"Speed profiles under one command: X_p = {c.pulse_amplitude:g} m, "
                           f"d = {c.pulse_duration:g} s, X_s = {c.step_amplitude:g} m")
+    fig.draw_without_rendering()
+    for ax in axes:
+        place_legend(ax, settle=False, fontsize="xx-small")
     return fig

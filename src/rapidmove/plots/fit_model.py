@@ -13,18 +13,20 @@ import math
 
 import numpy as np
 
+from .style import BLUE, GREEN, GREY, ORANGE, PURPLE, VERMILLION
+
 __all__ = ["plot_fit_samples", "plot_parameters", "MODEL_COLORS"]
 
 #: A colour per model (pooled fits dashed in their law's colour).
-MODEL_COLORS = {"power": "C0", "hill": "C1", "power-linear": "C2", "min-jerk": "C3",
-                "delta-lognormal": "C4"}
+MODEL_COLORS = {"power": BLUE, "hill": ORANGE, "power-linear": GREEN, "min-jerk": VERMILLION,
+                "delta-lognormal": PURPLE}
 #: Parameters left out of the parameter figure (the start and onset say nothing of the model).
 _NUISANCE = ("x0", "t0")
 
 
 def _style(model):
     law = model.removeprefix("pooled-")
-    return {"color": MODEL_COLORS.get(law, "C7"), "ls": "--" if model.startswith("pooled-") else "-"}
+    return {"color": MODEL_COLORS.get(law, GREY), "ls": "--" if model.startswith("pooled-") else "-"}
 
 
 def _new_grid(rows, cols, *, width=2.9, height=2.4):
@@ -34,7 +36,7 @@ def _new_grid(rows, cols, *, width=2.9, height=2.4):
     return fig, np.atleast_2d(fig.subplots(rows, cols, squeeze=False))
 
 
-def plot_fit_samples(windows, table, *, unit, axes=None):
+def plot_fit_samples(windows, table, *, unit, axes=None, title=None):
     """Measured against fitted position and velocity of some movements.
 
     Parameters
@@ -47,6 +49,8 @@ def plot_fit_samples(windows, table, *, unit, axes=None):
         The positions' unit, for the axes.
     axes : array of matplotlib Axes, shape (2, m), optional
         Position (top row) and velocity (bottom row) panels; default a new figure.
+    title : str, optional
+        Default: what is drawn, and the source of the movements (``source`` column).
 
     Returns
     -------
@@ -93,7 +97,26 @@ def plot_fit_samples(windows, table, *, unit, axes=None):
     if windows:
         fig.legend(*axes[0, 0].get_legend_handles_labels(), loc="outside lower center",
                    ncol=min(len(shown) + 1, 6), fontsize=8)
+    if title is None:
+        title = (f"Measured position and velocity of {len(windows)} movements{_source(table)} "
+                 "against each model's fit (velocity: differences of the samples)")
+    _suptitle(fig, title)
     return fig
+
+
+def _suptitle(fig, title):
+    """A title wrapped to the figure's width (about 14 characters an inch at 9 points)."""
+    import textwrap
+
+    if title:
+        width = max(30, int(14 * fig.get_figwidth()))
+        fig.suptitle("\n".join(textwrap.wrap(title, width)), fontsize=9)
+
+
+def _source(table):
+    if "source" in table and len(table) and table["source"].nunique() == 1:
+        return f" of {table['source'].iloc[0]}"
+    return ""
 
 
 def _limits(ax, values):
@@ -110,7 +133,7 @@ def _limits(ax, values):
         ax.set_ylim(lo - pad, hi + pad)
 
 
-def plot_parameters(table, *, unit, axes=None):
+def plot_parameters(table, *, unit, axes=None, title=None):
     """Each fitted parameter against the movement's amplitude, per model, with 95% intervals.
 
     Parameters
@@ -124,6 +147,8 @@ def plot_parameters(table, *, unit, axes=None):
         The positions' unit, for the amplitude axis.
     axes : sequence of matplotlib Axes, optional
         One per parameter (the columns with intervals, but x0 and t0); default a new figure.
+    title : str, optional
+        Default: what is drawn, and how many fits.
 
     Returns
     -------
@@ -179,4 +204,8 @@ def plot_parameters(table, *, unit, axes=None):
                     labels.append(lab)
         fig.legend(handles, labels, loc="outside lower center", ncol=min(len(labels), 6),
                    fontsize=8)
+    if title is None:
+        title = (f"Fitted parameters against amplitude{_source(table)}: {len(ok)} converged "
+                 "fits, bars 95% intervals (hollow: not identifiable, no interval)")
+    _suptitle(fig, title)
     return fig

@@ -5,12 +5,15 @@ amplitude with the logarithmic fit; R^2 in the legends, units on the axes.
 
 A model table can be overlaid. If its amplitude unit is the measured one's, it shares the axes;
 otherwise (degrees against metres, say) it gets its own pair of axes in its own colour, on the
-top and right edges, so both keep their true units and neither is rescaled.
+top and right edges, in vermillion, so both keep their true units and neither is rescaled.
 """
 
 import numpy as np
 
 from ..analysis.fits import fit_main_sequence, usable_rows
+from .legend import place_legend
+from .relations import fit_equation
+from .style import BLUE, VERMILLION
 
 __all__ = ["plot_main_sequence"]
 
@@ -28,14 +31,15 @@ def _draw(ax_v, ax_d, table, fits, units, *, color, marker, label, max_reversals
     grid = np.linspace(amp.min(), amp.max(), 200)
     au, vu, du = units.get("amplitude", ""), units.get("peak_velocity", ""), units.get(
         "duration", "s")
+    lu = au or "unit"
     ax_v.plot(amp, vel, marker, color=color, ms=3.5, alpha=0.7, label=f"{label} (n = {amp.size})")
     ax_v.plot(grid, lin["slope"] * grid + lin["intercept"], "-", color=color, lw=1.5,
-              label=f"linear fit: {lin['slope']:.3g} |A| {lin['intercept']:+.3g}; "
-              f"$R^2$ = {lin['r2']:.3f}")
+              label=f"linear fit, $R^2$ = {lin['r2']:.3f}:\n"
+              f"{fit_equation(lin, 'linear', length_unit=lu, time_unit=du)}")
     ax_d.plot(amp, dur, marker, color=color, ms=3.5, alpha=0.7, label=f"{label} (n = {amp.size})")
     ax_d.plot(grid, log["slope"] * np.log(grid) + log["intercept"], "-", color=color, lw=1.5,
-              label=f"log fit: {log['slope']:.3g} ln|A| {log['intercept']:+.3g}; "
-              f"$R^2$ = {log['r2']:.3f}")
+              label=f"logarithmic fit, $R^2$ = {log['r2']:.3f}:\n"
+              f"{fit_equation(log, 'logarithmic', length_unit=lu, time_unit=du)}")
     return au, vu, du
 
 
@@ -72,20 +76,20 @@ def plot_main_sequence(table, *, axes=None, units: dict | None = None,
     if axes is None:
         from matplotlib.figure import Figure
 
-        fig = Figure(figsize=(6.0, 7.0), layout="constrained")
+        fig = Figure(figsize=(6.4, 8.0), layout="constrained")
         ax_v, ax_d = fig.subplots(2, 1)
     else:
         ax_v, ax_d = axes
         fig = ax_v.figure
     units = dict(table.attrs.get("units", {}) if units is None else units)
     fits = {"measured": fit_main_sequence(table, max_reversals=max_reversals)}
-    au, vu, du = _draw(ax_v, ax_d, table, fits["measured"], units, color="C0", marker="o",
+    au, vu, du = _draw(ax_v, ax_d, table, fits["measured"], units, color=BLUE, marker="o",
                        label=label, max_reversals=max_reversals)
     ax_v.set_xlabel(_label("amplitude |A|", au))
     ax_v.set_ylabel(_label("peak velocity", vu))
     ax_d.set_xlabel(_label("amplitude |A|", au))
     ax_d.set_ylabel(_label("duration", du))
-    extra = ()
+    twins = ((), ())
     if model is not None:
         m_units = dict(model.attrs.get("units", {}) if model_units is None else model_units)
         fits["model"] = fit_main_sequence(model, max_reversals=max_reversals)
@@ -96,23 +100,23 @@ def plot_main_sequence(table, *, axes=None, units: dict | None = None,
             right = ax_v.twinx()
             mv = right.twiny()  # top x and right y: the model's own units
             md = ax_d.twiny()
-        mau, mvu, _ = _draw(mv, md, model, fits["model"], m_units, color="C3", marker="s",
+        mau, mvu, _ = _draw(mv, md, model, fits["model"], m_units, color=VERMILLION, marker="s",
                             label=model_label, max_reversals=max_reversals)
         if not same:
             for ax, text in ((mv, _label(f"{model_label} amplitude |A|", mau)),
                              (md, _label(f"{model_label} amplitude |A|", mau))):
-                ax.set_xlabel(text, color="C3")
-                ax.tick_params(axis="x", colors="C3")
-            right.set_ylabel(_label(f"{model_label} peak velocity", mvu), color="C3")
-            right.tick_params(axis="y", colors="C3")
-            extra = (mv, md)
-    for i, ax in enumerate((ax_v, ax_d)):
-        h, lab = ax.get_legend_handles_labels()
-        if extra:  # the model's own axes: one legend for both tables
-            h2, lab2 = extra[i].get_legend_handles_labels()
-            h, lab = h + h2, lab + lab2
-        ax.legend(h, lab, fontsize="x-small", loc="upper left" if ax is ax_v else "lower right")
+                ax.set_xlabel(text, color=VERMILLION)
+                ax.tick_params(axis="x", colors=VERMILLION)
+            right.set_ylabel(_label(f"{model_label} peak velocity", mvu), color=VERMILLION)
+            right.tick_params(axis="y", colors=VERMILLION)
+            twins = ((right, mv), (md,))
     if title:
         ax_v.set_title(title)
+    for ax, own in zip((ax_v, ax_d), twins, strict=True):
+        h, lab = ax.get_legend_handles_labels()
+        for twin in own:  # the model's own axes: one legend for both tables
+            h2, lab2 = twin.get_legend_handles_labels()
+            h, lab = h + h2, lab + lab2
+        place_legend(ax, h, lab, twins=own, fontsize="x-small")
     fig.main_sequence_fits = fits
     return fig

@@ -5,6 +5,7 @@ import numpy as np
 from ..model import Command
 from ..solver import Movement
 from .save import new_axes
+from .style import BLUE, GREEN, GREY, ORANGE, command_text
 
 __all__ = ["plot_movement", "plot_command"]
 
@@ -22,35 +23,49 @@ def plot_movement(movement: Movement, ax=None):
     Returns
     -------
     matplotlib Axes
-        The position axes (``ax.speed_axes`` is the twin).
+        The position axes (``ax.speed_axes`` is the twin). The title names the command and
+        the plant; the legend (below the axes of a new figure, else where it covers no data)
+        names the termination threshold and the termination point, in s and m.
     """
+    from ..analysis.mapping import plant_text
+    from .legend import place_legend
+
     tr = movement.trajectory
     if tr is None:
         raise ValueError("movement: has no trajectory; simulate it with sample_interval=...")
-    ax = new_axes(ax)
-    (lx,) = ax.plot(tr.t, tr.x, "-", color="C0", label="position x")
+    new = ax is None
+    ax = new_axes(ax, figsize=(6.4, 5.0))
+    (lx,) = ax.plot(tr.t, tr.x, "-", color=BLUE, label="position $x$ (left axis, m)")
     # x_eq is piecewise linear: its breakpoints, held to the end, draw it exactly (jumps too)
     bt, bx = movement.command.breakpoints()
     keep = bt <= tr.t[-1]
     t_cmd = np.concatenate([bt[keep], [tr.t[-1]]])
     x_cmd = np.concatenate([bx[keep], [movement.command.x_eq(tr.t[-1])]])
-    (leq,) = ax.plot(t_cmd, x_cmd, ":", color="C2", label="command $x_{eq}$")
+    (leq,) = ax.plot(t_cmd, x_cmd, ":", color=GREEN, lw=1.8, label="command $x_{eq}$ (left axis, m)")
     ax.set_xlabel("time (s)")
     ax.set_ylabel("position (m)")
     speed = ax.twinx()
-    (lv,) = speed.plot(tr.t, np.abs(tr.v), "--", color="C1", label="speed |v|")
+    (lv,) = speed.plot(tr.t, np.abs(tr.v), "--", color=ORANGE, label="speed $|v|$ (right axis, m/s)")
     speed.set_ylabel("speed (m/s)")
-    handles = [lx, lv, leq]
+    handles = [lx, leq, lv]
+    (lthr,) = speed.plot(tr.t[[0, -1]], [movement.threshold] * 2, "-", color=GREY, lw=0.8,
+                         label=f"termination threshold {movement.threshold:g} m/s")
+    handles.append(lthr)
     if movement.terminated:
         (lt,) = ax.plot(
             [movement.termination_time], [movement.termination_position], "o", color="k",
-            label=f"termination ({movement.termination_time:.3f} s, "
-            f"{1000 * movement.termination_position:.1f} mm)",
+            label=f"termination: $T_t$ = {movement.termination_time:.3f} s, "
+                  f"$X_t$ = {movement.termination_position:.4f} m",
         )
-        speed.axhline(movement.threshold, color="0.6", lw=0.8)
         handles.append(lt)
-    ax.legend(handles=handles, loc="center right", fontsize="small")
-    ax.set_title(f"Simulated movement: $V_m$ = {movement.peak_velocity:.3f} m/s")
+    ax.set_title(f"Simulated movement (paper Fig. 3): $V_m$ = {movement.peak_velocity:.3f} m/s\n"
+                 f"{command_text(movement.command)}\n{plant_text(movement.plant)}",
+                 fontsize="small")
+    if new:
+        ax.figure.legend(handles=handles, loc="outside lower center", ncol=2, fontsize="small")
+    else:
+        place_legend(ax, handles, [h.get_label() for h in handles], twins=[speed],
+                     fontsize="small")
     ax.speed_axes = speed
     return ax
 
@@ -71,6 +86,8 @@ def plot_command(command: Command, ax=None, *, until=None):
     Returns
     -------
     matplotlib Axes
+        Durations are marked by arrows clear of the command's line (above a level >= 0,
+        below a negative one), amplitudes by arrows from 0.
     """
     ax = new_axes(ax)
     bt, bx = command.breakpoints()
@@ -79,38 +96,48 @@ def plot_command(command: Command, ax=None, *, until=None):
         until = 3 * end if end > 0 else 0.3
     t = np.concatenate([[-0.1 * until, 0.0], bt, [until]])
     y = np.concatenate([[0.0, 0.0], bx, [bx[-1]]])
-    ax.plot(t, y, "-", color="C0", lw=2)
+    ax.plot(t, y, "-", color=BLUE, lw=2)
     ax.set_xlabel("time (s)")
     ax.set_ylabel("command $x_{eq}$ (m)")
-    titles = {"pulse-step": "Pulse-step command", "triphasic": "Triphasic command",
+    titles = {"pulse-step": "Pulse-step command (paper Fig. 2)", "triphasic": "Triphasic command",
               "ramp": "Ramp command", "piecewise": "Piecewise-linear command"}
-    ax.set_title(titles[command.shape])
-    arrow = dict(arrowstyle="<->", color="k", lw=0.8)
+    ax.set_title(f"{titles[command.shape]}\n{command_text(command)}", fontsize="medium")
+    arrow = dict(arrowstyle="<->", color="k", lw=0.8, shrinkA=0, shrinkB=0)
+    span = max(float(np.ptp(y)), 1e-12)
 
     def duration(t0, t1, level, label):
-        ax.annotate("", (t0, level), (t1, level), arrowprops=arrow)
-        ax.text((t0 + t1) / 2, level, label, ha="center", va="bottom" if level >= 0 else "top")
+        # a duration arrow on the level itself would hide under the command's line
+        up = level >= 0
+        at = level + (0.07 if up else -0.07) * span
+        ax.annotate("", (t0, at), (t1, at), arrowprops=arrow)
+        ax.text((t0 + t1) / 2, at + (0.015 if up else -0.03) * span, label, ha="center",
+                va="bottom" if up else "top")
 
-    def amplitude(at, level, label):
+    def amplitude(at, level, label, *, text_at=None):
         ax.annotate("", (at, 0.0), (at, level), arrowprops=arrow)
-        ax.text(at + 0.02 * until, level / 2, label, va="center")
+        right = text_at is None
+        ax.text(at + 0.02 * until if right else text_at, level / 2, label, va="center",
+                ha="left" if right else "right")
 
     shape = command.shape
     if shape in ("pulse-step", "triphasic"):
         d, xp = command.pulse_duration, command.pulse_amplitude
         if d > 0:
-            duration(0.0, d, xp, f"d = {d:g} s")
+            duration(0.0, d, xp, f"$d$ = {d:g} s")
             amplitude(0.3 * d, xp, f"$X_p$ = {xp:g} m")
     if shape == "triphasic" and command.brake_duration > 0:
         d, db, xb = command.pulse_duration, command.brake_duration, command.brake_amplitude
         duration(d, d + db, xb, f"$d_b$ = {db:g} s")
-        amplitude(d + 0.5 * db, xb, f"$X_b$ = {xb:g} m")
+        # the brake is short: its label goes left of it, over the empty side of the pulse
+        amplitude(d + 0.5 * db, xb, f"$X_b$ = {xb:g} m", text_at=d - 0.02 * until)
     if shape == "ramp" and command.rise_time > 0:
         duration(0.0, command.rise_time, command.step_amplitude, f"$T_r$ = {command.rise_time:g} s")
     if shape == "piecewise":
-        ax.plot(bt, bx, "o", color="C0", ms=4)
+        ax.plot(bt, bx, "o", color=BLUE, ms=4)
     if shape != "piecewise":
         x_s_at = end + 0.5 * (until - end)
         amplitude(x_s_at, command.step_amplitude, f"$X_s$ = {command.step_amplitude:g} m")
+    lo, hi = float(min(y.min(), 0.0)), float(max(y.max(), 0.0))
+    ax.set_ylim(lo - 0.14 * span * (lo < 0) - 0.05 * span, hi + 0.14 * span * (hi > 0) + 0.05 * span)
     ax.axhline(0.0, color="0.7", lw=0.8)
     return ax

@@ -24,14 +24,16 @@ def save_figure(fig, path, *, dpi=150):
     """Write ``fig`` to ``path`` (.png, .svg or .pdf) atomically.
 
     The same figure gives the same bytes in every run: no date in the SVG or PDF metadata and
-    fixed SVG ids (``svg.hashsalt``).
+    fixed SVG ids (``svg.hashsalt``). SVG text is written as text, not outlines
+    (``svg.fonttype: none``), so that it can be edited and searched.
     """
     import matplotlib
 
     from ..errors import ParameterError
+    from .style import SAVE_RC
 
     fmt = str(path).rsplit(".", 1)[-1].lower()
-    with matplotlib.rc_context({"svg.hashsalt": SVG_HASHSALT}), atomic_output(path) as tmp:
+    with matplotlib.rc_context({"svg.hashsalt": SVG_HASHSALT, **SAVE_RC}), atomic_output(path) as tmp:
         try:
             fig.savefig(tmp, format=fmt, dpi=dpi, metadata=_METADATA.get(fmt))
         except ValueError as exc:  # e.g. a label matplotlib cannot typeset (mathtext '$\\frac{$')

@@ -2,6 +2,8 @@
 
 import numpy as np
 
+from .style import BLUE, ORANGE
+
 __all__ = ["plot_sensitivity"]
 
 _TITLES = {
@@ -81,7 +83,7 @@ def plot_sensitivity(result, fig=None, *, outputs=None, ncols=4, title=None):
         rows = table[table["output"] == output]
         x = np.arange(len(rows))
         labels = [_LABELS.get(SYMBOLS.get(p, p), SYMBOLS.get(p, p)) for p in rows["parameter"]]
-        for offset, key, color in ((-0.2, "S1", "C0"), (0.2, "ST", "C1")):
+        for offset, key, color in ((-0.2, "S1", BLUE), (0.2, "ST", ORANGE)):
             ax.bar(x + offset, rows[key].to_numpy(dtype=float), 0.4, color=color, label=key,
                    yerr=rows[f"{key}_conf"].to_numpy(dtype=float), capsize=2,
                    error_kw={"elinewidth": 0.8})
@@ -96,7 +98,7 @@ def plot_sensitivity(result, fig=None, *, outputs=None, ncols=4, title=None):
             ax.text(0.5, 0.5, "no indices\n(too few fittable samples)", transform=ax.transAxes,
                     ha="center", va="center", fontsize="small", color="0.4")
         ax.set_title(sub, fontsize="small")
-        ax.set_ylabel("Sobol index", fontsize="small")
+        ax.set_ylabel("Sobol index (1)", fontsize="small")
     for ax in axes[len(outputs):]:
         ax.set_axis_off()
     if len(outputs):

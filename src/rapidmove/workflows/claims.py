@@ -102,6 +102,7 @@ def dimensionless_maps_to_folder(out, models=None, *, axes=None, criteria=None, 
     from ..errors import ParameterError
     from ..plots.map import plot_map
     from ..plots.save import save_figure
+    from ..plots.style import range_text as _range
 
     out = Path(out)
     if models is None:
@@ -127,7 +128,8 @@ def dimensionless_maps_to_folder(out, models=None, *, axes=None, criteria=None, 
                               ylabel=r"step amplitude $X_s / D^*$ (dimensionless)",
                               title=f"{model.name}: p = {scales.exponent:g}, "
                                     f"$\\Pi$ = {scales.pi:.3g} (any plant with these)",
-                              boundary=1.0)
+                              boundary=1.0, swept="$X_p / D^*$ = "
+                              + _range(values["xp_over_dstar"]))
                 for suffix in (".png", ".svg"):
                     save_figure(ax.figure, folder / f"{model.name}-{kind}{suffix}")
             result["models"][model.name] = {"description": model.description,

@@ -53,6 +53,7 @@ def family_map_to_folder(out, family, axes, values, *, criteria=None, plant=None
     from ..io.staging import output_folder
     from ..plots.map import plot_map
     from ..plots.save import save_figure
+    from ..plots.style import parameter_text
 
     fam = get_family(family)
     out = Path(out)
@@ -80,7 +81,8 @@ def family_map_to_folder(out, family, axes, values, *, criteria=None, plant=None
                         else "duration vs ln amplitude")
             ax = plot_map(cells, column, x=x, y=y, xlabel=AXIS_LABELS[x], ylabel=AXIS_LABELS[y],
                           boundary=boundary, min_r2=criteria.min_r2,
-                          title=f"{fam.label}: {relation}\n{plant_text(plant)}")
+                          title=f"{fam.label}: {relation}\n{plant_text(plant)}",
+                          swept=parameter_text(fam.varied, values))
             for suffix in (".png", ".svg"):
                 save_figure(ax.figure, folder / f"{name}{suffix}")
         write_json(summary, folder / "summary.json")
