@@ -185,12 +185,13 @@ def test_grid_limit_both_sides(monkeypatch):
         grid_module.cartesian_grid({"a": np.arange(3), "b": np.arange(5)})
 
 
-def test_grid_too_large_for_memory_is_one_line(capsys, tmp_path):
+def test_grid_too_large_is_one_line(capsys, tmp_path):
     with time_limit(10):
-        code, err = _cli(capsys, "sweep", "--pulse-amplitude", "0.01:0.1:10000", "--pulse-duration",
-                         "0.01:0.1:10000", "--out", str(tmp_path / "s.csv"), "--quiet")
+        code, err = _cli(capsys, "sweep", "--pulse-amplitude", "0.01:0.1:100000", "--pulse-duration",
+                         "0.01:0.1:100000", "--out", str(tmp_path / "s.csv"), "--quiet")
     assert code == 2 and len(err.splitlines()) == 1
-    assert "100000000 combinations" in err and "at most 10000000" in err
+    assert "10000000000 combinations" in err and "at most 1000000000" in err
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_range_points_limit(capsys, tmp_path):

@@ -36,7 +36,7 @@ def test_cli_sweep_writes_all_columns(tmp_path, suffix, capsys):
                    "termination_position", "amplitude", "duration", "reversals", "terminated",
                    "status"):
         assert column in table.columns
-    assert "wrote" in capsys.readouterr().out
+    assert "movements" in capsys.readouterr().out
 
 
 def test_interrupted_sweep_leaves_no_file(tmp_path, monkeypatch, capsys):

@@ -5,7 +5,6 @@ import math
 import numpy as np
 
 from ..errors import ParameterError
-from ..model.parameters import PARAMETERS
 
 __all__ = ["parse_values", "cartesian_grid"]
 
@@ -29,47 +28,11 @@ def parse_values(name, text):
     >>> parse_values("mass", "1,2").tolist()
     [1.0, 2.0]
     """
-    flag = "--" + name.replace("_", "-")
-    spec = PARAMETERS.get(name)
-    text = str(text).strip()
-    valid = "a value, a list a,b,c or a range start:stop:num"
+    from ..batch.grid import parse_axis
 
-    def number(part):
-        try:
-            x = float(part)
-        except ValueError:
-            raise ParameterError(f"{flag}: got {text!r}; expected {valid} of numbers") from None
-        if not math.isfinite(x):
-            raise ParameterError(f"{flag}: got {text!r}; expected finite numbers")
-        return x
-
-    if ":" in text:
-        parts = text.split(":")
-        if len(parts) != 3:
-            raise ParameterError(f"{flag}: got {text!r}; a range is start:stop:num")
-        start, stop = number(parts[0]), number(parts[1])
-        try:
-            num = int(parts[2])
-        except ValueError:
-            num = -1
-        if num < 1 or num > MAX_RANGE_POINTS or (num == 1 and start != stop):
-            raise ParameterError(
-                f"{flag}: got {text!r}; num in start:stop:num must be a whole number from 2 to "
-                f"{MAX_RANGE_POINTS} (or 1 with start = stop)"
-            )
-        values = np.linspace(start, stop, num)
-    else:
-        parts = [p for p in text.split(",")]
-        if not parts or any(p.strip() == "" for p in parts):
-            raise ParameterError(f"{flag}: got {text!r}; expected {valid}")
-        values = np.array([number(p) for p in parts])
-    if spec is not None:
-        for x in values:
-            try:
-                spec.check(float(x), name=flag)
-            except ParameterError as exc:
-                raise ParameterError(f"{exc} (in {text!r})") from None
-    return values
+    # The range is checked at its two ends and built only once it is known to be within the
+    # limit (a per-value check of 10^7 points took tens of seconds).
+    return np.asarray(parse_axis(name, text, max_points=MAX_RANGE_POINTS), dtype=float)
 
 
 def cartesian_grid(values: dict):

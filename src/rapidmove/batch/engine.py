@@ -77,16 +77,20 @@ def run_movements(
                         f"{type(progress).__name__}")
     cols = movement_parameters(params, damping_law=damping_law, command=command)
     inputs = kernel_inputs(cols, damping_law=damping_law, command=command)
+    options = dict(rtol=rtol, horizon=horizon, max_steps=max_steps)
     if engine == "batch":
-        from .compiled import run_compiled
+        from .blocks import run_blocks
 
-        raw = run_compiled(inputs, rtol=rtol, horizon=horizon, max_steps=max_steps, jobs=jobs,
-                           progress=progress)
+        raw = run_blocks(inputs, jobs=jobs, progress=progress, **options)
     else:
         from .reference import run_reference
 
-        raw = run_reference(inputs, rtol=rtol, horizon=horizon, max_steps=max_steps, jobs=jobs,
-                            progress=progress)
+        try:
+            raw = run_reference(inputs, jobs=jobs, progress=progress, **options)
+        except ArithmeticError as exc:
+            from .blocks import arithmetic_error
+
+            raise arithmetic_error(exc) from None
     return results_frame(cols, *raw, damping_law=damping_law, command=command)
 
 

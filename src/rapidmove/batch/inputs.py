@@ -36,9 +36,11 @@ def kernel_inputs(cols, *, damping_law=DEFAULT_LAW, command="pulse-step") -> Ker
     def col(name):
         return cols[name] if name in cols else np.full(n, PARAMETERS[name].default)
 
-    prm = np.ascontiguousarray(np.column_stack(np.broadcast_arrays(*record(
-        col("mass"), col("damping"), col("stiffness"), col("exponent"), col("linear_damping"),
-        col("hill_force"), col("hill_speed")))), dtype=np.float64)
+    # 1/p of a subnormal exponent is inf, as in the plain kernel's record: no warning
+    with np.errstate(over="ignore", divide="ignore"):
+        prm = np.ascontiguousarray(np.column_stack(np.broadcast_arrays(*record(
+            col("mass"), col("damping"), col("stiffness"), col("exponent"),
+            col("linear_damping"), col("hill_force"), col("hill_speed")))), dtype=np.float64)
     times, values = SHAPES[command].breakpoint_arrays(cols)
     seg_t, seg_c, seg_s, n_seg = segments_from_breakpoints(times, values)
     return KernelInputs(damping_law, prm, seg_t, seg_c, seg_s, n_seg,

@@ -1,6 +1,14 @@
-"""``rapidmove sweep``: the Cartesian product of parameter values into one movement table."""
+"""``rapidmove sweep``: the Cartesian product of parameter values into one movement table,
+simulated and written in blocks (bounded memory at any size; the file appears only complete)."""
 
-from ._args import add_model_flags, add_parameter_flags, add_solver_flags, model_values
+from ._args import (
+    add_engine_flags,
+    add_model_flags,
+    add_parameter_flags,
+    add_solver_flags,
+    model_values,
+)
+from ._progress import add_progress_flags
 
 
 def add_arguments(parser):
@@ -20,20 +28,19 @@ def add_arguments(parser):
     add_solver_flags(parser)
     parser.add_argument("--out", required=True, metavar="FILE",
                         help="movement table to write: .csv or .parquet")
-    parser.add_argument("--engine", choices=("batch", "reference"), default="batch",
-                        help="batch (compiled, default) or reference (plain Python)")
-    parser.add_argument("--jobs", type=int, default=None, help="worker threads (default: all cores)")
-    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_engine_flags(parser)
+    add_progress_flags(parser)
 
 
 def run(args):
-    from ..analysis.grid import parse_values
+    from .._text import count
+    from ..batch.grid import parse_axis
     from ..io.atomic import check_output_path
-    from ..io.tables import TABLE_SUFFIXES, write_table
-    from ..workflows.sweep import sweep
+    from ..io.tables import TABLE_SUFFIXES
+    from ..workflows.sweep import sweep_to_file
     from . import UsageError
     from ._outdir import check_jobs
-    from ._progress import ProgressBar
+    from ._progress import progress_bar
 
     check_jobs(args.jobs)  # every flag is checked before anything is written
     out = check_output_path("--out", args.out, TABLE_SUFFIXES)
@@ -50,13 +57,12 @@ def run(args):
     if scaled:
         del given["pulse_amplitude"]
         given["pulse_ratio"] = args.pulse_ratio or "2"
-    values = {name: parse_values(name, text) for name, text in given.items()}
-    table = sweep(
-        values, family=args.family, damping_law=law, command=shape, engine=args.engine,
-        jobs=args.jobs, rtol=args.rtol, horizon=args.horizon,
-        progress=None if args.quiet else ProgressBar(),
+    # ranges stay start:stop:num until the grid's size is known to be within the limits
+    values = {name: parse_axis(name, text) for name, text in given.items()}
+    summary = sweep_to_file(
+        values, out, family=args.family, damping_law=law, command=shape, engine=args.engine,
+        jobs=args.jobs, rtol=args.rtol, horizon=args.horizon, out_name="--out",
+        progress=progress_bar(args),
     )
-    write_table(table, out)
-    n_term = int(table["terminated"].sum())
-    print(f"wrote {out}: {len(table)} movements ({n_term} terminated)")
+    print(f"{count(summary.movements, 'movement')} ({summary.terminated} terminated) in {out}")
     return 0

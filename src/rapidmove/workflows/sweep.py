@@ -1,26 +1,130 @@
-"""Sweeps: a Cartesian grid of parameters through an engine, into one movement table."""
+"""Sweeps: a Cartesian grid of parameters through an engine, into one movement table.
+
+:func:`sweep` returns the table in memory (at most :data:`MAX_TABLE_MOVEMENTS` rows);
+:func:`sweep_to_file` streams it to a file in blocks of :data:`STREAM_CHUNK` movements, in
+bounded memory, at any size up to :data:`~rapidmove.batch.grid.MAX_SWEEP_MOVEMENTS`. The grid
+is never built whole: each block's parameters are made from their row numbers
+(:class:`rapidmove.batch.grid.Grid`).
+"""
+
+from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
+from .._checks import check_int, check_real_array
 from ..analysis.families import family_commands, get_family
-from ..analysis.grid import cartesian_grid
 from ..batch import run_movements
+from ..batch.grid import MAX_REFERENCE_MOVEMENTS, MAX_SWEEP_MOVEMENTS, Grid, Linspace
 from ..errors import ParameterError
-from ..model.parameters import PARAMETERS
+from ..model.columns import is_paper_model, model_parameters
+from ..model.parameters import LIMIT_NOTE, PARAMETERS
 
-__all__ = ["sweep"]
+__all__ = ["sweep", "sweep_to_file", "SweepSummary", "MAX_TABLE_MOVEMENTS", "STREAM_CHUNK"]
+
+#: Most movements of a table held in memory (10^7 rows of 16 columns: about 1.3 GB).
+MAX_TABLE_MOVEMENTS = 10**7
+#: Movements per block of a streamed sweep (one Parquet row group): 2^16 rows are about 9 MB
+#: of table; preparing and writing a block takes ~0.08 s of CPU (kernel inputs 0.04 s, Parquet
+#: 0.03 s), ~3% of simulating it, and short enough not to hold up the progress updates.
+STREAM_CHUNK = 2**16
+#: Movements a second of each engine assumed by the refusal messages (2 cores, the map's mix:
+#: 53,396 and 437 measured; benchmarks/RESULTS.md, "Engines and peers").
+_RATE = {"batch": 5e4, "reference": 440.0}
+
+
+@dataclass(frozen=True)
+class SweepSummary:
+    """What :func:`sweep_to_file` wrote: the file, its rows, and how many terminated."""
+
+    path: Path
+    movements: int
+    terminated: int
+
+
+class _Plan:
+    """The grid of a sweep and how each block of it becomes movement parameters."""
+
+    def __init__(self, values, family, command):
+        fam = get_family(family) if family is not None else None
+        scaled = fam is not None and fam.name == "target-scaled"
+        if scaled:
+            if "pulse_amplitude" in values:
+                raise ParameterError("pulse_amplitude: given with the target-scaled family, which "
+                                     "sets it to pulse_ratio * step_amplitude; give pulse_ratio "
+                                     "instead")
+            if "pulse_ratio" not in values:
+                raise ParameterError("pulse_ratio: missing; the target-scaled family needs "
+                                     "r = X_p / X_s")
+        elif "pulse_ratio" in values:
+            raise ParameterError("pulse_ratio: only the target-scaled family takes it")
+        if fam is not None and command != "pulse-step":
+            raise ParameterError(f"family: the command families are pulse-steps; got command "
+                                 f"{command!r}")
+        names = [n for n in PARAMETERS if n in values]
+        if scaled:
+            names.insert(names.index("pulse_duration") if "pulse_duration" in names else 0,
+                         "pulse_ratio")
+        self.fam, self.scaled = fam, scaled
+        self.grid = Grid({name: _axis(name, values[name]) for name in names})
+        if scaled and "step_amplitude" in self.grid.axes:
+            self._check_scaled()
+
+    def _check_scaled(self):
+        """X_p = r X_s within its limits at the four corners (so everywhere between them)."""
+        spec = PARAMETERS["pulse_amplitude"]
+        for r in self.grid.bounds("pulse_ratio"):
+            for x in self.grid.bounds("step_amplitude"):
+                try:
+                    spec.check(r * x)
+                except ParameterError as exc:
+                    raise ParameterError(f"{exc}; X_p = pulse_ratio {r!r} x step_amplitude "
+                                         f"{x!r}") from None
+
+    def table(self, start, stop, *, progress=None, **options):
+        """The movement table of rows ``start`` .. ``stop - 1`` of the grid."""
+        block = self.grid.block(start, stop)
+        if self.scaled:
+            ratio = block.pop("pulse_ratio")
+            commands = family_commands(self.fam, block.get("step_amplitude"), pulse_ratio=ratio,
+                                       pulse_duration=block.get("pulse_duration"))
+            block["pulse_amplitude"] = commands["pulse_amplitude"]
+        table = run_movements(block, progress=progress, **options)
+        if self.fam is not None:
+            table.insert(0, "family", self.fam.name)
+        if self.scaled:
+            table.insert(table.columns.get_loc("pulse_duration"), "pulse_ratio", ratio)
+        return table
+
+
+def _axis(name, values):
+    """One axis of the grid, checked whole before any work (a range at its two ends)."""
+    checked = (np.array([values.start, values.stop]) if isinstance(values, Linspace)
+               else np.ravel(values))
+    spec = PARAMETERS.get(name)
+    limits = {} if spec is None else dict(
+        low=spec.low, high=spec.high, low_open=spec.low_open, high_open=spec.high_open,
+        tiny=spec.tiny, huge=spec.huge, magnitude_valid=spec.limits, note=LIMIT_NOTE)
+    check_real_array(name, checked, **limits)
+    return values
+
+
+def _options(damping_law, command, engine, jobs, solver_options):
+    return dict(damping_law=damping_law, command=command, engine=engine, jobs=jobs,
+                **solver_options)
 
 
 def sweep(values: dict, *, family=None, damping_law="power", command="pulse-step", engine="batch",
           jobs=None, progress=None, **solver_options):
-    """Simulate every combination of the given parameter values.
+    """Simulate every combination of the given parameter values; return the table in memory.
 
     Parameters
     ----------
     values : dict
-        Parameter name -> array of values (m, s, kg, N/m, m/s); missing parameters take their
-        defaults (the command parameters are required). With ``family="target-scaled"``,
-        ``pulse_ratio`` (r = X_p / X_s) replaces ``pulse_amplitude``.
+        Parameter name -> array of values (m, s, kg, N/m, m/s), or a
+        :class:`~rapidmove.batch.grid.Linspace`; missing parameters take their defaults (the
+        command parameters are required). With ``family="target-scaled"``, ``pulse_ratio``
+        (r = X_p / X_s) replaces ``pulse_amplitude``.
     damping_law, command : str, optional
         The model (:func:`rapidmove.batch.run_movements`); ``values`` holds its parameters.
     family : str, optional
@@ -33,7 +137,8 @@ def sweep(values: dict, *, family=None, damping_law="power", command="pulse-step
     Returns
     -------
     pandas.DataFrame
-        One row per movement: the parameters and the result columns.
+        One row per movement: the parameters and the result columns. At most
+        :data:`MAX_TABLE_MOVEMENTS` rows (a larger grid: :func:`sweep_to_file`).
 
     Examples
     --------
@@ -46,31 +151,79 @@ def sweep(values: dict, *, family=None, damping_law="power", command="pulse-step
     >>> t["pulse_amplitude"].tolist(), t["family"].tolist()
     ([0.02, 0.04], ['target-scaled', 'target-scaled'])
     """
-    fam = get_family(family) if family is not None else None
-    scaled = fam is not None and fam.name == "target-scaled"
-    if scaled:
-        if "pulse_amplitude" in values:
-            raise ParameterError("pulse_amplitude: given with the target-scaled family, which sets "
-                                 "it to pulse_ratio * step_amplitude; give pulse_ratio instead")
-        if "pulse_ratio" not in values:
-            raise ParameterError("pulse_ratio: missing; the target-scaled family needs r = X_p / X_s")
-    elif "pulse_ratio" in values:
-        raise ParameterError("pulse_ratio: only the target-scaled family takes it")
-    if fam is not None and command != "pulse-step":
-        raise ParameterError(f"family: the command families are pulse-steps; got command {command!r}")
-    names = [n for n in PARAMETERS if n in values]
-    if scaled:
-        names.insert(names.index("pulse_duration") if "pulse_duration" in names else 0, "pulse_ratio")
-    grid = cartesian_grid({name: values[name] for name in names})
-    if scaled:
-        ratio = grid.pop("pulse_ratio")
-        commands = family_commands(fam, grid["step_amplitude"], pulse_duration=grid["pulse_duration"],
-                                   pulse_ratio=ratio)
-        grid["pulse_amplitude"] = commands["pulse_amplitude"]
-    table = run_movements(grid, damping_law=damping_law, command=command, engine=engine, jobs=jobs,
-                          progress=progress, **solver_options)
-    if fam is not None:
-        table.insert(0, "family", fam.name)
-    if scaled:
-        table.insert(table.columns.get_loc("pulse_duration"), "pulse_ratio", np.asarray(ratio))
-    return table
+    plan = _Plan(values, family, command)
+    plan.grid.check_size(MAX_TABLE_MOVEMENTS, " in memory (sweep_to_file streams larger grids)")
+    return plan.table(0, plan.grid.size, progress=progress,
+                      **_options(damping_law, command, engine, jobs, solver_options))
+
+
+def sweep_to_file(values: dict, out, *, family=None, damping_law="power", command="pulse-step",
+                  engine="batch", jobs=None, progress=None, chunk=None, out_name="out",
+                  **solver_options) -> SweepSummary:
+    """Simulate every combination of the given values, writing the table to ``out`` as it goes.
+
+    The grid is simulated ``chunk`` movements at a time; each block is appended to the file
+    (a Parquet row group, or CSV lines) and dropped, so memory stays bounded (below 1 GiB at
+    any size; benchmarks/RESULTS.md). The file appears only when complete
+    (:func:`rapidmove.io.stream.table_stream`): an interrupted or failed sweep leaves none.
+    The table is the one :func:`sweep` returns.
+
+    Parameters
+    ----------
+    values, family, damping_law, command, engine, jobs, **solver_options
+        As for :func:`sweep`.
+    out : str or Path
+        The table to write, ``.csv`` or ``.parquet``.
+    progress : callable, optional
+        Called as ``progress(done, total)`` over the whole grid: with 0 before any work,
+        after each block is written and, on the batch engine, after every compiled call
+        (sized to take :data:`rapidmove.batch.blocks.BLOCK_SECONDS`, so about 4 times a
+        second).
+    chunk : int, optional
+        Movements per block written, 1 to 2^24 (default :data:`STREAM_CHUNK`).
+    out_name : str, optional
+        How messages name ``out`` (the CLI: ``--out``).
+
+    Raises
+    ------
+    ParameterError
+        Before any work: more than :data:`~rapidmove.batch.grid.MAX_SWEEP_MOVEMENTS`
+        movements (batch engine) or :data:`~rapidmove.batch.grid.MAX_REFERENCE_MOVEMENTS`
+        (reference engine), the message giving the size of each axis.
+    OutputError
+        Before any work: the table's estimated size (:func:`rapidmove.io.stream.estimated_size`)
+        exceeds the free space of its folder; while writing: any file-system error.
+    """
+    from ..io.stream import check_free_space, table_stream
+
+    chunk = check_int("chunk", STREAM_CHUNK if chunk is None else chunk, low=1, high=2**24)
+    plan = _Plan(values, family, command)
+    grid = plan.grid
+    if engine == "reference":
+        limit = MAX_REFERENCE_MOVEMENTS
+        why = (f" on the reference engine (~{_RATE['reference']:,.0f} movements/s on 2 cores; "
+               f"the batch engine is ~{_RATE['batch'] / _RATE['reference']:.0f} times faster)")
+    else:
+        limit, why = MAX_SWEEP_MOVEMENTS, f" (~{_RATE['batch']:,.0f} movements/s on 2 cores)"
+    hours = limit / _RATE["reference" if engine == "reference" else "batch"] / 3600
+    grid.check_size(limit, f", about {hours:.0f} hours of work{why}")
+    total = grid.size
+    columns = (len(model_parameters(damping_law, command)) + 8 + (plan.fam is not None)
+               + plan.scaled + 2 * (not is_paper_model(damping_law, command)))
+    check_free_space(out_name, out, total, columns)
+    options = _options(damping_law, command, engine, jobs, solver_options)
+    terminated = 0
+    if progress is not None:  # before the kernel loads from the cache (about a second)
+        progress(0, total)
+    with table_stream(out) as write:
+        for start in range(0, max(total, 1), chunk):
+            stop = min(total, start + chunk)
+            inner = None if progress is None else (
+                lambda done, _n, start=start: progress(start + done, total))
+            table = plan.table(start, stop, progress=inner, **options)
+            terminated += int(table["terminated"].sum())
+            write(table)
+            del table
+            if progress is not None:  # the write took a while: say so before the next block
+                progress(stop, total)
+    return SweepSummary(Path(out), total, terminated)
