@@ -394,6 +394,10 @@ def reference_movement(law, plant, times, values, *, threshold, horizon, rtol=1e
                     options = {"method": "Radau", "jac": jac, "atol": [atol[0], 1e-6 * thr]}
                 else:
                     events.append(_event(slow, -1, True, "stuck"))
+                    # SciPy sees an event only as a sign change between step ends: a swing
+                    # whose |v| exceeds thr for less than a step would be missed (one that
+                    # rose 0.9% above it for 0.08 s was). Every extremum of v is checked too.
+                    events.append(_event(lambda tau, z: rhs(tau, z)[1], 0, False, "extremum"))
                     options = {"method": "DOP853", "atol": atol, "max_step": max_step}
                 sol = None
                 if mode != "drift":
@@ -410,7 +414,11 @@ def reference_movement(law, plant, times, values, *, threshold, horizon, rtol=1e
                     pieces.append((t0, tau0, sol.t[-1], sol.sol))
                     y = sol.y[:, -1].copy()
                     fired = next((ev.role for ev, te in zip(events, sol.t_events, strict=True)
-                                  if len(te) and te[-1] == sol.t[-1]), "")
+                                  if len(te) and te[-1] == sol.t[-1] and ev.terminal), "")
+                    peaks = [te for ev, te in zip(events, sol.t_events, strict=True)
+                             if ev.role == "extremum"]
+                    if peaks and any(abs(sol.sol(te)[1]) > thr for te in peaks[0]):
+                        return 1, y, pieces  # above the threshold again (between step ends)
                 if sol.status == 0:
                     return 0, y, pieces
                 if fired == "up":

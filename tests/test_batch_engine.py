@@ -18,7 +18,7 @@ from rapidmove.errors import ParameterError
 
 numba = pytest.importorskip("numba")
 
-# The core's agreement tolerances (issue 4).
+# The agreement tolerances of the two engines.
 PEAK_RTOL = 1e-7  # relative
 TIME_ATOL = 1e-7  # s
 POSITION_ATOL = 1e-8  # m

@@ -262,3 +262,100 @@ def test_sample_movement_past_the_step_limit_is_nan_not_zero():
         # the first sample is reached within 20 steps and exact; the others never are
         assert abs(x[0] - full[0][0]) < 1e-15 and abs(v[0] - full[1][0]) < 1e-13
         assert np.isnan(x[1:]).all() and np.isnan(v[1:]).all()
+
+
+# ---------------------------------------------------------------------------------------------
+# The accuracy guarantee: error bounds, the second integration, grazing swings
+# ---------------------------------------------------------------------------------------------
+
+
+def _checked(command, plant, rtol=1e-10, threshold=0.005):
+    """``simulate_checked`` and ``integrate`` (plain Python) of one movement."""
+    from rapidmove.solver import registry
+    from rapidmove.solver.simulate import command_segments, plant_record
+
+    funcs = registry.build(plant.damping_law)
+    empty = np.empty(0)
+    args = (plant_record(plant), *command_segments(command), threshold, rtol, 100.0, 2_000_000,
+            empty, empty, empty)
+    return funcs["simulate_checked"](*args), funcs["integrate"], args
+
+
+def test_step_that_halves_the_speed_near_the_threshold_is_accurate():
+    """A step from 0.026 to 0.0067 m/s (slowing towards the threshold) was accepted by the
+    error estimate with T_t off by 2e-9 s; the steps there are now held to a fraction of the
+    speed. Against the reference at rtol 1e-13: 4.5e-12 s."""
+    from reference import reference_metrics
+
+    from rapidmove import Plant, PulseStep, simulate
+
+    p = dict(mass=1.0, damping=4.0, stiffness=60.0, exponent=0.2,
+             pulse_amplitude=0.05482955109695423, pulse_duration=0.3818718533578474,
+             step_amplitude=0.043877073532432836, threshold=0.005)
+    ref = reference_metrics(p, horizon=20.0)
+    mv = simulate(PulseStep(p["pulse_amplitude"], p["pulse_duration"], p["step_amplitude"]),
+                  Plant())
+    assert abs(mv.termination_time - ref["termination_time"]) < 3e-11
+
+
+def test_error_bounds_cover_the_errors():
+    """The kernel's bounds on V_m, T_t and X_t are at least the errors against the same
+    kernel at rtol 1e-13 (on 20,000 movements of the map's mix they are 2 to 500 times them)."""
+    from rapidmove import Plant, PulseStep
+
+    rng = np.random.default_rng(7)
+    for _ in range(20):
+        cmd = PulseStep(rng.uniform(0.02, 0.3), rng.uniform(0.02, 0.4), rng.uniform(0.0, 0.1))
+        r, integrate, args = _checked(cmd, Plant())
+        if r[5] != 0:
+            continue
+        exact = integrate(*args[:6], 1e-13, *args[7:])
+        assert abs(r[0] - exact[0]) <= r[8] + 2e-10 * r[0]
+        assert abs(r[2] - exact[2]) <= r[9]
+        assert abs(r[3] - exact[3]) <= r[10]
+
+
+def test_a_bound_over_its_tolerance_integrates_again():
+    """A lightly damped movement with 44 reversals: its T_t bound exceeds the tolerance at
+    rtol 1e-10, so the kernel integrates it again at a tighter rtol, and the result is that
+    integration's."""
+    from rapidmove import Plant, PulseStep
+    from rapidmove.solver import guarantee
+
+    plant = Plant(mass=0.22346254262964663, damping=0.592807178420862,
+                  stiffness=339.63983685372244)
+    cmd = PulseStep(-0.22329402207952656, 0.3443056609749392, -0.09076713176225232)
+    r, integrate, args = _checked(cmd, plant)
+    once = integrate(*args)
+    omega = math.sqrt(plant.stiffness / plant.mass)
+    assert once[9] * omega > guarantee.TIME_TOL * 1e-10  # over the tolerance once
+    assert r[7] > once[7]  # integrated again, with more steps
+    assert r[9] * omega <= guarantee.TIME_TOL * 1e-10  # and within it now
+    assert r[4] == once[4] == 44
+
+
+def test_grazing_swing_is_flagged():
+    """A pure step whose peak speed exceeds the threshold by 1e-7 of it: ``graze`` says so;
+    one 1 % above it is not flagged."""
+    from rapidmove import Plant, PulseStep
+    from rapidmove.solver import guarantee
+
+    thr = 0.005
+
+    def peak(xs):
+        return _checked(PulseStep(0.0, 0.0, xs), Plant(), threshold=thr)[0]
+
+    lo, hi = 1e-4, 0.1  # peak below (the energy bound) / above the threshold
+    assert not peak(lo)[0] > thr and peak(hi)[0] > thr
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        r = peak(mid)
+        if r[0] > thr * (1 + 1e-7):
+            hi = mid
+        else:
+            lo = mid
+        if r[0] > thr and r[0] <= thr * (1 + 2e-7):
+            break
+    assert thr < r[0] <= thr * (1 + 2e-7)
+    assert r[11] <= guarantee.GRAZE
+    assert peak(1.05 * mid)[11] > guarantee.GRAZE

@@ -64,6 +64,34 @@ def _driver_template(source_hash):
     return run_chunk
 
 
+def _checked_driver_template(source_hash):
+    """As ``_driver_template``, with ``simulate_checked`` bound to ``_simulate_kernel``, and
+    one more output: each movement's ``graze`` (the least relative distance of a local peak of
+    |v| from the threshold; ``rapidmove.solver.guarantee``)."""
+
+    def run_chunk_checked(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, max_steps,
+                          start, stop, peak, t_peak, t_term, x_term, reversals, status, graze):
+        if len(source_hash) == 0:
+            return
+        grid = np.empty(0)
+        for j in numba.prange(stop - start):
+            i = start + j
+            rec = (prm[i, 0], prm[i, 1], prm[i, 2], prm[i, 3], prm[i, 4], prm[i, 5], prm[i, 6])
+            r = _simulate_kernel(  # noqa: F821  (bound in the driver's globals, per law)
+                rec, seg_t[i], seg_c[i], seg_s[i], n_seg[i], threshold[i], rtol, horizon,
+                max_steps, grid, grid, grid,
+            )
+            peak[i] = r[0]
+            t_peak[i] = r[1]
+            t_term[i] = r[2]
+            x_term[i] = r[3]
+            reversals[i] = r[4]
+            status[i] = r[5]
+            graze[i] = r[11]
+
+    return run_chunk_checked
+
+
 def _sampler_template(source_hash):
     """One movement sampled at the times ``grid`` (for fits to samples); cached like the
     driver, so that a new process does not compile the kernel again. Returns the steps taken
@@ -101,9 +129,10 @@ def compiled_kernel(damping_law="power"):
     -------
     dict
         Name -> numba dispatcher for each kernel function (``simulate_kernel`` takes the same
-        arguments and returns the same tuple as the plain one), plus the two cached entry
-        points: ``run_chunk`` (a chunk of a batch, in parallel) and ``sample_one`` (one
-        movement sampled at given times; the record as an array).
+        arguments and returns the same tuple as the plain one), plus the cached entry points:
+        ``run_chunk`` (a chunk of a batch, in parallel), ``run_chunk_checked`` (the same with
+        one more output array, each movement's graze margin) and ``sample_one`` (one movement
+        sampled at given times; the record as an array).
     """
     with _lock:
         if damping_law not in _compiled:
@@ -115,6 +144,10 @@ def compiled_kernel(damping_law="power"):
                                          kernel, parallel=True)
             funcs["sample_one"] = _cached(_sampler_template, source_hash, "sample_one",
                                           damping_law, kernel)
+            # compiled on its first call only: the driver that also returns the graze margin
+            funcs["run_chunk_checked"] = _cached(_checked_driver_template, source_hash,
+                                                 "run_chunk_checked", damping_law,
+                                                 funcs["simulate_checked"], parallel=True)
             _compiled[damping_law] = funcs
     return _compiled[damping_law]
 

@@ -30,7 +30,7 @@ Method (``docs/solver.md`` and ``docs/termination.md``):
 
 import math
 
-from ._dop853 import dop853_step, dop853_step_w
+from ._dop853 import dop853_step
 from .control import (
     ERROR_EXPONENT,
     MIN_FACTOR,
@@ -40,8 +40,18 @@ from .control import (
 )
 from .dynamics import accel, inside_invariant_set
 from .events import EV_ACCEL, EV_THRESHOLD, EV_VELOCITY, locate, locate_time_w
-from .registry import force_slope, kernel_function, w_mode, w_of_force, w_of_v, w_terms
+from .registry import force_slope, kernel_function, w_mode, w_of_v, w_terms
 from .stiff import stiff_step
+from .wmode import (
+    W_LEAVE,
+    W_REJECTED,
+    sample_stiff,
+    sample_time,
+    sample_w,
+    w_attempt,
+    w_metrics,
+    w_target_of,
+)
 
 TERMINATED = 0
 BELOW_THRESHOLD = 1
@@ -60,10 +70,11 @@ _EXPLICIT_STABLE = 3.0
 _W_SPEED = 0.1
 # w-mode is entered only well inside that speed, so that a w-step has room to grow.
 _W_ENTRY = 0.9
-# In w-mode the spring must dominate the damping: leave w-mode while the spring force is still
-# 1.5 times the damping force (targeted end), and at the latest when it is only 1.2 times.
-_W_TARGET_MARGIN = 1.5
-_W_EXIT_MARGIN = 1.2
+# While slowing down at speeds between these multiples of the threshold, a step may lower the
+# speed by at most the fraction _SMOOTH of itself (see its use).
+_SMOOTH_FLOOR = 0.5
+_SMOOTH_CEIL = 8.0
+_SMOOTH = 0.5
 # First step: a hundredth of the natural period's 1/(2 pi).
 _FIRST_STEP = 0.01
 # After w-mode hands over to steps in time: at most this many natural-frequency units.
@@ -101,117 +112,29 @@ def after_step(t, x, v, k, entered, stop_time, seg_t, seg_c, seg_s, n_seg, prm, 
 
 
 @kernel_function
-def w_target_of(x, c, s_a, w_cap, prm):
-    """Where a w-mode stretch ends: at w_cap, or before the damping could cancel the spring."""
-    return s_a * min(w_cap, w_of_force(prm[1] * abs(x - c) / _W_TARGET_MARGIN, prm))
-
-
-# Outcomes of a w-step attempt.
-_W_ACCEPTED = 0
-_W_REJECTED = 1
-_W_LEAVE = 2
-
-
-@kernel_function(inline=True)
-def w_attempt(t, x, w, hw, c, s_a, w_thr, w_target, prm, atol_t, atol_x, rtol):
-    """One w-mode step attempt of nominal size ``hw``, ended exactly at the events it reaches
-    (the downward threshold crossing, the reversal, the upward crossing, the way out of
-    w-mode). Returns ``(outcome, w_next, hh, t1, x1, err)``; ``_W_LEAVE`` when the damping
-    catches up with the spring there (back to steps in time)."""
-    kappa = prm[1]
-    w_next = w + hw
-    for e in (-s_a * w_thr, 0.0, s_a * w_thr, w_target):
-        if s_a * (e - w) > 0.0 and s_a * (w_next - e) >= 0.0:
-            w_next = e
-            break
-    hh = w_next - w
-    t1, x1, err = dop853_step_w(t, x, w, hh, c, prm, atol_t, atol_x, rtol)
-    if not (err <= 1.0):
-        return _W_REJECTED, w_next, hh, t1, x1, err
-    a_end = -(w_terms(w_next, prm)[2] + kappa * (x1 - c))
-    if a_end * s_a <= 0.0 or (
-        w_next * s_a > 0.0 and kappa * abs(x1 - c) < _W_EXIT_MARGIN * w_terms(abs(w_next), prm)[2]
-    ):
-        return _W_LEAVE, w_next, hh, t1, x1, err
-    return _W_ACCEPTED, w_next, hh, t1, x1, err
-
-
-@kernel_function(inline=True)
-def w_metrics(t, x, w_prev, w, s_a, w_thr, prm, metrics):
-    """The metrics after an accepted w-step from ``w_prev`` to ``w``: reversal (the step end
-    w = 0), downward threshold crossing (the step end w = -s_a w_thr), peak.
-    ``metrics`` is (peak, t_peak, t_down, x_down, rev_down, reversals, last_sign)."""
-    peak, t_peak, t_down, x_down, rev_down, reversals, last_sign = metrics
-    v = w_terms(w, prm)[0]
-    if w == 0.0 and w_prev != 0.0:
-        reversals += 1
-        last_sign = s_a
-    elif v != 0.0:
-        last_sign = 1.0 if v > 0.0 else -1.0
-    if w == -s_a * w_thr and abs(w_prev) > w_thr:
-        t_down = t
-        x_down = x
-        rev_down = reversals
-    if abs(v) > peak:
-        peak = abs(v)
-        t_peak = t
-    return peak, t_peak, t_down, x_down, rev_down, reversals, last_sign
-
-
-@kernel_function
-def sample_w(t, x, w, t1, x1, w1, c, prm, atol_t, atol_x, rtol, grid, grid_x, grid_v, ig):
-    """Write the samples in (t, t1] of a w-step from (t, x, w) to (t1, x1, w1); returns the next
-    sample index."""
-    while ig < grid.shape[0] and grid[ig] <= t1:
-        if grid[ig] <= t:
-            grid_x[ig] = x
-            grid_v[ig] = w_terms(w, prm)[0]
-        elif grid[ig] >= t1:
-            grid_x[ig] = x1
-            grid_v[ig] = w_terms(w1, prm)[0]
-        else:
-            sigma, _ts, xs = locate_time_w(t, x, w, w1 - w, grid[ig], c, prm, atol_t, atol_x, rtol)
-            grid_x[ig] = xs
-            grid_v[ig] = w_terms(w + sigma, prm)[0]
-        ig += 1
-    return ig
-
-
-@kernel_function
-def sample_time(t, x, v, a, tau_end, c, s, prm, atol_x, atol_v, rtol, grid, grid_x, grid_v, ig):
-    """Write the samples in [t, t + tau_end] of an explicit step; returns the next index."""
-    while ig < grid.shape[0] and grid[ig] <= t + tau_end:
-        tau = grid[ig] - t
-        if tau <= 0.0:
-            grid_x[ig] = x
-            grid_v[ig] = v
-        else:
-            xs, vs, _as, _e = dop853_step(x, v, a, tau, c, s, prm, atol_x, atol_v, rtol)
-            grid_x[ig] = xs
-            grid_v[ig] = vs
-        ig += 1
-    return ig
-
-
-@kernel_function
-def sample_stiff(t, x, v, hh, c, s, prm, atol_x, atol_v, rtol, grid, grid_x, grid_v, ig):
-    """Write the samples in [t, t + hh] of an implicit step; returns the next index."""
-    while ig < grid.shape[0] and grid[ig] <= t + hh:
-        tau = grid[ig] - t
-        xs, vs, _as, _e = stiff_step(x, v, tau, c, s, prm, atol_x, atol_v, rtol)
-        grid_x[ig] = xs if tau > 0.0 else x
-        grid_v[ig] = vs if tau > 0.0 else v
-        ig += 1
-    return ig
+def kink_graze(metrics, v, a_before, a_after, thr, entered):
+    """The metrics with their graze margin updated for a breakpoint of the command at speed
+    ``v``, where the acceleration jumps from ``a_before`` to ``a_after``: a local maximum of
+    |v| if the speed stops growing there."""
+    if entered or not (v * a_before > 0.0 and v * a_after < 0.0):
+        return metrics
+    (peak, t_peak, t_down, x_down, rev_down, reversals, last_sign, e_peak, e_down,
+     graze) = metrics
+    graze = min(graze, abs(abs(v) - thr) / thr)
+    return (peak, t_peak, t_down, x_down, rev_down, reversals, last_sign, e_peak, e_down,
+            graze)
 
 
 @kernel_function(inline=True)
 def time_events(t, x, v, a, hh, x1, v1, a1, c, s, prm, thr, atol_x, atol_v, rtol, entered,
-                metrics):
+                g_v, g_t, metrics):
     """Events of an accepted explicit step: cut it at a velocity reversal (the next step starts
     from v = 0 exactly), find an interior extremum of |v| and the downward threshold crossings
-    piece by piece. Returns ``(tau_end, x1, v1, a1, reversal, metrics)``."""
-    peak, t_peak, t_down, x_down, rev_down, reversals, last_sign = metrics
+    piece by piece; ``g_v`` and ``g_t`` are the velocity (m/s) and time (s) error bounds so
+    far, from which each located crossing's time error bound follows.
+    Returns ``(tau_end, x1, v1, a1, reversal, metrics)``."""
+    (peak, t_peak, t_down, x_down, rev_down, reversals, last_sign, e_peak, e_down,
+     graze) = metrics
     # The direction of motion in this step; v has one sign throughout after the cut below.
     sv = 1.0 if (v > 0.0 or (v == 0.0 and v1 > 0.0)) else -1.0
     if v == 0.0 and v1 == 0.0:
@@ -239,9 +162,13 @@ def time_events(t, x, v, a, hh, x1, v1, a1, c, s, prm, thr, atol_x, atol_v, rtol
         if abs(vm) > peak and not entered:
             peak = abs(vm)
             t_peak = t + tau_mid
+            e_peak = g_v
+        if sa0 > 0.0 and not entered:  # a local maximum of |v|: how near the threshold?
+            graze = min(graze, abs(abs(vm) - thr) / thr)
     if abs(v1) > peak and not entered:
         peak = abs(v1)
         t_peak = t + tau_end
+        e_peak = g_v
 
     if not entered:
         # Downward threshold crossings, piece by piece (|v| is monotone in each). An upward
@@ -258,13 +185,15 @@ def time_events(t, x, v, a, hh, x1, v1, a1, c, s, prm, thr, atol_x, atol_v, rtol
             else:
                 break
             if speed_lo > thr >= speed_hi:
-                tc, xc, _vc, _ac = locate(
+                tc, xc, _vc, ac = locate(
                     EV_THRESHOLD, x, v, a, lo, hi, speed_lo - thr, speed_hi - thr, sv, c, s,
                     prm, thr, atol_x, atol_v, rtol,
                 )
                 t_down = t + tc
                 x_down = xc
                 rev_down = reversals
+                # a velocity error dv moves the crossing by dv / |a|: slow crossings amplify
+                e_down = g_t + g_v / max(abs(ac), 1e-300)
             lo = hi
             speed_lo = speed_hi
     if reversal and not entered:
@@ -272,13 +201,13 @@ def time_events(t, x, v, a, hh, x1, v1, a1, c, s, prm, thr, atol_x, atol_v, rtol
     elif v1 != 0.0:
         last_sign = 1.0 if v1 > 0.0 else -1.0
     return tau_end, x1, v1, a1, reversal, (peak, t_peak, t_down, x_down, rev_down, reversals,
-                                          last_sign)
+                                          last_sign, e_peak, e_down, graze)
 
 
 @kernel_function
-def simulate_kernel(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, max_steps,
-                    grid, grid_x, grid_v):
-    """Integrate one movement; return its metrics.
+def integrate(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, max_steps, grid,
+              grid_x, grid_v):
+    """Integrate one movement at ``rtol``; return its metrics and their error bounds.
 
     ``prm`` is the damping law's parameter record (:func:`rapidmove.solver.laws.record`). The
     command is ``n_seg`` segments: from ``seg_t[k]`` (s, seg_t[0] = 0, increasing) x_eq is
@@ -290,7 +219,12 @@ def simulate_kernel(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, m
     last sample is reached.
 
     Returns ``(peak_velocity, peak_time, termination_time, termination_position, reversals,
-    status, stop_time, steps)``; undefined values are NaN and -1.
+    status, stop_time, steps, peak_error, time_error, position_error, graze)``; undefined
+    values are NaN and -1. The error bounds (m/s, s, m) sum the local error estimates of the
+    steps up to the event: in velocity at the peak; in velocity over |a| at the last downward
+    crossing plus the time errors of w-steps for T_t; in position plus thr times the T_t bound
+    for X_t. ``graze`` is the least relative distance |max |v| - thr| / thr of a local maximum
+    of |v| before the entry into the invariant set (inf: none).
     """
     kappa = prm[1]
     thr = threshold
@@ -313,7 +247,7 @@ def simulate_kernel(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, m
         for j in range(ig, n_grid):
             grid_x[j] = 0.0
             grid_v[j] = 0.0
-        return nan, nan, nan, nan, -1, BELOW_THRESHOLD, 0.0, 0
+        return nan, nan, nan, nan, -1, BELOW_THRESHOLD, 0.0, 0, nan, nan, nan, math.inf
 
     # Energy bound: sqrt(v^2 + kappa (x - x_eq)^2) never grows while x_eq is constant and grows
     # by at most omega |dx_eq| otherwise, so |v| <= omega * (total variation of x_eq). A command
@@ -321,7 +255,7 @@ def simulate_kernel(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, m
     # underflow the tolerances).
     v_bound = omega * variation
     if v_bound <= thr and n_grid == 0:
-        return nan, nan, nan, nan, -1, BELOW_THRESHOLD, 0.0, 0
+        return nan, nan, nan, nan, -1, BELOW_THRESHOLD, 0.0, 0, nan, nan, nan, math.inf
     atol_x = max(rtol * scale_x, 1e-300)
     atol_v = max(rtol * min(scale_x * omega, thr), 1e-300)
     atol_t = rtol / omega
@@ -329,7 +263,12 @@ def simulate_kernel(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, m
     # (peak, t_peak, t_down, x_down, rev_down, reversals, last_sign): last_sign is the sign of
     # the last non-zero velocity (0 at rest); a reversal is a change of it, also when the
     # velocity passes through an exact zero at a step end.
-    metrics = (0.0, 0.0, nan, nan, 0, 0, 0.0)
+    metrics = (0.0, 0.0, nan, nan, 0, 0, 0.0, 0.0, 0.0, math.inf)
+    # Sums of the accepted steps' local error estimates before the entry (m/s, m, s): global
+    # error bounds for a flow that does not amplify errors much, as a damped one does not.
+    g_v = 0.0
+    g_x = 0.0
+    g_t = 0.0
     steps = 0
     status = -1
     stop_time = nan
@@ -347,6 +286,8 @@ def simulate_kernel(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, m
     err_acc = 0.0
     # w-mode (module notes): t and x as functions of w through the neighbourhood of v = 0.
     use_w = w_mode(prm)
+    # The damping's slope is infinite at rest (the power laws with p < 1): see _SMOOTH.
+    rough = force_slope(0.0, prm) == math.inf
     w_thr = w_of_v(thr, prm)
     w_cap = w_of_v(_W_SPEED * scale_x * omega, prm)
     wmode = False
@@ -397,10 +338,10 @@ def simulate_kernel(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, m
             outcome, w_next, hh, t1, x1, err = w_attempt(t, x, w, hw, c, s_a, w_thr, w_target,
                                                          prm, atol_t, atol_x, rtol)
             steps += 1
-            if outcome == _W_REJECTED:
+            if outcome == W_REJECTED:
                 hw = hh * rejected_factor(err, ERROR_EXPONENT, MIN_FACTOR)
                 continue
-            if outcome == _W_LEAVE:
+            if outcome == W_LEAVE:
                 wmode = False
                 w_block = _W_BLOCK
                 v = w_terms(w, prm)[0]
@@ -419,7 +360,9 @@ def simulate_kernel(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, m
             w = w_next
             v = w_terms(w, prm)[0]
             if not entered:
-                metrics = w_metrics(t, x, w_prev, w, s_a, w_thr, prm, metrics)
+                g_t += err * atol_t
+                g_x += err * (atol_x + rtol * abs(x))
+                metrics = w_metrics(t, x, w_prev, w, s_a, w_thr, c, prm, g_v, g_t, metrics)
                 if w == 0.0 and w_prev != 0.0:  # a reversal: the next stretch's target
                     w_target = w_target_of(x, c, s_a, w_cap, prm)
             # leaving a reversal, the error grows step by step towards the speed extremum,
@@ -430,10 +373,14 @@ def simulate_kernel(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, m
             if seg_end or w == w_target:
                 wmode = False
                 h = min(h, _STEP_AFTER_W / omega)
+            a = accel(x, v, c, prm)
             k, c, entered, stop_time = after_step(
                 t, x, v, k, entered, stop_time, seg_t, seg_c, seg_s, n_seg, prm, thr
             )
-            a = accel(x, v, c, prm)
+            if k != k_was:
+                a_new = accel(x, v, c, prm)
+                metrics = kink_graze(metrics, v, a, a_new, thr, entered)
+                a = a_new
         else:
             hh = h
             if k < last and t + hh >= t_next:
@@ -457,6 +404,16 @@ def simulate_kernel(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, m
                 # error in T_t was 7e-9 s. At v = 0 with p < 1 the slope is infinite: there
                 # the error control itself keeps the steps small.
                 hh = _EXPLICIT_STABLE / slope
+            if (rough and not stiff and not entered and v * a < 0.0
+                    and _SMOOTH_FLOOR * thr < abs(v) < _SMOOTH_CEIL * thr):
+                # Slowing down towards the threshold: the damping force is not smooth at
+                # v = 0 (|v|^p with p < 1), its derivatives grow like |v|^(p - n), and
+                # a step in which the speed falls by a large fraction of itself is beyond the
+                # range where DOP853's error estimate holds (a step from 0.026 to 0.0067 m/s
+                # under the paper's law was accepted at an estimate of 0.12 with a velocity
+                # error 400 times the tolerance: T_t off by 2e-9 s). Near the threshold, where
+                # T_t is decided, the speed may fall by at most a fraction of itself per step.
+                hh = min(hh, _SMOOTH * abs(v) / abs(a))
             if stiff:
                 x1, v1, a1, err = stiff_step(x, v, hh, c, s, prm, atol_x, atol_v, rtol)
                 exponent = -0.5
@@ -473,22 +430,27 @@ def simulate_kernel(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, m
                     h = hh * rejected_factor(err, exponent, MIN_FACTOR)
                 rejected = True
                 continue
+            if not entered:
+                g_v += err * (atol_v + rtol * max(abs(v), abs(v1)))
+                g_x += err * (atol_x + rtol * max(abs(x), abs(x1)))
             if stiff:
                 # Inside the set |v| stays below the threshold: no peak, no crossing to find.
                 ig = sample_stiff(t, x, v, hh, c, s, prm, atol_x, atol_v, rtol, grid, grid_x,
                                   grid_v, ig)
                 if v1 != 0.0:
-                    peak, t_peak, t_down, x_down, rev_down, reversals, last_sign = metrics
+                    (peak, t_peak, t_down, x_down, rev_down, reversals, last_sign, e_peak,
+                     e_down, graze) = metrics
                     sign1 = 1.0 if v1 > 0.0 else -1.0
                     if last_sign != 0.0 and sign1 != last_sign and not entered:
                         reversals += 1
-                    metrics = (peak, t_peak, t_down, x_down, rev_down, reversals, sign1)
+                    metrics = (peak, t_peak, t_down, x_down, rev_down, reversals, sign1, e_peak,
+                               e_down, graze)
                 tau_end = hh
                 h = hh * accepted_factor(err, exponent, rejected, hh, 0.0, 0.0)
             else:
                 tau_end, x1, v1, a1, reversal, metrics = time_events(
                     t, x, v, a, hh, x1, v1, a1, c, s, prm, thr, atol_x, atol_v, rtol, entered,
-                    metrics,
+                    g_v, g_t, metrics,
                 )
                 ig = sample_time(t, x, v, a, tau_end, c, s, prm, atol_x, atol_v, rtol, grid,
                                  grid_x, grid_v, ig)
@@ -507,17 +469,22 @@ def simulate_kernel(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, m
                 t, x, v, k, entered, stop_time, seg_t, seg_c, seg_s, n_seg, prm, thr
             )
             if k != k_was:
-                a = accel(x, v, c, prm)
+                a_new = accel(x, v, c, prm)
+                metrics = kink_graze(metrics, v, a, a_new, thr, entered)
+                a = a_new
                 h_acc = 0.0
         if k != k_was:
             s = seg_s[k]
             t_next = seg_t[k + 1] if k < last else math.inf
 
-    peak, t_peak, t_down, x_down, rev_down, _reversals, _last_sign = metrics
+    (peak, t_peak, t_down, x_down, rev_down, _reversals, _last_sign, e_peak, e_down,
+     graze) = metrics
+    graze = min(graze, abs(peak - thr) / thr)  # the peak itself may be a breakpoint's kink
     if entered:
         status = TERMINATED if peak > thr else BELOW_THRESHOLD
     if status == BELOW_THRESHOLD:
-        return nan, nan, nan, nan, -1, status, stop_time, steps
+        return nan, nan, nan, nan, -1, status, stop_time, steps, nan, nan, nan, graze
     if status != TERMINATED:
-        return peak, t_peak, nan, nan, -1, status, stop_time, steps
-    return peak, t_peak, t_down, x_down, rev_down, status, stop_time, steps
+        return peak, t_peak, nan, nan, -1, status, stop_time, steps, e_peak, nan, nan, graze
+    return (peak, t_peak, t_down, x_down, rev_down, status, stop_time, steps, e_peak, e_down,
+            g_x + thr * e_down, graze)

@@ -67,7 +67,7 @@ def law_function(law, role):
 
 
 def _load():
-    from . import kernel, laws  # noqa: F401  (importing them registers their functions)
+    from . import guarantee, kernel, laws  # noqa: F401  (importing them registers them)
 
     missing = {law: [r for r in LAW_ROLES if r not in roles] for law, roles in _LAWS.items()}
     missing = {law: r for law, r in missing.items() if r}

@@ -50,9 +50,11 @@ def check_samples(sample_interval, until, *, flag="sample_interval", why=""):
     :data:`MAX_TRAJECTORY_SAMPLES` samples, naming ``sample_interval`` and the limit."""
     smallest = until / (MAX_TRAJECTORY_SAMPLES - 1)
     if until / sample_interval > MAX_TRAJECTORY_SAMPLES - 1:
+        wanted = until / sample_interval + 1  # the size asked for: never allocated
         check_real(flag, sample_interval, low=smallest,
                    note=f"at most {MAX_TRAJECTORY_SAMPLES} trajectory samples up to t = {until:g} s"
-                   + why)
+                   + why + f"; this interval asks for {wanted:.4g} samples, "
+                   f"{wanted * 48 / 2**30:.3g} GiB")
 
 
 @functools.cache
@@ -108,7 +110,7 @@ def simulate(
         The plant and its damping law; default ``Plant()`` (the paper's m = 1 kg, b = 4,
         k = 60 N/m, p = 0.2 power law).
     threshold : float, optional
-        Termination threshold on |v|, m/s, > 0. Default 0.005 (the paper's).
+        Termination threshold on ``|v|``, m/s, > 0. Default 0.005 (the paper's).
     rtol : float, optional
         Relative tolerance of each step, in [1e-15, 1e-3]; absolute tolerances scale with the
         command amplitude and the natural frequency, so results are unit-independent.
@@ -137,9 +139,21 @@ def simulate(
     power law :math:`F_d = b\\,\\mathrm{sign}(\\dot x)|\\dot x|^p`) from rest at x = 0, with
     adaptive Dormand-Prince 8(5,3) steps that never cross a breakpoint of the command or a
     velocity reversal. Events are located on the continuous solution. After the last
-    breakpoint the integration stops when the state enters a set in which |v| provably stays
+    breakpoint the integration stops when the state enters a set in which ``|v|`` provably stays
     below the threshold (``docs/termination.md``, one proof per damping law); T_t is the last
     downward threshold crossing before it.
+
+    Accuracy guarantee. The kernel sums its steps' local error estimates into bounds on the
+    errors of V_m, T_t and X_t (the velocity bound is divided by ``|a|`` at the last downward
+    threshold crossing, where a slow crossing amplifies it) and integrates the movement again
+    at a tighter ``rtol`` (in proportion, down to 1e-13) where a bound exceeds its tolerance:
+    ``30 rtol`` relative in ``peak_velocity``, ``2e4 rtol / omega`` in ``termination_time``
+    (omega = sqrt(stiffness / mass); 2.6e-7 s for the paper's plant at the default rtol) and
+    ``300 rtol max|x_eq|`` in ``termination_position``. The bounds are estimates (checked on
+    random movements, ``docs/accuracy.md``), not proofs. A movement whose swing only grazes
+    the threshold (a local peak of ``|v|`` within 1e-6 of it, relative) is the exception:
+    there T_t, the reversal count and the status are discontinuous in the parameters and are
+    not guaranteed; such movements are not yet flagged in the result.
 
     Examples
     --------

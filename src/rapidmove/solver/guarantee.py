@@ -1,0 +1,86 @@
+"""The accuracy guarantee: a movement whose error bounds exceed the stated tolerance is
+integrated again at a tighter rtol (kernel code: floats and tuples only).
+
+:func:`rapidmove.solver.kernel.integrate` returns, besides the metrics, bounds on their errors:
+the sums of the accepted steps' local error estimates up to each event, the velocity's divided
+by |a| at the last downward threshold crossing (a velocity error dv moves a crossing by
+dv / |a|, so a slow crossing, a creep through the threshold, amplifies it). Where a bound exceeds
+the tolerance of the metric at the requested rtol (:data:`PEAK_TOL`, :data:`TIME_TOL`,
+:data:`POSITION_TOL`, all multiples of rtol), the movement is integrated again with rtol
+reduced in proportion, down to :data:`RTOL_FLOOR`, below which rounding dominates.
+
+No tightening helps a swing that only grazes the threshold (a local peak of |v| within
+:data:`GRAZE` of it): there T_t and the reversal count jump with the parameters. Those
+movements are flagged (``grazing``) instead.
+"""
+
+import math
+
+from .kernel import TERMINATED, integrate
+from .registry import kernel_function
+
+#: Tolerances of the metrics per unit of rtol: V_m relative to itself; T_t in units of the
+#: natural time 1 / omega; X_t relative to the command's largest |x_eq|. At the default rtol
+#: 1e-10, for the paper's plant (1 / omega = 0.129 s) and a command of 0.3 m: 3e-9 relative,
+#: 2.6e-7 s and 9e-9 m. Chosen so that the bounds of 20,000 movements of the map's default mix
+#: all lie within them but one (the bounds are 2 to 500 times the true errors there).
+PEAK_TOL = 30.0
+TIME_TOL = 2e4
+POSITION_TOL = 300.0
+#: The located peak's own re-integration error, in units of rtol |V_m|, added to its bound.
+_PEAK_LOCAL = 2.0
+#: The tightest rtol a movement is integrated again with (below it rounding error grows).
+RTOL_FLOOR = 1e-13
+#: How much tighter than the ratio of bound to tolerance the second integration aims.
+_MARGIN = 0.25
+#: A local maximum of |v| within this relative distance of the threshold grazes it.
+GRAZE = 1e-6
+
+
+@kernel_function
+def error_ratio(r, rtol, omega, scale_x):
+    """The largest ratio of an error bound of result ``r`` (of ``integrate``) to its tolerance."""
+    ratio = 0.0
+    if r[0] == r[0] and r[0] > 0.0:
+        ratio = (r[8] + _PEAK_LOCAL * rtol * r[0]) / (PEAK_TOL * rtol * r[0])
+    if r[5] == TERMINATED:
+        ratio = max(ratio, r[9] * omega / (TIME_TOL * rtol))
+        ratio = max(ratio, r[10] / (POSITION_TOL * rtol * scale_x))
+    return ratio
+
+
+@kernel_function
+def simulate_checked(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, max_steps,
+                     grid, grid_x, grid_v):
+    """``integrate``, again at a tighter rtol where an error bound exceeds its tolerance.
+
+    Same arguments and returns as ``integrate``; ``steps`` counts both integrations.
+    """
+    omega = math.sqrt(prm[1])
+    scale_x = 0.0
+    for k in range(n_seg):
+        scale_x = max(scale_x, abs(seg_c[k]))
+    r = integrate(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, max_steps, grid,
+                  grid_x, grid_v)
+    ratio = error_ratio(r, rtol, omega, scale_x)
+    if ratio > 1.0 and rtol > RTOL_FLOOR and r[11] > GRAZE:
+        tight = max(RTOL_FLOOR, _MARGIN * rtol / ratio)
+        r2 = integrate(prm, seg_t, seg_c, seg_s, n_seg, threshold, tight, horizon,
+                       max_steps, grid, grid_x, grid_v)
+        r = (r2[0], r2[1], r2[2], r2[3], r2[4], r2[5], r2[6], r[7] + r2[7], r2[8], r2[9],
+             r2[10], r2[11])
+    return r
+
+
+@kernel_function
+def simulate_kernel(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, max_steps,
+                    grid, grid_x, grid_v):
+    """Integrate one movement; return its metrics (``simulate_checked`` without the bounds).
+
+    Arguments as :func:`rapidmove.solver.kernel.integrate`. Returns ``(peak_velocity,
+    peak_time, termination_time, termination_position, reversals, status, stop_time, steps)``;
+    undefined values are NaN and -1.
+    """
+    r = simulate_checked(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, max_steps,
+                         grid, grid_x, grid_v)
+    return r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7]

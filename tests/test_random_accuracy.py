@@ -1,0 +1,140 @@
+"""500 random movements of every damping law and command shape: the batch engine against the
+independent SciPy reference (``tests/reference.py``), within the guaranteed tolerances.
+
+The movements are the first 500 of ``benchmarks/bench_random_accuracy.py`` (seed 0; its
+run is in ``benchmarks/RESULTS.md``). The reference takes about 0.4 s of CPU per
+movement, so its results for them are stored in ``random_accuracy_reference.json`` (written by
+:func:`write_stored`); a sample of them is recomputed here to show they are still what the
+reference gives.
+"""
+
+import hashlib
+import importlib.util
+import json
+import math
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+STORED = Path(__file__).resolve().parent / "random_accuracy_reference.json"
+N = 500
+
+
+def _bench():
+    spec = importlib.util.spec_from_file_location(
+        "bench_random_accuracy", ROOT / "benchmarks" / "bench_random_accuracy.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+bench = _bench()
+
+
+def _draw_hash(movements):
+    """SHA-256 of the drawn movements (so that a changed draw cannot meet stale results)."""
+    text = "\n".join(json.dumps(list(m), sort_keys=True) for m in movements)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def write_stored(cache):
+    """Store the reference results of the first N movements from the benchmark's cache."""
+    movements = bench.draw(N, 0)
+    refs = [{k: v for k, v in r.items() if k != "cpu"}
+            for r in bench.references(movements, 1, cache)]
+    text = json.dumps({"seed": 0, "n": N, "draw_sha256": _draw_hash(movements),
+                       "references": refs}, separators=(",", ":"))
+    STORED.write_text(text.replace("},{", "},\n{") + "\n")
+
+
+@pytest.fixture(scope="module")
+def sample():
+    movements = bench.draw(N, 0)
+    stored = json.loads(STORED.read_text())
+    assert stored["draw_sha256"] == _draw_hash(movements), "the draw changed: run write_stored"
+    for ref in stored["references"]:
+        ref["cpu"] = math.nan
+    rows = bench.run_batch(movements, jobs=2)
+    flags = bench.grazing_flags(movements)
+    records = bench.compare(movements, rows, stored["references"], flags)
+    return movements, stored["references"], records
+
+
+def test_every_law_and_shape_is_sampled(sample):
+    movements, refs, records = sample
+    pairs = {(r["law"], r["shape"]) for r in records}
+    assert len(pairs) == 9
+    # the regimes: terminated with and without reversals, both directions, and not settled
+    term = [r for r in records if r["ref_status"] == "terminated"]
+    assert len(term) >= 0.8 * N
+    assert {0, 1, 2} <= {r["ref_reversals"] for r in term}
+    assert max(r["ref_reversals"] for r in term) >= 10
+    assert any(r.get("step_amplitude", 0.0) < 0 for r in records)
+    assert {"power", "hill", "power-linear"} == {r["law"] for r in term}
+
+
+def test_within_the_guaranteed_tolerances(sample):
+    """Every movement not flagged as grazing: status and reversals as the reference's, each
+    metric within its tolerance (``rapidmove.solver.guarantee``)."""
+    _movements, _refs, records = sample
+    bad = bench.out_of_tolerance(records)
+    assert not bad, [{k: r[k] for k in ("law", "shape", "status", "ref_status", "reversals",
+                                        "ref_reversals", "over_peak_velocity",
+                                        "over_termination_time", "over_termination_position")}
+                     for r in bad[:5]]
+    # and not trivially: the errors are measured, far above the rounding of the metrics
+    worst_t = max(r["err_termination_time"] for r in records
+                  if math.isfinite(r["err_termination_time"]))
+    assert 1e-13 < worst_t
+
+
+def test_flagged_movements_are_rare(sample):
+    _movements, _refs, records = sample
+    assert sum(r["grazing"] for r in records) <= 0.01 * N
+
+
+@pytest.mark.parametrize("index", [0, 4, 8, 137, 499])
+def test_stored_reference_is_the_reference(index):
+    """The stored results are what tests/reference.py computes (a sample, recomputed)."""
+    movement = bench.draw(N, 0)[index]
+    stored = json.loads(STORED.read_text())["references"][index]
+    fresh = bench.reference_one(movement)
+    assert fresh["status"] == stored["status"]
+    for name in ("peak_velocity", "termination_time", "termination_position", "reversals"):
+        if name in stored:
+            assert fresh[name] == pytest.approx(stored[name], rel=1e-12, abs=1e-15), name
+
+
+def test_compiled_graze_is_the_plain_kernels():
+    """The batch engine's driver with the graze output (``run_chunk_checked``) gives the plain
+    kernel's margins and the same metrics as ``run_chunk`` (power-law pulse-steps of the
+    sample)."""
+    import numpy as np
+
+    from rapidmove.batch.compiled import compiled_kernel
+    from rapidmove.batch.inputs import kernel_inputs, movement_parameters
+    from rapidmove.solver import DEFAULT_RTOL, registry
+
+    movements = [m for m in bench.draw(N, 0) if m[:2] == ("power", "pulse-step")][:20]
+    cols = movement_parameters(
+        {k: np.array([{**m[2], **m[3], "threshold": bench.THRESHOLD}[k] for m in movements])
+         for k in ("mass", "damping", "stiffness", "exponent", "pulse_amplitude",
+                   "pulse_duration", "step_amplitude", "threshold")})
+    inp = kernel_inputs(cols)
+    n = len(movements)
+    out = [np.empty(n) for _ in range(4)] + [np.empty(n, np.int64), np.empty(n, np.int64),
+                                             np.empty(n)]
+    compiled_kernel("power")["run_chunk_checked"](
+        inp.prm, inp.seg_t, inp.seg_c, inp.seg_s, inp.n_seg, inp.threshold, DEFAULT_RTOL,
+        2 * bench.HORIZON, 2_000_000, 0, n, *out)
+    plain = registry.build("power")["simulate_checked"]
+    empty = np.empty(0)
+    for i in range(n):
+        k = int(inp.n_seg[i])
+        r = plain(tuple(inp.prm[i].tolist()), inp.seg_t[i, :k], inp.seg_c[i, :k],
+                  inp.seg_s[i, :k], k, bench.THRESHOLD, DEFAULT_RTOL, 2 * bench.HORIZON,
+                  2_000_000, empty, empty, empty)
+        assert out[6][i] == pytest.approx(r[11], rel=1e-6)
+        assert out[5][i] == r[5] and out[4][i] == r[4]
+        assert out[2][i] == pytest.approx(r[2], rel=1e-9, nan_ok=True)
