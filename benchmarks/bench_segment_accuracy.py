@@ -1,4 +1,4 @@
-"""Accuracy of measured movements, before and after issue 11: segment simulated recordings.
+"""Accuracy of measured movements, this version against another: segment simulated recordings.
 
 Chained model movements (the paper's plant and Hill's law, 7-39 mm, both directions) are
 sampled at 100, 200, 500 and 1000 Hz with Gaussian noise (hand: metres; eye: the same model in

@@ -39,7 +39,7 @@ def test_segments_match_the_trackers_saccades(recording):
     c["median_duration_difference"] = float(np.median(
         pairs_f.duration[ended].to_numpy() - pairs_r.duration[ended].to_numpy()))
     print(c)  # shown with pytest -s: the numbers quoted in the README
-    # issue 11's acceptance (measured: 95.1%, 3.1%, r 0.999 (0.982 over all), 1.5%, +3.0 ms)
+    # the acceptance targets (measured: 95.1%, 3.1%, r 0.999 (0.982 over all), 1.5%, +3.0 ms)
     assert c["matched_fraction"] >= 0.95
     assert c["median_relative_amplitude_difference"] <= 0.05
     assert c["peak_velocity_correlation_ended"] >= 0.95

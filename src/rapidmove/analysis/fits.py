@@ -175,7 +175,7 @@ def fit_main_sequence(table, *, max_reversals=None) -> dict:
     -------
     dict
         ``{"n": n, "linear": {...}, "logarithmic": {...}}``: ``linear`` fits
-        peak_velocity = slope * |amplitude| + intercept, ``logarithmic`` fits
+        peak_velocity = slope * ``|amplitude|`` + intercept, ``logarithmic`` fits
         duration = slope * ln|amplitude| + intercept; each with slope, intercept, their standard
         errors and 95% intervals, r2 and n.
 

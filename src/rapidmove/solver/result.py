@@ -104,11 +104,11 @@ class Movement:
     plant, command, threshold
         What was simulated (threshold in m/s).
     peak_velocity : float
-        V_m, max |v| (m/s) located on the continuous solution; NaN if the movement never started.
+        V_m, max ``|v|`` (m/s) located on the continuous solution; NaN if the movement never started.
     peak_time : float
         When the peak occurs (s).
     termination_time : float
-        T_t (s from onset): last downward crossing of |v| = threshold; NaN unless terminated.
+        T_t (s from onset): last downward crossing of ``|v|`` = threshold; NaN unless terminated.
     termination_position : float
         X_t, x at T_t (m); NaN unless terminated.
     amplitude, duration : float
