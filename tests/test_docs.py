@@ -53,7 +53,8 @@ def test_gallery_example_compiles_and_has_a_title(path):
     title, underline = doc.splitlines()[:2]
     assert title and set(underline) == {"="} and len(underline) >= len(title), path.name
     assert ".show(" not in source, f"{path.name}: never call show()"
-    assert "/work/" not in source and "/home/" not in source, f"{path.name}: no machine paths"
+    # the checkout's own folder (wherever it is) must not leak into an example
+    assert str(ROOT.parent) not in source, f"{path.name}: no machine paths"
 
 
 def test_docs_extra_has_the_build_tools():
