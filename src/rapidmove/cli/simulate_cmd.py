@@ -65,16 +65,9 @@ def _plant_text(plant):
 
 
 def _command_text(c):
-    if c.shape == "pulse-step":
-        return (f"X_p = {c.pulse_amplitude:g} m for d = {c.pulse_duration:g} s, "
-                f"then X_s = {c.step_amplitude:g} m")
-    if c.shape == "triphasic":
-        return (f"triphasic: X_p = {c.pulse_amplitude:g} m for d = {c.pulse_duration:g} s, "
-                f"X_b = {c.brake_amplitude:g} m for d_b = {c.brake_duration:g} s, "
-                f"then X_s = {c.step_amplitude:g} m")
-    if c.shape == "ramp":
-        return f"ramp to X_s = {c.step_amplitude:g} m over T_r = {c.rise_time:g} s"
-    return f"breakpoints (s:m) {c.to_text()}"
+    from ..plots.style import command_text
+
+    return ("triphasic: " if c.shape == "triphasic" else "") + command_text(c, math=False)
 
 
 def format_text(movement):

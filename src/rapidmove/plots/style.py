@@ -115,8 +115,14 @@ def scenario_text(table, *, plant=False, sep="; "):
     return text
 
 
-def command_text(command):
-    """A command in words for a title, e.g. ``'X_p = 0.1 m for d = 0.1 s, then X_s = 0.02 m'``."""
+def command_text(command, *, math=True):
+    """A command in words for a title, e.g. ``'X_p = 0.1 m for d = 0.1 s, then X_s = 0.02 m'``
+    (symbols as matplotlib mathtext, or plain text with ``math=False``)."""
+    text = _command_words(command)
+    return text if math else text.replace("$", "")
+
+
+def _command_words(command):
     c = command
     if c.shape == "pulse-step":
         return (f"$X_p$ = {c.pulse_amplitude:g} m for $d$ = {c.pulse_duration:g} s, "
