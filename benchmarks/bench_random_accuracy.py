@@ -10,8 +10,9 @@ either direction. Each is run by the batch engine (the compiled kernel, at the d
 and by ``reference_movement`` (SciPy's DOP853 at rtol 1e-13 with its own events and a
 brute-force "remains below" to the horizon), in worker processes.
 
-A movement whose swing only grazes the threshold (a peak of |v| within ``GRAZE`` of it, relative,
-on either side) is flagged, not hidden: there T_t and the reversal count jump with the
+A movement whose swing only grazes the threshold (a peak of |v| within
+``rapidmove.solver.guarantee.GRAZE`` of it, relative, on either side; the batch engine's
+``grazing`` column) is flagged, not hidden: there T_t and the reversal count jump with the
 parameters, and no finite precision decides them. Its errors are reported apart.
 
 Run from the repository root (``pip install -e .[test]``)::
@@ -35,7 +36,6 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
 from reference import command_breakpoints, reference_movement  # noqa: E402
 
 from rapidmove.solver import DEFAULT_RTOL, guarantee  # noqa: E402
-from rapidmove.solver.simulate import DEFAULT_MAX_STEPS  # noqa: E402
 
 LAWS = ("power", "hill", "power-linear")
 SHAPES = ("pulse-step", "triphasic", "ramp")
@@ -46,8 +46,6 @@ THRESHOLD = 0.005
 #: settled here too: the same convention on both sides.
 HORIZON = 10.0
 METRICS = ("peak_velocity", "termination_time", "termination_position")
-#: Relative margin of a grazing swing: a local peak of |v| within this of the threshold.
-GRAZE = 1e-6
 
 
 def _log_uniform(rng, low, high):
@@ -89,16 +87,42 @@ def draw(n, seed=0):
     return [draw_movement(rng, *pairs[i % len(pairs)]) for i in range(n)]
 
 
-def reference_one(movement):
-    """The reference's metrics of one movement (a dict), with its CPU time."""
+#: CPU seconds the reference may spend on one movement. A few creep for the whole horizon at
+#: the tiny steps its stability limit allows (e.g. p = 0.12 and b/m = 35 /s, stuck below the
+#: threshold: hours of SciPy steps); those are reported as the reference's timeouts, apart.
+REFERENCE_BUDGET = 120.0
+#: The status of a movement whose reference ran out of its budget.
+TIMED_OUT = "reference timed out"
+
+
+class _Budget(Exception):
+    pass
+
+
+def _out_of_budget(signum, frame):
+    raise _Budget()
+
+
+def reference_one(movement, budget=REFERENCE_BUDGET):
+    """The reference's metrics of one movement (a dict), with its CPU time; at most ``budget``
+    CPU seconds (status :data:`TIMED_OUT` beyond)."""
+    import signal
+
     law, shape, plant, cmd = movement
     times, values = command_breakpoints(shape, cmd)
     t0 = time.process_time()
+    previous = signal.signal(signal.SIGVTALRM, _out_of_budget)
+    signal.setitimer(signal.ITIMER_VIRTUAL, budget)
     try:
         ref = reference_movement(law, plant, times, values, threshold=THRESHOLD,
                                  horizon=2 * HORIZON)
+    except _Budget:
+        ref = {"terminated": False, "status": TIMED_OUT}
     except Exception as exc:  # noqa: BLE001  (a reference failure is reported, not fatal)
         ref = {"terminated": False, "status": f"reference failed: {exc!r}"[:200]}
+    finally:
+        signal.setitimer(signal.ITIMER_VIRTUAL, 0.0)
+        signal.signal(signal.SIGVTALRM, previous)
     ref = {k: v for k, v in ref.items() if k != "state"}
     ref["cpu"] = time.process_time() - t0
     return ref
@@ -122,12 +146,17 @@ def references(movements, jobs, cache=None):
             done[item["movement"]] = item["reference"]
     todo = [i for i, k in enumerate(keys) if k not in done]
     if todo:
+        from concurrent.futures import as_completed
+
         sink = open(cache, "a") if cache else None  # noqa: SIM115  (closed below)
         try:
             with ProcessPoolExecutor(max_workers=jobs) as pool:
-                results = pool.map(reference_one, [movements[i] for i in todo], chunksize=4)
-                for i, ref in zip(todo, results, strict=True):
-                    ref = {k: (v.item() if hasattr(v, "item") else v) for k, v in ref.items()}
+                # written as each finishes: a slow movement holds up nothing else
+                futures = {pool.submit(reference_one, movements[i]): i for i in todo}
+                for future in as_completed(futures):
+                    i = futures[future]
+                    ref = {k: (v.item() if hasattr(v, "item") else v)
+                           for k, v in future.result().items()}
                     done[keys[i]] = ref
                     if sink:
                         sink.write(json.dumps({"movement": keys[i], "reference": ref}) + "\n")
@@ -158,27 +187,10 @@ def run_batch(movements, jobs):
     return rows
 
 
-def grazing_flags(movements):
-    """Per movement, whether the kernel flags it as grazing the threshold: the least relative
-    distance of a local peak of |v| from the threshold (``graze`` of ``simulate_checked``, run
-    as plain Python) is within :data:`GRAZE`."""
-    from rapidmove.batch.inputs import kernel_inputs, movement_parameters
-    from rapidmove.solver import registry
-
-    flags = []
-    empty = np.empty(0)
-    for law, shape, plant, cmd in movements:
-        cols = movement_parameters({k: np.array([v]) for k, v in
-                                    {**plant, **cmd, "threshold": THRESHOLD}.items()},
-                                   damping_law=law, command=shape)
-        inp = kernel_inputs(cols, damping_law=law, command=shape)
-        k = int(inp.n_seg[0])
-        kernel = registry.build(law)["simulate_checked"]
-        r = kernel(tuple(inp.prm[0].tolist()), inp.seg_t[0, :k], inp.seg_c[0, :k],
-                   inp.seg_s[0, :k], k, THRESHOLD, DEFAULT_RTOL, 2 * HORIZON, DEFAULT_MAX_STEPS,
-                   empty, empty, empty)
-        flags.append(bool(r[11] <= GRAZE))
-    return flags
+def grazing_flags(rows):
+    """Per movement, the batch engine's ``grazing`` flag (a local peak of |v| within
+    ``rapidmove.solver.guarantee.GRAZE`` of the threshold)."""
+    return [bool(row["grazing"]) for row in rows]
 
 
 def tolerances(plant, times_values, rtol=DEFAULT_RTOL):
@@ -202,6 +214,7 @@ def compare(movements, rows, refs, flags):
         rec = {"law": law, "shape": shape, **plant, **cmd, "status": status,
                "ref_status": ref["status"], "reversals": row["reversals"],
                "ref_reversals": ref.get("reversals"), "grazing": flag, "ref_cpu": ref["cpu"]}
+        rec["timed_out"] = ref["status"] == TIMED_OUT
         rec["status_match"] = rec["status"] == rec["ref_status"]
         rec["reversals_match"] = (not ref["terminated"]) or (
             rec["status_match"] and int(row["reversals"]) == ref["reversals"])
@@ -232,16 +245,17 @@ def summary_table(records):
     """Markdown table: per law and shape, counts, worst errors, mismatches, flagged."""
     lines = ["| law | shape | movements | terminated | worst V_m rel. err | worst T_t err (s) "
              "| worst X_t err (m) | status / reversals mismatches | grazing (flagged) "
-             "| flagged worst T_t err (s) |",
-             "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+             "| flagged worst T_t err (s) | reference timed out |",
+             "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     groups = [(law, shape) for law in LAWS for shape in SHAPES] + [("all", "all")]
     for law, shape in groups:
         sel = [r for r in records if (law == "all" or r["law"] == law)
                and (shape == "all" or r["shape"] == shape)]
         if not sel:
             continue
-        clean = [r for r in sel if not r["grazing"]]
-        flagged = [r for r in sel if r["grazing"]]
+        clean = [r for r in sel if not r["grazing"] and not r["timed_out"]]
+        flagged = [r for r in sel if r["grazing"] and not r["timed_out"]]
+        timed_out = sum(r["timed_out"] for r in sel)
         mism_s = sum(not r["status_match"] for r in clean)
         mism_r = sum(not r["reversals_match"] for r in clean)
         term = sum(r["status"] == "terminated" for r in sel)
@@ -249,7 +263,7 @@ def summary_table(records):
             f"| {law} | {shape} | {len(sel)} | {term} | {_worst(clean, 'err_peak_velocity'):.2g} "
             f"| {_worst(clean, 'err_termination_time'):.2g} "
             f"| {_worst(clean, 'err_termination_position'):.2g} | {mism_s} / {mism_r} "
-            f"| {len(flagged)} | {_worst(flagged, 'err_termination_time'):.2g} |")
+            f"| {len(flagged)} | {_worst(flagged, 'err_termination_time'):.2g} | {timed_out} |")
     return "\n".join(lines)
 
 
@@ -257,7 +271,7 @@ def out_of_tolerance(records):
     """Movements not flagged whose error exceeds the tolerance, or that mismatch."""
     bad = []
     for r in records:
-        if r["grazing"]:
+        if r["grazing"] or r["timed_out"]:
             continue
         over = [n for n in METRICS if r["over_" + n] > 1.0]
         if over or not r["status_match"] or not r["reversals_match"]:
@@ -285,10 +299,11 @@ def main(argv=None) -> int:
     load = os.getloadavg()
     wall = time.perf_counter()
     cpu = time.process_time()
+    refs = references(movements, args.jobs, args.reference_cache)
+    cpu = time.process_time()
     rows = run_batch(movements, args.jobs)
     batch_cpu = time.process_time() - cpu
-    flags = grazing_flags(movements)
-    refs = references(movements, args.jobs, args.reference_cache)
+    flags = grazing_flags(rows)
     records = compare(movements, rows, refs, flags)
     wall = time.perf_counter() - wall
 

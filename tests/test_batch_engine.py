@@ -185,7 +185,7 @@ def test_batch_memory_grows_with_the_batch_only():
         _, peak = tracemalloc.get_traced_memory()
     finally:
         tracemalloc.stop()
-    outputs = 6 * 8 * n
+    outputs = 7 * 8 * n
     assert peak < outputs + 1_000_000, peak
 
 

@@ -220,7 +220,7 @@ def test_map_into_an_existing_folder_merges(tmp_path, capsys):
     files = tree(out)
     assert files.pop("notes.txt") == b"mine\n"
     assert sorted(files) == ["map-linear-r2.png", "map-linear-r2.svg", "map-log-r2.png",
-                             "map-log-r2.svg", "map.csv", "summary.json"]
+                             "map-log-r2.svg", "map.csv", "map.units.json", "summary.json"]
     assert len(pd.read_csv(out / "map.csv")) == 4
 
 

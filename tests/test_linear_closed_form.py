@@ -300,12 +300,19 @@ def test_converges_to_closed_form(case, exact):
 
 
 def test_both_linear_laws_agree(exact):
-    """power with p = 1 and power-linear with b = 0 are the same law, to rounding."""
+    """power with p = 1 and power-linear with b = 0 are the same law: the same results within
+    the accuracy guarantee (the kernel integrates the first in (x, v) and the second, whose
+    exponent is 1/5, in (x, |v|^(1/5)): different steps, not just different rounding)."""
+    from rapidmove.solver import DEFAULT_RTOL, guarantee
+
     for case_id, _law, plant, shape, cmd in CHOSEN[::2]:
         a, b = (simulate(_command(shape, cmd), linear_plant(law, *plant)) for law in LINEAR_LAWS)
         assert a.reversals == b.reversals and a.status is b.status
-        assert a.termination_time == pytest.approx(b.termination_time, abs=1e-12), case_id
-        assert a.peak_velocity == pytest.approx(b.peak_velocity, rel=1e-12), case_id
+        omega = (plant[2] / plant[0]) ** 0.5
+        tol_t = guarantee.TIME_TOL * DEFAULT_RTOL / omega
+        assert a.termination_time == pytest.approx(b.termination_time, abs=tol_t), case_id
+        assert a.peak_velocity == pytest.approx(b.peak_velocity,
+                                                rel=guarantee.PEAK_TOL * DEFAULT_RTOL), case_id
 
 
 def test_cases_cover_the_regimes(exact):

@@ -121,7 +121,7 @@ def test_parameter_table():
 def test_result_columns_and_units():
     movement = simulate(PulseStep(0.1, 0.1, 0.02))
     assert tuple(movement.metrics()) == RESULT_COLUMNS
-    for name in RESULT_COLUMNS[:-2]:
+    for name in RESULT_COLUMNS[:-3]:
         assert name in UNITS
     out = movement.to_dict()
     assert set(out) == set(RESULT_COLUMNS) | {"status_message", "peak_time", "parameters"}

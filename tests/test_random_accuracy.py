@@ -56,7 +56,7 @@ def sample():
     for ref in stored["references"]:
         ref["cpu"] = math.nan
     rows = bench.run_batch(movements, jobs=2)
-    flags = bench.grazing_flags(movements)
+    flags = bench.grazing_flags(rows)
     records = bench.compare(movements, rows, stored["references"], flags)
     return movements, stored["references"], records
 
@@ -107,11 +107,11 @@ def test_stored_reference_is_the_reference(index):
 
 
 def test_compiled_graze_is_the_plain_kernels():
-    """The batch engine's driver with the graze output (``run_chunk_checked``) gives the plain
-    kernel's margins and the same metrics as ``run_chunk`` (power-law pulse-steps of the
-    sample)."""
+    """The batch engine's driver gives the plain kernel's graze margins and metrics, and both
+    engines the same ``grazing`` column (power-law pulse-steps of the sample)."""
     import numpy as np
 
+    from rapidmove.batch import run_movements
     from rapidmove.batch.compiled import compiled_kernel
     from rapidmove.batch.inputs import kernel_inputs, movement_parameters
     from rapidmove.solver import DEFAULT_RTOL, registry
@@ -125,7 +125,7 @@ def test_compiled_graze_is_the_plain_kernels():
     n = len(movements)
     out = [np.empty(n) for _ in range(4)] + [np.empty(n, np.int64), np.empty(n, np.int64),
                                              np.empty(n)]
-    compiled_kernel("power")["run_chunk_checked"](
+    compiled_kernel("power")["run_chunk"](
         inp.prm, inp.seg_t, inp.seg_c, inp.seg_s, inp.n_seg, inp.threshold, DEFAULT_RTOL,
         2 * bench.HORIZON, 2_000_000, 0, n, *out)
     plain = registry.build("power")["simulate_checked"]
@@ -138,3 +138,6 @@ def test_compiled_graze_is_the_plain_kernels():
         assert out[6][i] == pytest.approx(r[11], rel=1e-6)
         assert out[5][i] == r[5] and out[4][i] == r[4]
         assert out[2][i] == pytest.approx(r[2], rel=1e-9, nan_ok=True)
+    tables = [run_movements(cols, engine=e, horizon=2 * bench.HORIZON, jobs=1)
+              for e in ("batch", "reference")]
+    assert (tables[0]["grazing"] == tables[1]["grazing"]).all()

@@ -9,7 +9,7 @@ from rapidmove.analysis.grid import cartesian_grid
 from rapidmove.batch.grid import MAX_SWEEP_MOVEMENTS, Grid, Linspace, parse_axis
 from rapidmove.cli import main
 from rapidmove.errors import OutputError, ParameterError
-from rapidmove.io.tables import write_table
+from rapidmove.io.tables import conform_dtypes, units_path, write_table
 from rapidmove.workflows import sweep as sweep_module
 from rapidmove.workflows.sweep import sweep, sweep_to_file
 
@@ -58,17 +58,20 @@ def test_streamed_table_equals_the_in_memory_one(tmp_path, suffix):
     assert summary.terminated == int(whole["terminated"].sum())
     if suffix == ".csv":
         assert out.read_bytes() == ref.read_bytes()
+        assert units_path(out).read_bytes() == units_path(ref).read_bytes()
     else:
         import pyarrow.parquet as pq
 
         assert pq.ParquetFile(out).num_row_groups == 9  # 60 rows in blocks of 7
         pd.testing.assert_frame_equal(pd.read_parquet(out), pd.read_parquet(ref))
-        pd.testing.assert_frame_equal(pd.read_parquet(out), whole)
+        # the file has the documented dtypes (rapidmove.model.columns.COLUMNS)
+        pd.testing.assert_frame_equal(pd.read_parquet(out), conform_dtypes(whole))
     dones = [d for d, _ in calls]
     assert dones == sorted(dones) and dones[-1] == 60 and {t for _, t in calls} == {60}
     assert dones[0] == 0  # before the kernel loads
     assert len(calls) >= 9
-    assert sorted(p.name for p in tmp_path.iterdir()) == sorted([ref.name, out.name])
+    sidecars = [units_path(p).name for p in (ref, out)] if suffix == ".csv" else []
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted([ref.name, out.name, *sidecars])
 
 
 def test_streamed_family_equals_in_memory(tmp_path):
@@ -77,7 +80,7 @@ def test_streamed_family_equals_in_memory(tmp_path):
     whole = sweep(values, family="target-scaled", engine="batch", jobs=1)
     out = tmp_path / "f.parquet"
     sweep_to_file(values, out, family="target-scaled", chunk=5, jobs=1)
-    pd.testing.assert_frame_equal(pd.read_parquet(out), whole)
+    pd.testing.assert_frame_equal(pd.read_parquet(out), conform_dtypes(whole))
     assert "pulse_ratio" in whole.columns and (whole["family"] == "target-scaled").all()
 
 
@@ -119,7 +122,7 @@ def test_cli_sweep_streams_to_the_same_table(tmp_path, capsys, monkeypatch):
     streamed = pd.read_parquet(tmp_path / "s.parquet")
     whole = sweep({"pulse_amplitude": np.linspace(0.05, 0.15, 5), "pulse_duration": [0.1],
                    "step_amplitude": [0.02, 0.03]})
-    pd.testing.assert_frame_equal(streamed, whole)
+    pd.testing.assert_frame_equal(streamed, conform_dtypes(whole))
     assert pq_row_groups(tmp_path / "s.parquet") == 3
 
 

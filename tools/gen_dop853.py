@@ -29,7 +29,7 @@ def main():
         "",
         "import math",
         "",
-        "from .registry import force, kernel_function, w_terms",
+        "from .registry import force, kernel_function, w_force, w_terms",
         "",
         "",
         "@kernel_function",
@@ -105,6 +105,56 @@ def main():
         "        return t_new, x_new, 0.0",
         "    err = abs(h) * e5 / math.sqrt((e5 + 0.01 * e3) * 2.0)",
         "    return t_new, x_new, err",
+        "",
+    ]
+    lines += [
+        "",
+        "",
+        "@kernel_function",
+        "def dop853_step_xw(x, v, a0, h, c, s, prm, atol_x, atol_v, rtol, j):",
+        '    """The same step as ``dop853_step`` for the power laws with p = 1 / (2j + 1), in the',
+        "    state (x, w) with w = sign(v)|v|^p, in which no stage needs a power of a float:",
+        "",
+        "    v = w^(2j+1),  a = -(f(w) + kappa (x - x_eq)),  dw/dt = a / (q w^(2j))",
+        "",
+        "    with q = 2j + 1 and f the law's ``w_force`` (beta w, plus beta_1 v for the",
+        "    power-linear law). Singular at w = 0: use it away from v = 0 only.",
+        "    The error norm is the (x, v) norm of ``dop853_step``, the w error converted by",
+        "    dv/dw = q w^(2j). Returns (x1, v1, a1, err) as ``dop853_step``.",
+        '    """',
+        "    kappa = prm[1]",
+        "    q = 2.0 * j + 1.0",
+        "    w = math.copysign(abs(v) ** prm[2], v)",
+        "    p0 = (w * w) ** j",
+        "    v0 = v",
+        "    d0 = a0 / (q * p0)",
+    ]
+    for i in range(1, N):
+        lines.append(f"    x{i} = x + h * ({lincomb('v', co.A[i, :i])})")
+        lines.append(f"    w{i} = w + h * ({lincomb('d', co.A[i, :i])})")
+        lines.append(f"    p{i} = (w{i} * w{i}) ** j")
+        lines.append(f"    v{i} = w{i} * p{i}")
+        lines.append(f"    d{i} = -(w_force(w{i}, v{i}, prm) + kappa * (x{i} - c - s * "
+                     f"({float(co.C[i])!r} * h))) / (q * p{i})")
+    lines.append(f"    x_new = x + h * ({lincomb('v', co.B)})")
+    lines.append(f"    w_new = w + h * ({lincomb('d', co.B)})")
+    lines.append("    p_new = (w_new * w_new) ** j")
+    lines.append("    v_new = w_new * p_new")
+    lines.append("    a_new = -(w_force(w_new, v_new, prm) + kappa * (x_new - c - s * h))")
+    lines.append(f"    e5x = {lincomb('v', co.E5[:N])}")
+    lines.append(f"    e5w = {lincomb('d', co.E5[:N])}")
+    lines.append(f"    e3x = {lincomb('v', co.E3[:N])}")
+    lines.append(f"    e3w = {lincomb('d', co.E3[:N])}")
+    lines += [
+        "    dvdw = q * max(p0, p_new)",
+        "    sx = atol_x + rtol * max(abs(x), abs(x_new))",
+        "    sv = atol_v + rtol * max(abs(v), abs(v_new))",
+        "    e5 = (e5x / sx) ** 2 + (e5w * dvdw / sv) ** 2",
+        "    e3 = (e3x / sx) ** 2 + (e3w * dvdw / sv) ** 2",
+        "    if e5 == 0.0:",
+        "        return x_new, v_new, a_new, 0.0",
+        "    err = abs(h) * e5 / math.sqrt((e5 + 0.01 * e3) * 2.0)",
+        "    return x_new, v_new, a_new, err",
         "",
     ]
     text = "\n".join(lines)

@@ -7,6 +7,7 @@ many.
 """
 
 from importlib.metadata import PackageNotFoundError, version
+from typing import Any
 
 from .errors import DataError, ParameterError, RapidmoveError
 from .model import PiecewiseLinear, Plant, PulseStep, Ramp, Triphasic
@@ -41,6 +42,7 @@ __all__ = [
     "fit_pooled",
     "fit_kinematic",
     "inverse_command",
+    "read_table",
 ]
 
 #: Public names whose modules import heavy dependencies: imported when first used, so that
@@ -55,10 +57,11 @@ _LAZY = {
     "fit_pooled": "rapidmove.inference",
     "fit_kinematic": "rapidmove.inference",
     "inverse_command": "rapidmove.inference",
+    "read_table": "rapidmove.io.tables",
 }
 
 
-def __getattr__(name):
+def __getattr__(name: str) -> Any:
     if name in _LAZY:
         import importlib
 
@@ -68,5 +71,5 @@ def __getattr__(name):
     raise AttributeError(f"module 'rapidmove' has no attribute {name!r}")
 
 
-def __dir__():
+def __dir__() -> list[str]:
     return sorted(set(globals()) | set(__all__))

@@ -13,6 +13,7 @@ and the shape of their speed profiles.
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -117,13 +118,14 @@ def family_movements(spec: FamilySpec, models=None, *, threshold=0.005, engine="
 
     models = MODELS if models is None else models
     names = list(models)
-    laws = {}
+    laws: dict[str, list[int]] = {}  # damping law -> the indices of its models
     for i, name in enumerate(names):
         laws.setdefault(models[name].plant.damping_law, []).append(i)
     tables = []
     for law, index in laws.items():
         plants = [models[names[i]].plant for i in index]
-        cells = {p: [plant.parameters()[p] for plant in plants] for p in plants[0].parameters()}
+        cells: dict[str, Any] = {p: [plant.parameters()[p] for plant in plants]
+                                 for p in plants[0].parameters()}
         cells.update({k: np.full(len(plants), v) for k, v in spec.fixed})
         cells["threshold"] = threshold
         table = simulate_cells(spec.family, cells, spec.values, damping_law=law, engine=engine,

@@ -6,12 +6,17 @@ table (terminated, non-zero finite amplitude); simulated and measured tables ali
 
 import math
 from dataclasses import asdict, dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._checks import check_int
 from ..errors import DataError
 from ..solver.simulate import MAX_STEPS_LIMIT
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 __all__ = ["LineFit", "fit_line", "fit_main_sequence", "usable_rows", "require_rows"]
 
@@ -24,6 +29,29 @@ class LineFit:
 
     Standard errors are the usual OLS ones (residual variance with n - 2 degrees of freedom);
     the 95% intervals use Student's t with n - 2 degrees of freedom.
+
+    Attributes
+    ----------
+    slope : float
+        In units of y per unit of x.
+    intercept : float
+        In units of y.
+    slope_stderr, intercept_stderr : float
+        Their standard errors.
+    slope_ci95, intercept_ci95 : tuple of (float, float)
+        Their 95% confidence intervals.
+    r2 : float
+        The coefficient of determination, <= 1.
+    n : int
+        The number of points fitted.
+
+    Examples
+    --------
+    >>> fit = fit_line([1.0, 2.0, 3.0], [2.0, 4.1, 5.9])
+    >>> round(fit.slope, 6), fit.n
+    (1.95, 3)
+    >>> fit.predict([4.0]).round(6).tolist()
+    [7.9]
     """
 
     slope: float
@@ -35,18 +63,48 @@ class LineFit:
     r2: float
     n: int
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
+        """The fit as JSON-ready values.
+
+        Returns
+        -------
+        dict
+            The attributes by name, the intervals as lists of two floats.
+        """
         out = asdict(self)
         out["slope_ci95"] = list(self.slope_ci95)
         out["intercept_ci95"] = list(self.intercept_ci95)
         return out
 
-    def predict(self, x):
+    def predict(self, x: ArrayLike) -> np.ndarray:
+        """The line's values.
+
+        Parameters
+        ----------
+        x : array_like of float
+            Abscissae, any shape, in the unit of the x fitted.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``slope * x + intercept``, the shape of ``x``.
+        """
         return self.slope * np.asarray(x, dtype=float) + self.intercept
 
 
-def fit_line(x, y) -> LineFit:
-    """Least-squares line through (x, y), arrays of shape (n,) with n >= 3.
+def fit_line(x: ArrayLike, y: ArrayLike) -> LineFit:
+    """Least-squares line through the points (x, y).
+
+    Parameters
+    ----------
+    x, y : array_like of float
+        The points' coordinates, shape (n,) with n >= 3, in any units.
+
+    Returns
+    -------
+    LineFit
+        The line, its standard errors, 95% intervals and r2; a DataError if n < 3 or all x
+        are equal.
 
     Examples
     --------
@@ -88,7 +146,7 @@ def fit_line(x, y) -> LineFit:
     )
 
 
-def _check_table(table):
+def _check_table(table: object) -> None:
     import pandas as pd
 
     if not isinstance(table, pd.DataFrame):
@@ -96,13 +154,13 @@ def _check_table(table):
                         f"{type(table).__name__}")
 
 
-def _where(table):
+def _where(table: Any) -> str:
     """``'fit: FILE'`` when the table knows its file (``table.attrs['source']``), else ``'fit'``."""
     source = table.attrs.get("source") if hasattr(table, "attrs") else None
     return f"fit: {source}" if source else "fit"
 
 
-def numeric_column(table, column):
+def numeric_column(table: "pd.DataFrame", column: str) -> np.ndarray:
     """A column of a movement table as floats; a DataError names the column, the first row
     that is not a number and (if known) the file."""
     import pandas as pd
@@ -119,7 +177,7 @@ def numeric_column(table, column):
     return np.asarray(numbers, dtype=float)
 
 
-def usable_rows(table, *, max_reversals=None):
+def usable_rows(table: "pd.DataFrame", *, max_reversals: int | None = None) -> np.ndarray:
     """Boolean mask of the rows a fit uses: terminated, finite non-zero amplitude, finite
     peak velocity and positive duration, and (if given) at most ``max_reversals`` reversals."""
     _check_table(table)
@@ -144,7 +202,8 @@ def usable_rows(table, *, max_reversals=None):
     return keep
 
 
-def require_rows(table, need, *, max_reversals=None, purpose=""):
+def require_rows(table: "pd.DataFrame", need: int, *, max_reversals: int | None = None,
+                 purpose: str = "") -> tuple[np.ndarray, int]:
     """:func:`usable_rows` and their count, or a DataError when fewer than ``need`` are usable.
 
     ``purpose`` ends the message (e.g. ``" to compare forms by AICc"``).
@@ -160,7 +219,7 @@ def require_rows(table, need, *, max_reversals=None, purpose=""):
     return keep, n
 
 
-def fit_main_sequence(table, *, max_reversals=None) -> dict:
+def fit_main_sequence(table: "pd.DataFrame", *, max_reversals: int | None = None) -> dict[str, Any]:
     """Fit both main-sequence relations to a movement table.
 
     Parameters

@@ -13,6 +13,7 @@ import math
 import warnings
 from dataclasses import dataclass, replace
 from functools import lru_cache
+from typing import Any
 
 import numpy as np
 
@@ -452,7 +453,7 @@ def fit_forms(table, *, forms="all", max_reversals=None) -> dict:
     keep, n = require_rows(table, min_rows(forms), max_reversals=max_reversals,
                            purpose=" to compare forms by AICc")
     amp = np.abs(np.asarray(table["amplitude"], dtype=float)[keep])
-    out = {"n": n}
+    out: dict[str, Any] = {"n": n}
     for relation in RELATIONS:
         y = np.asarray(table[relation], dtype=float)[keep]
         fits = compare_forms(amp, y, relation, forms=chosen[relation]) if chosen[relation] else []

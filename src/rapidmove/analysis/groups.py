@@ -6,6 +6,7 @@ the paper's relations, whether the slope differs between groups (ANCOVA F-test).
 """
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -142,8 +143,10 @@ def fit_groups(table, by, *, forms="all", max_reversals=None) -> dict:
     keep = usable_rows(table, max_reversals=max_reversals)
     rows = table.loc[keep]
     rows = rows.loc[rows[cols].notna().all(axis=1)]
-    groups, slopes, members, left_out = [], [], [], []
-    for key, sub in rows.groupby(cols, sort=True):
+    groups, slopes = [], []
+    members: list[tuple[dict[str, Any], Any]] = []  # (the group's keys, its rows)
+    left_out: list[tuple[dict[str, Any], Any]] = []
+    for key, sub in rows.groupby(cols, sort=True, observed=True):
         key = key if isinstance(key, tuple) else (key,)
         keys = {col: _scalar(value) for col, value in zip(cols, key, strict=True)}
         n = len(sub)

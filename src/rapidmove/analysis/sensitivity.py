@@ -32,6 +32,7 @@ which parameters decide whether the main sequence can be tested at all.
 """
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -39,6 +40,9 @@ from .._checks import check_choice, check_int, check_real
 from ..errors import ParameterError
 from ..model.parameters import PARAMETERS
 from .cells import MapCriteria, fit_cells, simulate_cells
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 __all__ = [
     "SENSITIVITY_PARAMETERS", "SYMBOLS", "BASELINE", "DEFAULT_RANGES", "DEFAULT_PULSE_AMPLITUDES",
@@ -281,7 +285,8 @@ def sobol_indices(func, problem, n, *, seed=0, conf_level=0.95, num_resamples=10
             notes.append(f"{names[i]}: {dropped:.0%} of the blocks dropped for NaN; the indices are "
                          "those of the fittable region only, and approximate")
     return SobolIndices(
-        parameters=tuple(problem["names"]), outputs=names, **s, n_base=n, n_blocks=n_blocks,
+        parameters=tuple(problem["names"]), outputs=names, S1=s["S1"], S1_conf=s["S1_conf"],
+        ST=s["ST"], ST_conf=s["ST_conf"], n_base=n, n_blocks=n_blocks,
         fraction_dropped=1 - n_blocks / n, fraction_nan=np.isnan(Y).mean(axis=0), X=X, Y=Y,
         conf_level=conf_level, num_resamples=num_resamples, seed=seed, warnings=tuple(notes),
     )
@@ -379,7 +384,7 @@ class SensitivityResult:
         :func:`~rapidmove.analysis.cells.fit_cells`.
     """
 
-    indices: object
+    indices: "pd.DataFrame"
     fraction_unfittable: dict
     ranking: dict
     ranges: dict
@@ -389,7 +394,7 @@ class SensitivityResult:
     n_samples: int
     n_movements: int
     pulse_amplitudes: np.ndarray = field(repr=False)
-    samples: object = field(repr=False)
+    samples: "pd.DataFrame" = field(repr=False)
     criteria: MapCriteria = MapCriteria()
     seed: int = 0
     conf_level: float = 0.95
@@ -433,7 +438,7 @@ class SensitivityResult:
 
 def main_sequence_sensitivity(*, ranges=None, n=256, pulse_amplitudes=None, seed=0, scale="log",
                               engine="batch", jobs=None, progress=None, criteria=None, conf_level=0.95,
-                              num_resamples=100, **solver_options) -> SensitivityResult:
+                              num_resamples=100, simulate=None, **solver_options) -> SensitivityResult:
     """Sobol indices of the six main-sequence outputs, and of ``fittable``, to the parameters.
 
     Every sample is one cell of the ``pulse-amplitude`` family: its plant, threshold, d and X_s,
@@ -461,6 +466,10 @@ def main_sequence_sensitivity(*, ranges=None, n=256, pulse_amplitudes=None, seed
         When a sample is fittable (default: 8 direct movements over a 3:1 range of amplitudes).
     conf_level, num_resamples
         Of the bootstrap confidence intervals.
+    simulate : callable, optional
+        Stands in for :func:`~rapidmove.analysis.cells.simulate_cells` (its arguments, its
+        table), e.g. the function :func:`rapidmove.workflows.mapping.cluster_simulate_cells`
+        returns, to simulate on a Dask cluster; default ``simulate_cells``.
 
     Returns
     -------
@@ -483,8 +492,8 @@ def main_sequence_sensitivity(*, ranges=None, n=256, pulse_amplitudes=None, seed
             values = np.clip(values, bounds[:, 0], bounds[:, 1])
         cells = {name: values[:, j] for j, name in enumerate(names)}
         cells.update(fixed)
-        movements = simulate_cells("pulse-amplitude", cells, amps, engine=engine, jobs=jobs,
-                                   progress=progress, **solver_options)
+        movements = (simulate or simulate_cells)("pulse-amplitude", cells, amps, engine=engine,
+                                                 jobs=jobs, progress=progress, **solver_options)
         fits = fit_cells(movements, criteria=criteria)
         store["fits"] = fits
         store["values"] = values
@@ -512,7 +521,8 @@ def main_sequence_sensitivity(*, ranges=None, n=256, pulse_amplitudes=None, seed
 
 
 def one_at_a_time(*, baseline=None, factors=(0.5, 2.0), parameters=None, pulse_amplitudes=None,
-                  engine="batch", jobs=None, progress=None, criteria=None, **solver_options):
+                  engine="batch", jobs=None, progress=None, criteria=None, simulate=None,
+                  **solver_options):
     """The main sequence at a baseline and with each parameter scaled by each factor in turn.
 
     Parameters
@@ -526,9 +536,9 @@ def one_at_a_time(*, baseline=None, factors=(0.5, 2.0), parameters=None, pulse_a
         The parameters perturbed (default all of :data:`SENSITIVITY_PARAMETERS`).
     pulse_amplitudes : array-like, optional
         X_p swept in each row, m (default as for :func:`main_sequence_sensitivity`).
-    engine, jobs, progress, criteria, **solver_options
+    engine, jobs, progress, criteria, simulate, **solver_options
         As for :func:`main_sequence_sensitivity`; all rows go through one
-        :func:`~rapidmove.analysis.cells.simulate_cells` call.
+        :func:`~rapidmove.analysis.cells.simulate_cells` (or ``simulate``) call.
 
     Returns
     -------
@@ -563,8 +573,8 @@ def one_at_a_time(*, baseline=None, factors=(0.5, 2.0), parameters=None, pulse_a
             rows.append({"parameter": name, "symbol": SYMBOLS[name], "factor": f, "value": value,
                          "unit": spec.unit, "cells": dict(base, **{name: value})})
     cells = {name: np.array([r["cells"][name] for r in rows]) for name in SENSITIVITY_PARAMETERS}
-    movements = simulate_cells("pulse-amplitude", cells, amps, engine=engine, jobs=jobs,
-                               progress=progress, **solver_options)
+    movements = (simulate or simulate_cells)("pulse-amplitude", cells, amps, engine=engine,
+                                             jobs=jobs, progress=progress, **solver_options)
     fits = fit_cells(movements, criteria=criteria)
     table = pd.DataFrame([{k: v for k, v in r.items() if k != "cells"} for r in rows])
     table["n_fitted"] = fits["n_fitted"].to_numpy()

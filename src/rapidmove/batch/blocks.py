@@ -50,7 +50,7 @@ def arithmetic_error(exc, row=None):
 
 
 def run_blocks(inputs, *, rtol, horizon, max_steps, jobs, progress=None):
-    """Raw result arrays (peak, t_peak, T_t, X_t, reversals, status) for ``inputs``
+    """Raw result arrays (peak, t_peak, T_t, X_t, reversals, status, graze) for ``inputs``
     (:class:`~rapidmove.batch.inputs.KernelInputs`), on ``jobs`` threads, in calls of
     :data:`MIN_BLOCK` to :data:`BLOCK` movements sized to take :data:`BLOCK_SECONDS` each;
     ``progress(done, n)`` after every call."""
@@ -63,7 +63,7 @@ def run_blocks(inputs, *, rtol, horizon, max_steps, jobs, progress=None):
     block = min(largest, MIN_BLOCK)
     n = inputs.threshold.shape[0]
     out = (np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n, dtype=np.int64),
-           np.full(n, _UNSET, dtype=np.int64))
+           np.full(n, _UNSET, dtype=np.int64), np.empty(n))
     options = (float(rtol), float(horizon), int(max_steps))
 
     def call(start, stop):

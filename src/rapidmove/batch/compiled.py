@@ -3,7 +3,7 @@
 The kernel source is the reference engine's own: :func:`rapidmove.solver.registry.build` clones
 the registered kernel and damping-law functions into one namespace and compiles them, so there
 is one implementation and two ways of running it. A kernel is built per damping law, the first
-time that law is run. Nothing per step is stored; each movement writes its six results into
+time that law is run. Nothing per step is stored; each movement writes its seven results into
 preallocated arrays, so memory grows with the batch only.
 
 Compilation (several seconds) is cached on disk by numba. Only the parallel driver is cached;
@@ -19,6 +19,7 @@ import os
 import threading
 import types
 from pathlib import Path
+from typing import Any
 
 import numba
 import numpy as np
@@ -32,45 +33,20 @@ __all__ = ["run_compiled", "compiled_kernel", "CHUNK"]
 CHUNK = 16384
 
 _lock = threading.Lock()
-_compiled = {}  # law -> {name: dispatcher, "run_chunk": driver}
+_compiled: dict[str, dict[str, Any]] = {}  # law -> {name: dispatcher, "run_chunk": driver}
 
 # The driver unpacks the record into a tuple (kept in registers): one field per entry.
 assert laws.RECORD_SIZE == 7
 
 
 def _driver_template(source_hash):
-    """The parallel loop over one chunk of movements; ``_simulate_kernel`` is bound per law."""
+    """The parallel loop over one chunk of movements; ``_simulate_kernel`` is bound per law
+    (to ``simulate_checked``: the metrics with the accuracy guarantee, and each movement's
+    graze margin, the least relative distance of a local peak of |v| from the threshold)."""
 
     def run_chunk(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, max_steps, start,
-                  stop, peak, t_peak, t_term, x_term, reversals, status):
+                  stop, peak, t_peak, t_term, x_term, reversals, status, graze):
         # Referencing the hash makes it part of numba's cache key (closure variables are).
-        if len(source_hash) == 0:
-            return
-        grid = np.empty(0)
-        for j in numba.prange(stop - start):
-            i = start + j
-            rec = (prm[i, 0], prm[i, 1], prm[i, 2], prm[i, 3], prm[i, 4], prm[i, 5], prm[i, 6])
-            r = _simulate_kernel(  # noqa: F821  (bound in the driver's globals, per law)
-                rec, seg_t[i], seg_c[i], seg_s[i], n_seg[i], threshold[i], rtol, horizon,
-                max_steps, grid, grid, grid,
-            )
-            peak[i] = r[0]
-            t_peak[i] = r[1]
-            t_term[i] = r[2]
-            x_term[i] = r[3]
-            reversals[i] = r[4]
-            status[i] = r[5]
-
-    return run_chunk
-
-
-def _checked_driver_template(source_hash):
-    """As ``_driver_template``, with ``simulate_checked`` bound to ``_simulate_kernel``, and
-    one more output: each movement's ``graze`` (the least relative distance of a local peak of
-    |v| from the threshold; ``rapidmove.solver.guarantee``)."""
-
-    def run_chunk_checked(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, max_steps,
-                          start, stop, peak, t_peak, t_term, x_term, reversals, status, graze):
         if len(source_hash) == 0:
             return
         grid = np.empty(0)
@@ -89,7 +65,7 @@ def _checked_driver_template(source_hash):
             status[i] = r[5]
             graze[i] = r[11]
 
-    return run_chunk_checked
+    return run_chunk
 
 
 def _sampler_template(source_hash):
@@ -128,32 +104,28 @@ def compiled_kernel(damping_law="power"):
     Returns
     -------
     dict
-        Name -> numba dispatcher for each kernel function (``simulate_kernel`` takes the same
+        Name -> numba dispatcher for each kernel function (``simulate_checked`` takes the same
         arguments and returns the same tuple as the plain one), plus the cached entry points:
-        ``run_chunk`` (a chunk of a batch, in parallel), ``run_chunk_checked`` (the same with
-        one more output array, each movement's graze margin) and ``sample_one`` (one movement
-        sampled at given times; the record as an array).
+        ``run_chunk`` (a chunk of a batch, in parallel, into seven result arrays, the last each
+        movement's graze margin) and ``sample_one`` (one movement sampled at given times; the
+        record as an array).
     """
     with _lock:
         if damping_law not in _compiled:
             funcs = registry.build(damping_law, compiled=True)
             source_hash = registry.sources_hash(numba.__version__, damping_law,
                                                 Path(__file__).read_bytes())
-            kernel = funcs["simulate_kernel"]
+            kernel = funcs["simulate_checked"]
             funcs["run_chunk"] = _cached(_driver_template, source_hash, "run_chunk", damping_law,
                                          kernel, parallel=True)
             funcs["sample_one"] = _cached(_sampler_template, source_hash, "sample_one",
                                           damping_law, kernel)
-            # compiled on its first call only: the driver that also returns the graze margin
-            funcs["run_chunk_checked"] = _cached(_checked_driver_template, source_hash,
-                                                 "run_chunk_checked", damping_law,
-                                                 funcs["simulate_checked"], parallel=True)
             _compiled[damping_law] = funcs
     return _compiled[damping_law]
 
 
 def run_compiled(inputs, *, rtol, horizon, max_steps, jobs, progress=None):
-    """Raw result arrays (peak, t_peak, T_t, X_t, reversals, status) for ``inputs``.
+    """Raw result arrays (peak, t_peak, T_t, X_t, reversals, status, graze) for ``inputs``.
 
     Parameters
     ----------
@@ -174,7 +146,8 @@ def run_compiled(inputs, *, rtol, horizon, max_steps, jobs, progress=None):
     -------
     tuple of numpy.ndarray
         peak velocity (m/s), peak time (s), termination time (s), termination position (m),
-        reversals (int64, -1 where undefined), status code (int64).
+        reversals (int64, -1 where undefined), status code (int64), graze margin (the least
+        relative distance of a local peak of |v| from the threshold; inf if none).
     """
     run_chunk = compiled_kernel(inputs.damping_law)["run_chunk"]
     n = inputs.threshold.shape[0]
@@ -184,6 +157,7 @@ def run_compiled(inputs, *, rtol, horizon, max_steps, jobs, progress=None):
     x_term = np.empty(n)
     reversals = np.empty(n, dtype=np.int64)
     status = np.empty(n, dtype=np.int64)
+    graze = np.empty(n)
     previous = numba.get_num_threads()
     numba.set_num_threads(max(1, min(int(jobs), numba.config.NUMBA_NUM_THREADS)))
     try:
@@ -191,12 +165,12 @@ def run_compiled(inputs, *, rtol, horizon, max_steps, jobs, progress=None):
             stop = min(n, start + CHUNK)
             run_chunk(inputs.prm, inputs.seg_t, inputs.seg_c, inputs.seg_s, inputs.n_seg,
                       inputs.threshold, float(rtol), float(horizon), int(max_steps), start, stop,
-                      peak, t_peak, t_term, x_term, reversals, status)
+                      peak, t_peak, t_term, x_term, reversals, status, graze)
             if progress is not None:
                 progress(stop, n)
     finally:
         numba.set_num_threads(previous)
-    return peak, t_peak, t_term, x_term, reversals, status
+    return peak, t_peak, t_term, x_term, reversals, status, graze
 
 
 def cache_dir(damping_law="power"):

@@ -8,8 +8,11 @@ a pulse-step), then the result columns of ``simulate``.
 """
 
 import os
+from collections.abc import Callable, Mapping
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._checks import check_choice, check_int
 from ..model.columns import check_shape, is_paper_model, model_parameters
@@ -18,6 +21,9 @@ from ..solver.result import Status
 from ..solver.simulate import DEFAULT_HORIZON, DEFAULT_MAX_STEPS, DEFAULT_RTOL, check_solver_options
 from .inputs import kernel_inputs, movement_parameters
 
+if TYPE_CHECKING:
+    import pandas as pd
+
 __all__ = ["run_movements", "ENGINES", "results_frame"]
 
 ENGINES = ("batch", "reference")
@@ -25,7 +31,7 @@ ENGINES = ("batch", "reference")
 MAX_JOBS = 256
 
 def run_movements(
-    params,
+    params: "Mapping[str, ArrayLike] | pd.DataFrame",
     *,
     damping_law: str = DEFAULT_LAW,
     command: str = "pulse-step",
@@ -34,8 +40,8 @@ def run_movements(
     horizon: float = DEFAULT_HORIZON,
     max_steps: int = DEFAULT_MAX_STEPS,
     jobs: int | None = None,
-    progress=None,
-):
+    progress: Callable[[int, int], object] | None = None,
+) -> "pd.DataFrame":
     """Simulate many movements; return one row of parameters and results per movement.
 
     Parameters
@@ -65,7 +71,17 @@ def run_movements(
         Columns: ``damping_law`` and ``command`` (categorical; only for a model other than the
         paper's), the parameters, ``peak_velocity`` (m/s), ``peak_time`` (s),
         ``termination_time`` (s), ``termination_position`` (m), ``amplitude`` (m),
-        ``duration`` (s), ``reversals`` (nullable int), ``terminated`` (bool), ``status``.
+        ``duration`` (s), ``reversals`` (nullable int), ``terminated`` (bool), ``status``,
+        ``grazing`` (bool: a swing only grazes the threshold, as ``Movement.grazing``; the
+        accuracy guarantee does not cover those rows).
+
+    Examples
+    --------
+    >>> from rapidmove import run_movements
+    >>> table = run_movements({"pulse_amplitude": [0.1, 0.05], "pulse_duration": 0.1,
+    ...                        "step_amplitude": 0.02}, engine="reference", jobs=1)
+    >>> table["peak_velocity"].round(4).tolist(), table["terminated"].tolist()
+    ([0.2947, 0.077], [True, True])
     """
     check_law(damping_law)
     check_shape(command)
@@ -94,19 +110,30 @@ def run_movements(
     return results_frame(cols, *raw, damping_law=damping_law, command=command)
 
 
-def results_frame(cols, peak, t_peak, t_term, x_term, reversals, status, *,
-                  damping_law=DEFAULT_LAW, command="pulse-step"):
-    """Assemble the movement table from the parameter columns and the raw result arrays."""
+def results_frame(cols: Mapping[str, np.ndarray], peak: np.ndarray, t_peak: np.ndarray,
+                  t_term: np.ndarray, x_term: np.ndarray, reversals: np.ndarray,
+                  status: np.ndarray, graze: np.ndarray, *, damping_law: str = DEFAULT_LAW,
+                  command: str = "pulse-step") -> "pd.DataFrame":
+    """Assemble the movement table from the parameter columns and the raw result arrays
+    (those of :func:`rapidmove.batch.compiled.run_compiled`)."""
     import pandas as pd
+
+    from ..model.columns import COLUMNS
+    from ..solver.guarantee import GRAZE
 
     status = np.asarray(status)
     terminated = status == 0
-    names = [Status.from_code(c).value for c in range(4)]
+    # the documented categories of every table (rapidmove.model.columns), so that a table in
+    # memory has the dtypes of the same table read from a file; the status codes are the
+    # first four
+    names = list(COLUMNS["status"].categories)
+    assert names[:4] == [Status.from_code(c).value for c in range(4)]
     data = {}
     if not is_paper_model(damping_law, command):
         n = status.shape[0]
-        data["damping_law"] = pd.Categorical.from_codes(np.zeros(n, np.int8), [damping_law])
-        data["command"] = pd.Categorical.from_codes(np.zeros(n, np.int8), [command])
+        for name, value in (("damping_law", damping_law), ("command", command)):
+            cats = list(COLUMNS[name].categories)
+            data[name] = pd.Categorical.from_codes(np.full(n, cats.index(value), np.int8), cats)
     data.update({name: cols[name] for name in model_parameters(damping_law, command)})
     data.update(
         peak_velocity=peak,
@@ -121,6 +148,8 @@ def results_frame(cols, peak, t_peak, t_term, x_term, reversals, status, *,
         ),
         terminated=terminated,
         status=pd.Categorical.from_codes(status.astype(np.int8), categories=names),
+        # a swing within GRAZE of the threshold: T_t, reversals and status not guaranteed
+        grazing=np.asarray(graze) <= GRAZE,
     )
     # one construction: inserting columns one by one copies the frame each time
     frame = pd.DataFrame(data, copy=False)

@@ -1,9 +1,11 @@
 """Checking and assembling the parameter arrays of a batch of movements, and the kernel's
 inputs built from them."""
 
-from typing import NamedTuple
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._checks import check_real_array
 from ..errors import ParameterError
@@ -11,6 +13,9 @@ from ..model.columns import model_parameters
 from ..model.commands import SHAPES, segments_from_breakpoints
 from ..model.laws import DEFAULT_LAW
 from ..model.parameters import LIMIT_NOTE, PARAMETERS
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 __all__ = ["movement_parameters", "kernel_inputs", "KernelInputs"]
 
@@ -47,7 +52,9 @@ def kernel_inputs(cols, *, damping_law=DEFAULT_LAW, command="pulse-step") -> Ker
                         np.ascontiguousarray(cols["threshold"], dtype=np.float64))
 
 
-def movement_parameters(params, *, damping_law=DEFAULT_LAW, command="pulse-step") -> dict:
+def movement_parameters(params: "Mapping[str, ArrayLike] | pd.DataFrame", *,
+                        damping_law: str = DEFAULT_LAW,
+                        command: str = "pulse-step") -> dict[str, np.ndarray]:
     """The parameter columns of a model as float64 arrays of one length, each value checked.
 
     Parameters
@@ -63,6 +70,15 @@ def movement_parameters(params, *, damping_law=DEFAULT_LAW, command="pulse-step"
         are not converted) within each parameter's range and magnitude limits
         (:mod:`rapidmove.model.parameters`). A masked array is accepted only if no entry is
         masked: a masked entry is an error naming its row, never read as the value under it.
+    damping_law : str, optional
+        The damping law (:mod:`rapidmove.model.laws`); default the paper's power law.
+    command : str, optional
+        The command shape (:mod:`rapidmove.model.commands`); default ``"pulse-step"``.
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+        The model's parameter columns, float64 arrays of one length, in canonical order.
 
     Raises
     ------
@@ -73,7 +89,6 @@ def movement_parameters(params, *, damping_law=DEFAULT_LAW, command="pulse-step"
         ``pulse_duration: row 3: got -0.1; expected a finite number >= 0``, an unknown key, or
         the columns whose lengths differ.
     """
-    from collections.abc import Mapping
 
     try:
         import pandas as pd

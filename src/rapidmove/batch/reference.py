@@ -52,17 +52,18 @@ def _run_chunk(task):
         os._exit(1)  # orphaned (no prctl on this system): stop instead of working on
     law, prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, max_steps = task
     kernel = reference_kernel(law)
-    out = np.empty((prm.shape[0], 6))
+    out = np.empty((prm.shape[0], 7))
     for i in range(prm.shape[0]):
         k = int(n_seg[i])
         r = kernel(tuple(prm[i].tolist()), seg_t[i, :k], seg_c[i, :k], seg_s[i, :k], k,
                    float(threshold[i]), rtol, horizon, max_steps, _EMPTY, _EMPTY, _EMPTY)
-        out[i] = r[:6]
+        out[i, :6] = r[:6]
+        out[i, 6] = r[11]  # the graze margin
     return out
 
 
 def run_reference(inputs, *, rtol, horizon, max_steps, jobs, progress=None):
-    """Raw result arrays (peak, t_peak, T_t, X_t, reversals, status) for ``inputs``
+    """Raw result arrays (peak, t_peak, T_t, X_t, reversals, status, graze) for ``inputs``
     (:class:`rapidmove.batch.inputs.KernelInputs`)."""
     n = inputs.threshold.shape[0]
     tasks = [(inputs.damping_law, *(a[i : i + _CHUNK] for a in inputs[1:]), rtol, horizon,
@@ -81,9 +82,9 @@ def run_reference(inputs, *, rtol, horizon, max_steps, jobs, progress=None):
             done += results[-1].shape[0]
             if progress:
                 progress(done, n)
-    out = np.concatenate(results) if results else np.empty((0, 6))
+    out = np.concatenate(results) if results else np.empty((0, 7))
     return (out[:, 0], out[:, 1], out[:, 2], out[:, 3], out[:, 4].astype(np.int64),
-            out[:, 5].astype(np.int64))
+            out[:, 5].astype(np.int64), out[:, 6])
 
 
 def _run_in_processes(tasks, workers):

@@ -183,3 +183,44 @@ def add_engine_flags(parser):
                         "same kernel in plain Python, one movement at a time (slow)")
     parser.add_argument("--jobs", type=int, default=None,
                         help="threads of the batch engine (default: all cores)")
+
+
+def add_cluster_flags(parser, *, resume=True, chunk_default=65536, chunk=True, task=""):
+    """``--cluster local:N`` / ``--scheduler ADDRESS`` (a Dask cluster; dask.distributed is
+    optional), ``--chunk-size`` (unless ``chunk`` is false: a task is not a number of
+    movements) and, when the command writes its movements in parts, ``--resume``. ``task``
+    says what one task is, in the group's title."""
+    group = parser.add_argument_group(
+        "cluster (dask.distributed: pip install \"rapidmove[distributed]\")" + task)
+    where = group.add_mutually_exclusive_group()
+    where.add_argument("--cluster", default=None, metavar="local:N",
+                       help="run on a local Dask cluster of N worker processes, started and "
+                            "closed by the command (one task each; the kernel's threads share "
+                            "the cores out)")
+    where.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                       help="run on the Dask cluster of a running scheduler, e.g. "
+                            "tcp://host:8786" + (" (the output folder must be shared with the "
+                                                  "workers)" if resume else ""))
+    if chunk:
+        group.add_argument("--chunk-size", dest="chunk_size", type=int, default=None,
+                           metavar="N",
+                           help=f"movements per task{' and per Parquet part' if resume else ''} "
+                                f"(default {chunk_default})")
+    if resume:
+        group.add_argument("--resume", action="store_true",
+                           help="keep the parts of an interrupted run of the same sweep and "
+                                "compute only the missing ones")
+    return group
+
+
+def check_cluster_flags(args):
+    """Check ``--cluster``, ``--chunk-size`` (before anything is written; a missing
+    dask.distributed is found when the client is opened)."""
+    from .._checks import check_int
+
+    if getattr(args, "cluster", None) is not None:
+        from ..distributed.cluster import parse_cluster
+
+        parse_cluster(args.cluster)
+    if getattr(args, "chunk_size", None) is not None:
+        check_int("chunk_size", args.chunk_size, low=1, high=2**24)

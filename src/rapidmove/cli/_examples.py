@@ -25,6 +25,12 @@ EXAMPLES = {
         ("a target-scaled family (X_p = 2 X_s)",
          "rapidmove sweep --family target-scaled --step-amplitude 0.005:0.1:20 --pulse-ratio 2 "
          "--out ts.csv"),
+        ("10^7 movements on a local Dask cluster of 2 processes, into a partitioned table",
+         "rapidmove sweep --pulse-amplitude 0.02:0.3:10000 --pulse-duration 0.05:0.3:1000 "
+         "--cluster local:2 --out sweep/"),
+        ("the same on a running scheduler; after an interruption, only the missing parts",
+         "rapidmove sweep --pulse-amplitude 0.02:0.3:10000 --pulse-duration 0.05:0.3:1000 "
+         "--scheduler tcp://scheduler-host:8786 --out sweep/ --resume"),
     ],
     "fit": [
         ("the paper's two fits, direct movements only", "rapidmove fit sweep.parquet --max-reversals 0"),
@@ -37,6 +43,9 @@ EXAMPLES = {
         ("the other strategy", "rapidmove map --family pulse-duration --out map-duration/"),
         ("the dimensionless map of the null model, with the forms",
          "rapidmove map --dimensionless --exponent 1 --damping 15.49 --forms --out map-null/"),
+        ("a finer map on a local Dask cluster of 2 processes",
+         "rapidmove map --pulse-duration 0.02:0.4:80 --step-amplitude 0:0.1:81 --cluster local:2 "
+         "--out map-fine/"),
     ],
     "sensitivity": [
         ("Sobol indices from 1024 base samples", "rapidmove sensitivity --n 1024 --out sensitivity/"),

@@ -11,9 +11,14 @@ The commands do not report their files themselves: :func:`snapshot` records, bef
 runs, what exists at the paths of its output flags, and :func:`report` names afterwards what
 the run wrote there (the files that are new, or a new version: another inode, time or size),
 so that every command, present and future, follows the one convention.
+
+A partitioned table (a folder of ``part-*.parquet`` with its ``_manifest.json``,
+:mod:`rapidmove.distributed.chunks`) is one output: ``wrote DIR (N parts)``, N the parts this
+run wrote (a resumed run writes only the missing ones), not a line per part and the manifest.
 """
 
 import os
+import re
 import sys
 from pathlib import Path
 
@@ -78,8 +83,30 @@ def snapshot(args):
     return before
 
 
+_PART = re.compile(r"^part-\d+\.parquet$")
+
+
+def _partitioned(folder, changed, existed):
+    """``changed`` (the files of ``folder`` the run wrote) with the parts and manifest of a
+    partitioned table in ``folder`` folded into one line: ``(lines, rest)``."""
+    from .._text import count
+    from ..distributed.chunks import MANIFEST, read_manifest
+    from ..errors import RapidmoveError
+
+    parts = [p for p in changed if p.parent == folder and _PART.match(p.name)]
+    try:
+        if not parts or read_manifest(folder) is None:
+            return [], changed
+    except RapidmoveError:  # not a manifest of ours: the files are named one by one
+        return [], changed
+    verb = "replaced" if any(existed.get(p) is not None for p in parts) else "wrote"
+    rest = [p for p in changed if p not in parts and p != folder / MANIFEST]
+    return [f"{verb} {folder} ({count(len(parts), 'part')})"], rest
+
+
 def report(before, args, *, stream=None):
-    """Write one line per file the run wrote to the paths of ``before``; return the lines."""
+    """Write one line per file the run wrote to the paths of ``before`` (one for the parts of
+    a partitioned table); return the lines."""
     if getattr(args, "quiet", False):
         return []
     stream = stream or sys.stderr
@@ -89,10 +116,12 @@ def report(before, args, *, stream=None):
             now = {path / rel: stamp for rel, stamp in _files(path).items()}
         else:
             now = {p: _stamp(p) for p in _candidates(path)}
-        for p in sorted(now, key=lambda q: (q != path, str(q))):
-            old, new = existed.get(p), now[p]
-            if new is not None and new != old:
-                lines.append(f"{'replaced' if old is not None else 'wrote'} {p}")
+        changed = [p for p in sorted(now, key=lambda q: (q != path, str(q)))
+                   if now[p] is not None and now[p] != existed.get(p)]
+        if path.is_dir():
+            summary, changed = _partitioned(path, changed, existed)
+            lines += summary
+        lines += [f"{'replaced' if existed.get(p) is not None else 'wrote'} {p}" for p in changed]
     for line in lines:
         stream.write(line + "\n")
     stream.flush()

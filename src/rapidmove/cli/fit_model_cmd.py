@@ -10,6 +10,7 @@ import sys
 import time
 
 from .._text import count
+from ._args import add_cluster_flags
 from ._progress import add_progress_flags
 from ._recording_args import SEGMENT_FLAGS, add_reading_flags, add_segment_flags, read_items
 
@@ -39,7 +40,9 @@ def add_arguments(parser):
                         help=f"movements drawn in fit-samples (default {DEFAULT_SAMPLE})")
     parser.add_argument("--out", required=True, metavar="DIR", help="output folder")
     parser.add_argument("--jobs", type=int, default=None,
-                        help="worker processes (default: all cores)")
+                        help="worker processes (default: all cores; not with --cluster or "
+                             "--scheduler)")
+    add_cluster_flags(parser, resume=False, chunk=False, task="; each movement's fits one task")
     add_progress_flags(parser)
     add_reading_flags(parser)
     add_segment_flags(parser, "segmentation without --movements (as for rapidmove segment; "
@@ -60,13 +63,20 @@ def _g(value, spec=".4g"):
 
 
 def run(args):
+    from ..distributed.cluster import open_client
     from ..inference.compare import MODELS
     from . import UsageError
+    from ._args import check_cluster_flags
     from ._outdir import check_jobs, check_output_folder
     from ._progress import progress_bar
     from ._recording_args import segment_options
 
     check_jobs(args.jobs)  # every flag is checked before anything is written or fitted
+    check_cluster_flags(args)
+    if args.jobs is not None and (args.cluster or args.scheduler):
+        raise UsageError(f"--jobs: not with --{'cluster' if args.cluster else 'scheduler'} "
+                         "(each worker process fits one movement at a time; give local:N "
+                         "for N processes)")
     if args.sample < 0:
         raise UsageError(f"--sample: got {args.sample}; expected a whole number >= 0")
     if args.pooled and args.model in ("min-jerk", "delta-lognormal"):
@@ -94,10 +104,12 @@ def run(args):
     progress = progress_bar(args, "movements", min_total=1)
     pooled_progress = progress_bar(args, "pooled starts", min_total=1)
     start = time.perf_counter()
-    result = fit_model_to_folder(out, rec, movements, models=args.model, pooled=args.pooled,
-                                 segment_options=options, profile=args.profile, jobs=args.jobs,
-                                 progress=progress, pooled_progress=pooled_progress,
-                                 sample=args.sample)
+    with open_client(args.cluster, args.scheduler) as client:
+        result = fit_model_to_folder(out, rec, movements, models=args.model, pooled=args.pooled,
+                                     segment_options=options, profile=args.profile,
+                                     jobs=args.jobs, progress=progress,
+                                     pooled_progress=pooled_progress, sample=args.sample,
+                                     client=client)
     wall = time.perf_counter() - start
     s = result.summary
     unit = rec.position_unit or "unit"

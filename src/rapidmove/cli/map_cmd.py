@@ -1,6 +1,6 @@
 """``rapidmove map``: where in command space the main-sequence relations hold."""
 
-from ._args import add_engine_flags, add_solver_flags
+from ._args import add_cluster_flags, add_engine_flags, add_solver_flags
 from ._progress import add_progress_flags
 
 #: Cell axes (the family's fixed parameters, x axis first) and the swept values, per family.
@@ -62,6 +62,7 @@ def add_arguments(parser):
     add_solver_flags(parser)
     parser.add_argument("--out", required=True, metavar="DIR", help="output folder")
     add_engine_flags(parser)
+    add_cluster_flags(parser, resume=False, chunk_default=16384)
     add_progress_flags(parser)
 
 
@@ -70,14 +71,17 @@ def run(args):
 
     from ..analysis.grid import parse_values
     from ..analysis.mapping import MapCriteria
+    from ..distributed.cluster import open_client
     from ..model import Plant
     from ..model.laws import law_parameters
     from ..model.parameters import PARAMETERS
     from . import UsageError
+    from ._args import check_cluster_flags
     from ._outdir import check_jobs, check_output_folder
     from ._progress import progress_bar
 
     check_jobs(args.jobs)  # every flag is checked before anything is written
+    check_cluster_flags(args)
     criteria = MapCriteria(args.min_movements, args.min_amplitude_ratio, args.min_r2)
     law = args.damping_law
     own = (*law_parameters(law), "threshold")
@@ -107,6 +111,9 @@ def run(args):
         if given:
             raise UsageError(f"--{given[0].replace('_', '-')}: only with --dimensionless")
     out = check_output_folder("--out", args.out)
+    if args.dimensionless and (args.cluster or args.scheduler):
+        raise UsageError(f"--{'cluster' if args.cluster else 'scheduler'}: not with "
+                         f"--dimensionless (its maps run on this machine)")
     if args.dimensionless:
         from ..analysis.claims import ModelSpec
         from ..workflows.claims import dimensionless_maps_to_folder
@@ -123,9 +130,11 @@ def run(args):
 
         values = {n: parse_values(n, getattr(args, n) or d) for n, d in names.items()}
         varied = list(names)[2]
-        summary = family_map_to_folder(out, args.family, {n: values[n] for n in list(names)[:2]},
-                                       values[varied], criteria=criteria, plant=plant,
-                                       threshold=threshold, forms=args.forms, **common)
+        with open_client(args.cluster, args.scheduler) as client:
+            summary = family_map_to_folder(
+                out, args.family, {n: values[n] for n in list(names)[:2]}, values[varied],
+                criteria=criteria, plant=plant, threshold=threshold, forms=args.forms,
+                client=client, chunk=args.chunk_size, **common)
     print(json.dumps({"damping_law": law, **{k: summary[k] for k in (
         "n_cells", "n_testable", "n_holds", "fraction_holds", "fraction_untestable")}}))
     return 0

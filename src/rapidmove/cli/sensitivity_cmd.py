@@ -1,7 +1,7 @@
 """``rapidmove sensitivity``: Sobol and one-at-a-time sensitivity of the main-sequence fits."""
 
 from .._text import count
-from ._args import add_engine_flags, add_solver_flags
+from ._args import add_cluster_flags, add_engine_flags, add_solver_flags
 from ._progress import add_progress_flags
 
 
@@ -47,6 +47,7 @@ def add_arguments(parser):
                         help="what is printed: a short ranking (text) or the summary (json)")
     add_solver_flags(parser)
     add_engine_flags(parser)
+    add_cluster_flags(parser, resume=False, chunk_default=16384)
     add_progress_flags(parser)
 
 
@@ -112,12 +113,15 @@ def run(args):
 
     from ..analysis.grid import parse_values
     from ..analysis.sensitivity import SENSITIVITY_PARAMETERS, resolve_ranges
+    from ..distributed.cluster import open_client
     from ..errors import ParameterError
     from ..workflows.sensitivity import sensitivity_to_folder
+    from ._args import check_cluster_flags
     from ._outdir import check_jobs, check_output_folder
     from ._progress import progress_bar
 
     check_jobs(args.jobs)  # every flag is checked before anything is written
+    check_cluster_flags(args)
     out = check_output_folder("--out", args.out)
     ranges = {name: parse_range(name, getattr(args, name)) for name in SENSITIVITY_PARAMETERS
               if getattr(args, name) is not None}
@@ -126,10 +130,12 @@ def run(args):
     if amplitudes.size < 3:
         raise ParameterError(f"--pulse-amplitude: got {args.pulse_amplitude!r}; expected at least 3 "
                              "values (a list or start:stop:num)")
-    summary = sensitivity_to_folder(out, n=args.n, seed=args.seed, ranges=ranges,
-                                    pulse_amplitudes=amplitudes, scale=args.scale, oat=args.oat,
-                                    engine=args.engine, jobs=args.jobs, rtol=args.rtol,
-                                    horizon=args.horizon,
-                                    progress=progress_bar(args))
+    with open_client(args.cluster, args.scheduler) as client:
+        summary = sensitivity_to_folder(out, n=args.n, seed=args.seed, ranges=ranges,
+                                        pulse_amplitudes=amplitudes, scale=args.scale,
+                                        oat=args.oat, engine=args.engine, jobs=args.jobs,
+                                        rtol=args.rtol, horizon=args.horizon,
+                                        progress=progress_bar(args), client=client,
+                                        chunk=args.chunk_size)
     print(json.dumps(summary, indent=2) if args.format == "json" else _text(summary, out))
     return 0

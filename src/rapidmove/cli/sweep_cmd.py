@@ -1,7 +1,9 @@
 """``rapidmove sweep``: the Cartesian product of parameter values into one movement table,
-simulated and written in blocks (bounded memory at any size; the file appears only complete)."""
+simulated and written in blocks (bounded memory at any size; the file appears only complete),
+here or on a Dask cluster (``--cluster``, ``--scheduler``) in chunks written as Parquet parts."""
 
 from ._args import (
+    add_cluster_flags,
     add_engine_flags,
     add_model_flags,
     add_parameter_flags,
@@ -26,24 +28,46 @@ def add_arguments(parser):
                              "target-scaled sets X_p = r X_s (give --pulse-ratio, not "
                              "--pulse-amplitude)")
     add_solver_flags(parser)
-    parser.add_argument("--out", required=True, metavar="FILE",
-                        help="movement table to write: .csv or .parquet")
+    parser.add_argument("--out", required=True, metavar="FILE|DIR",
+                        help="movement table to write: .csv or .parquet; or a folder (DIR, an "
+                             "existing folder or a name ending in /): a partitioned Parquet "
+                             "table, part-00000.parquet, ... and _manifest.json")
     add_engine_flags(parser)
+    add_cluster_flags(parser)
     add_progress_flags(parser)
+
+
+def check_out(raw):
+    """``--out``: a table file (.csv, .parquet) or a folder; ``(path, is_folder)``."""
+    from pathlib import Path
+
+    from ..io.atomic import check_output_path
+    from ..io.tables import TABLE_SUFFIXES
+    from . import UsageError
+    from ._outdir import check_output_folder
+
+    path = Path(raw)
+    if path.suffix.lower() in TABLE_SUFFIXES:
+        return check_output_path("--out", raw, TABLE_SUFFIXES), False
+    if path.suffix and not (str(raw).endswith(("/", "\\")) or path.is_dir()):
+        raise UsageError(f"--out: got {raw!r}; expected a file name ending in "
+                         f"{', '.join(TABLE_SUFFIXES)}, or a folder (its name ending in /)")
+    return check_output_folder("--out", raw), True
 
 
 def run(args):
     from .._text import count
     from ..batch.grid import parse_axis
-    from ..io.atomic import check_output_path
-    from ..io.tables import TABLE_SUFFIXES
+    from ..distributed.cluster import open_client
     from ..workflows.sweep import sweep_to_file
     from . import UsageError
+    from ._args import check_cluster_flags
     from ._outdir import check_jobs
     from ._progress import progress_bar
 
     check_jobs(args.jobs)  # every flag is checked before anything is written
-    out = check_output_path("--out", args.out, TABLE_SUFFIXES)
+    check_cluster_flags(args)
+    out, _folder = check_out(args.out)
     scaled = args.family == "target-scaled"
     if args.family is not None and args.command != "pulse-step":
         raise UsageError(f"--family: only with --command pulse-step (got --command {args.command})")
@@ -59,10 +83,12 @@ def run(args):
         given["pulse_ratio"] = args.pulse_ratio or "2"
     # ranges stay start:stop:num until the grid's size is known to be within the limits
     values = {name: parse_axis(name, text) for name, text in given.items()}
-    summary = sweep_to_file(
-        values, out, family=args.family, damping_law=law, command=shape, engine=args.engine,
-        jobs=args.jobs, rtol=args.rtol, horizon=args.horizon, out_name="--out",
-        progress=progress_bar(args),
-    )
+    with open_client(args.cluster, args.scheduler) as client:
+        summary = sweep_to_file(
+            values, out, family=args.family, damping_law=law, command=shape, engine=args.engine,
+            jobs=args.jobs, rtol=args.rtol, horizon=args.horizon, out_name="--out",
+            progress=progress_bar(args), client=client, chunk=args.chunk_size,
+            resume=args.resume,
+        )
     print(f"{count(summary.movements, 'movement')} ({summary.terminated} terminated) in {out}")
     return 0

@@ -21,8 +21,10 @@ and the main-sequence relations no longer describe it. A target no such movement
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._checks import check_real, check_real_array, shown
 from ..errors import ParameterError
@@ -46,6 +48,12 @@ DEFAULT_STEP = 0.02
 _PLURAL = {"peak_velocity": "peak velocities", "duration": "durations"}
 
 
+if TYPE_CHECKING:
+    import pandas as pd
+
+    from ..solver import Movement
+
+
 class UnreachableTarget(ParameterError):
     """No direct pulse-step movement meets the target; the message names the target, its value
     and the range that is reachable (a :class:`~rapidmove.errors.ParameterError`)."""
@@ -60,6 +68,7 @@ class InverseCommand:
     command : PulseStep
         X_p (m), d (s), X_s (m).
     plant : Plant
+        The plant simulated.
     threshold : float
         m/s.
     targets : dict
@@ -81,15 +90,23 @@ class InverseCommand:
     command: PulseStep
     plant: Plant
     threshold: float
-    targets: dict
-    free: tuple
-    movement: object = field(repr=False)
-    achieved: dict
-    residuals: dict
+    targets: dict[str, float]
+    free: tuple[str, ...]
+    movement: "Movement" = field(repr=False)
+    achieved: dict[str, Any]
+    residuals: dict[str, float]
     evaluations: int
     note: str = ""
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
+        """The result as one JSON-ready record.
+
+        Returns
+        -------
+        dict
+            ``command`` and ``plant`` (their parameters), ``damping_law``, ``threshold``,
+            ``targets``, ``free``, ``achieved``, ``residuals``, ``evaluations``, ``note``.
+        """
         return {"command": self.command.parameters(), "plant": self.plant.parameters(),
                 "damping_law": self.plant.damping_law, "threshold": self.threshold,
                 "targets": dict(self.targets), "free": list(self.free),
@@ -103,6 +120,29 @@ class CommandFamily:
 
     ``pulse_amplitude``, ``peak_velocity`` (m/s) and ``duration`` (s) are NaN where no direct
     movement of the amplitude exists at that d; ``reason`` then says why.
+
+    Attributes
+    ----------
+    amplitude : float
+        The target X_t, m.
+    step_amplitude : float
+        X_s, m.
+    pulse_duration : numpy.ndarray
+        The d grid, s, shape (m,).
+    pulse_amplitude : numpy.ndarray
+        X_p at each d, m, shape (m,); NaN where unreachable.
+    peak_velocity, duration : numpy.ndarray
+        V_m (m/s) and T_t (s) of each movement, shape (m,); NaN where unreachable.
+    reason : tuple of str
+        Why each d has no direct movement (``""`` where it has one), shape (m,).
+    evaluations : int
+        Simulations used.
+    threshold : float
+        The termination threshold, m/s.
+    misses : tuple
+        The search's record of each unreachable d, for :meth:`check_reachable`'s message.
+    dead_band : str
+        A note on the amplitudes that never start a movement, for that message (or ``""``).
     """
 
     amplitude: float
@@ -111,7 +151,7 @@ class CommandFamily:
     pulse_amplitude: np.ndarray
     peak_velocity: np.ndarray
     duration: np.ndarray
-    reason: tuple
+    reason: tuple[str, ...]
     evaluations: int
     threshold: float = 0.005
     misses: tuple = field(default=(), repr=False, compare=False)  # Miss of each unreachable d
@@ -122,9 +162,12 @@ class CommandFamily:
         """True where a direct movement of the amplitude exists, shape (m,)."""
         return np.isfinite(self.pulse_amplitude)
 
-    def check_reachable(self):
-        """Raise :class:`UnreachableTarget` if no d of the grid has a direct movement of the
-        amplitude, naming the largest (or smallest) amplitude reached."""
+    def check_reachable(self) -> None:
+        """Raise :class:`UnreachableTarget` if no d of the grid has a direct movement.
+
+        The message names the amplitude, the grid and the largest (or smallest) amplitude
+        reached.
+        """
         if self.reachable.any():
             return
         grid = self.pulse_duration
@@ -138,8 +181,15 @@ class CommandFamily:
             text = f"no direct movement of it at {where} (at d = {grid[-1]:.4g} s: {self.reason[-1]})"
         raise UnreachableTarget(f"amplitude: got {shown(self.amplitude)}; {text}{self.dead_band}")
 
-    def to_frame(self):
-        """The family as a DataFrame (columns by parameter and metric name, SI units)."""
+    def to_frame(self) -> "pd.DataFrame":
+        """The family as a table.
+
+        Returns
+        -------
+        pandas.DataFrame
+            One row per d: ``pulse_duration``, ``pulse_amplitude``, ``step_amplitude``,
+            ``amplitude``, ``peak_velocity``, ``duration`` (SI units) and ``reason``.
+        """
         import pandas as pd
 
         return pd.DataFrame({"pulse_duration": self.pulse_duration,
@@ -149,9 +199,21 @@ class CommandFamily:
                              "reason": list(self.reason)})
 
 
-def default_pulse_durations(plant=None, *, size=16):
-    """The d grid (s) of :func:`command_family`: ``size`` points geometric from 0.01 to 8 times
-    sqrt(m/k) (1.3 ms to 1.03 s for the paper's plant).
+def default_pulse_durations(plant: Plant | None = None, *, size: int = 16) -> np.ndarray:
+    """The d grid of :func:`command_family`.
+
+    Parameters
+    ----------
+    plant : Plant, optional
+        Default the paper's.
+    size : int, optional
+        The number of pulse durations, default 16.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``size`` pulse durations, s, geometric from 0.01 to 8 times sqrt(m/k) (1.3 ms to
+        1.03 s for the paper's plant).
 
     Examples
     --------
@@ -163,7 +225,8 @@ def default_pulse_durations(plant=None, *, size=16):
     return np.geomspace(0.01 * scale, 8.0 * scale, size)
 
 
-def _setup(amplitude, step_amplitude, plant, threshold):
+def _setup(amplitude: float, step_amplitude: float | None, plant: Plant | None,
+           threshold: float) -> tuple[Forward, float]:
     amplitude = check_real("amplitude", amplitude)
     if amplitude == 0:
         raise ParameterError("amplitude: got 0.0; expected a finite number other than 0 (m)")
@@ -177,8 +240,9 @@ def _setup(amplitude, step_amplitude, plant, threshold):
     return Forward(plant, sign * step, threshold, sign), abs(amplitude)
 
 
-def command_family(amplitude, *, step_amplitude=None, pulse_durations=None, plant=None,
-                   threshold=0.005) -> CommandFamily:
+def command_family(amplitude: float, *, step_amplitude: float | None = None,
+                   pulse_durations: ArrayLike | None = None, plant: Plant | None = None,
+                   threshold: float = 0.005) -> CommandFamily:
     """The pulse-steps X_p(d) whose direct movements have ``amplitude``, over a grid of d.
 
     Parameters
@@ -216,7 +280,8 @@ def command_family(amplitude, *, step_amplitude=None, pulse_durations=None, plan
     return _family(forward, target, amplitude, pulse_durations)
 
 
-def _family(forward, target, amplitude, pulse_durations):
+def _family(forward: Forward, target: float, amplitude: float,
+            pulse_durations: ArrayLike | None) -> CommandFamily:
     grid = (default_pulse_durations(forward.plant) if pulse_durations is None
             else check_real_array("pulse_durations", pulse_durations, low=0, low_open=True))
     grid = np.atleast_1d(grid)
@@ -239,13 +304,15 @@ def _family(forward, target, amplitude, pulse_durations):
                          dead_band_note(forward, target))
 
 
-def _metric(name, mv):
+def _metric(name: str, mv: "Movement") -> float:
     return mv.peak_velocity if name == "peak_velocity" else mv.duration
 
 
-def inverse_command(amplitude, *, peak_velocity=None, duration=None, pulse_duration=None,
-                    step_amplitude=None, plant=None, threshold=0.005,
-                    pulse_durations=None) -> InverseCommand:
+def inverse_command(amplitude: float, *, peak_velocity: float | None = None,
+                    duration: float | None = None, pulse_duration: float | None = None,
+                    step_amplitude: float | None = None, plant: Plant | None = None,
+                    threshold: float = 0.005,
+                    pulse_durations: ArrayLike | None = None) -> InverseCommand:
     """The pulse-step whose direct movement has the target amplitude (and V_m or T_t).
 
     Parameters
@@ -326,7 +393,7 @@ def inverse_command(amplitude, *, peak_velocity=None, duration=None, pulse_durat
         if root is None:
             raise UnreachableTarget(f"amplitude: got {shown(amplitude)}; {out.text}"
                                     + dead_band_note(forward, target))
-        free = ("pulse_amplitude",)
+        free: tuple[str, ...] = ("pulse_amplitude",)
     else:
         if pulse_duration is not None:
             raise ParameterError(f"pulse_duration: got {shown(pulse_duration)}; expected None with "
@@ -338,7 +405,7 @@ def inverse_command(amplitude, *, peak_velocity=None, duration=None, pulse_durat
         free = ("pulse_amplitude", "pulse_duration")
     command = PulseStep(forward.sign * root, d, forward.sign * forward.step)
     mv = simulate(command, forward.plant, threshold=forward.threshold)
-    achieved = {"amplitude": mv.amplitude, "peak_velocity": mv.peak_velocity,
+    achieved: dict[str, Any] = {"amplitude": mv.amplitude, "peak_velocity": mv.peak_velocity,
                 "duration": mv.duration, "reversals": mv.reversals}
     residuals = {k: achieved[k] / v - 1 for k, v in targets.items()}
     if mv.terminated and mv.duration < d:
@@ -348,7 +415,8 @@ def inverse_command(amplitude, *, peak_velocity=None, duration=None, pulse_durat
                           residuals, len(forward.cache) + 1, note)
 
 
-def _solve_two(forward, target, name, goal, amplitude, pulse_durations):
+def _solve_two(forward: Forward, target: float, name: str, goal: float, amplitude: float,
+               pulse_durations: ArrayLike | None) -> tuple[float, float, str]:
     """d and X_p (positive frame) meeting the amplitude and ``name`` = ``goal``."""
     from scipy.optimize import brentq
 
@@ -365,11 +433,11 @@ def _solve_two(forward, target, name, goal, amplitude, pulse_durations):
             f"{unit}, the {_PLURAL[name]} of direct movements of amplitude "
             f"{shown(amplitude)} m with X_s = {forward.sign * forward.step:g} m over d = "
             f"{grid[ok][0]:.4g} .. {grid[ok][-1]:.4g} s")
-    sols = []
+    sols: list[tuple[float, float]] = []  # (d, X_p) of each solution
     for i in brackets:
         last = {"xp": forward.sign * family.pulse_amplitude[i]}
 
-        def gap(d, last=last):
+        def gap(d: float, last: dict[str, float] = last) -> float:
             root, out = solve_pulse(forward, target, d, last["xp"])
             if root is None:
                 raise UnreachableTarget(f"amplitude: got {shown(amplitude)}; {out.text}")

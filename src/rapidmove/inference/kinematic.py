@@ -10,14 +10,17 @@ position and velocity-profile errors, so that a kinematic model can be set besid
 """
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._checks import check_choice, check_int, check_real_array
 from ..errors import ParameterError
 from . import leastsq
-from ._samples import check_samples, movement_shape, normalise
+from ._samples import Shape, check_samples, movement_shape, normalise
 from .kinematic_models import (
     _MODEL_FUNCTIONS,  # noqa: F401  (kept here for the tests of the Jacobians)
     _SQRT_2PI,
@@ -90,16 +93,45 @@ class KinematicFit(leastsq.FitResult):
     """
 
 
-    def position(self, t):
-        """The fitted model's positions (m) at times ``t`` (s), shape (n,)."""
+    def position(self, t: ArrayLike) -> np.ndarray:
+        """The fitted model's positions at given times.
+
+        Parameters
+        ----------
+        t : array_like of float
+            Times, s, shape (n,).
+
+        Returns
+        -------
+        numpy.ndarray
+            Positions in the unit of the samples fitted, shape (n,).
+        """
         return kinematic_position(self.model, t, self.estimates)
 
-    def velocity(self, t):
-        """The fitted model's velocities (m/s) at times ``t`` (s), shape (n,)."""
+    def velocity(self, t: ArrayLike) -> np.ndarray:
+        """The fitted model's velocities at given times.
+
+        Parameters
+        ----------
+        t : array_like of float
+            Times, s, shape (n,).
+
+        Returns
+        -------
+        numpy.ndarray
+            Velocities in the unit of the samples fitted per s, shape (n,).
+        """
         return kinematic_velocity(self.model, t, self.estimates)
 
-    def to_dict(self) -> dict:
-        """JSON-ready: scalars, and per parameter its estimate, standard error and interval."""
+    def to_dict(self) -> dict[str, Any]:
+        """The fit as one JSON-ready record.
+
+        Returns
+        -------
+        dict
+            The scalars, and under ``parameters`` per parameter its estimate, standard error
+            and 95% interval (NaN and infinities as None).
+        """
         num = leastsq.json_number
         return {
             "model": self.model,
@@ -116,7 +148,7 @@ class KinematicFit(leastsq.FitResult):
 
 
 # ----------------------------------------------------------------------------- the fit
-def _minimum_jerk_setup(s):
+def _minimum_jerk_setup(s: Shape) -> tuple[np.ndarray, np.ndarray, Sequence[ArrayLike]]:
     """Bounds and starts: T = 1.875 A / V_peak centred on the peak-speed time, and T from the
     5%-95% crossing times of the positions."""
     lower = np.array([-np.inf, 0.0, -s.span, 1e-9 * s.span])
@@ -129,7 +161,7 @@ def _minimum_jerk_setup(s):
     return lower, upper, starts
 
 
-def _delta_lognormal_setup(s):
+def _delta_lognormal_setup(s: Shape) -> tuple[np.ndarray, np.ndarray, Sequence[ArrayLike]]:
     """Bounds and starts: the agonist lognormal from the 5%, 50% and 95% crossing times of the
     positions (a single lognormal's are t_0 + exp(mu -+ 1.645 sigma) and t_0 + exp(mu)), or from
     the peak speed and its time with sigma = 0.25; the antagonist 5% or 20% of the amplitude,
@@ -159,7 +191,8 @@ def _delta_lognormal_setup(s):
 _SETUPS = {"minimum-jerk": _minimum_jerk_setup, "delta-lognormal": _delta_lognormal_setup}
 
 
-def _reframe(model, p, frame, *, inverse=False):
+def _reframe(model: str, p: ArrayLike, frame: tuple[float, float, float], *,
+             inverse: bool = False) -> np.ndarray:
     """Parameters from the normalised frame (start at 0, positive direction, time from t[0])
     to the samples' frame ``(x_start, direction, t_start)``, or back when ``inverse``."""
     x_start, direction, t_start = frame
@@ -173,7 +206,9 @@ def _reframe(model, p, frame, *, inverse=False):
     return q
 
 
-def fit_kinematic(t, x, model, *, starts=None, max_evaluations=2000):
+def fit_kinematic(t: ArrayLike, x: ArrayLike, model: str, *,
+                  starts: Sequence[ArrayLike] | None = None,
+                  max_evaluations: int = 2000) -> KinematicFit:
     """Fit a kinematic model to the position samples of one movement.
 
     Parameters
@@ -250,7 +285,7 @@ def fit_kinematic(t, x, model, *, starts=None, max_evaluations=2000):
         guesses = [_reframe(model, row, frame, inverse=True) for row in given.reshape(-1, k)]
     width = np.where(np.isfinite(upper - lower), upper - lower, 1.0)
 
-    def solve(p0, limit):
+    def solve(p0: np.ndarray, limit: int) -> Any:  # scipy's OptimizeResult
         return least_squares(lambda p: func(u, p)[0] - y, p0, bounds=(lower, upper),
                              jac=lambda p: func(u, p, jacobian=True)[2], method="trf",
                              x_scale="jac", ftol=1e-14, xtol=1e-14, gtol=1e-14, max_nfev=limit)
@@ -262,6 +297,7 @@ def fit_kinematic(t, x, model, *, starts=None, max_evaluations=2000):
         res = solve(p0, min(SCREEN_EVALUATIONS, max_evaluations))
         if best is None or res.cost < best.cost:
             best = res
+    assert best is not None  # there is always a start: the defaults, or a non-empty ``starts``
     if best.status == 0:  # stopped by the screening limit
         best = solve(best.x, max_evaluations)
     at_bound = leastsq.bound_names(names, best.x, lower, upper)

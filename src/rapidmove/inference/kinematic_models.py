@@ -15,8 +15,10 @@ amplitudes (x_0, A, D_1, D_2) carry it, times are s, mu in ln s, sigma dimension
 """
 
 import math
+from collections.abc import Callable, Mapping
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._checks import check_choice, check_real_array
 from ._samples import named_vector
@@ -32,7 +34,8 @@ _SQRT_2PI = math.sqrt(2.0 * math.pi)
 
 
 # ----------------------------------------------------------------------------- the models
-def _minimum_jerk(t, p, *, jacobian=False):
+def _minimum_jerk(t: np.ndarray, p: np.ndarray, *,
+                  jacobian: bool = False) -> tuple[np.ndarray, ...]:
     x0, a, t0, big_t = p
     tau = np.clip((t - t0) / big_t, 0.0, 1.0)
     shape = tau**3 * (10.0 - 15.0 * tau + 6.0 * tau**2)
@@ -48,7 +51,8 @@ def _minimum_jerk(t, p, *, jacobian=False):
     return x, v, jac
 
 
-def _delta_lognormal(t, p, *, jacobian=False):
+def _delta_lognormal(t: np.ndarray, p: np.ndarray, *,
+                     jacobian: bool = False) -> tuple[np.ndarray, ...]:
     from scipy.special import ndtr
 
     x0, d1, d2, t0, mu1, mu2, s1, s2 = p
@@ -63,11 +67,11 @@ def _delta_lognormal(t, p, *, jacobian=False):
         phi = np.exp(-0.5 * z * z) / _SQRT_2PI
         x[live] += sign * d * ndtr(z)
         v[live] += sign * d * phi / (s * lag)
-        if jacobian:
+        if jac is not None:
             jac[live, cols[0]] = sign * ndtr(z)
             jac[live, cols[1]] = -sign * d * phi / s
             jac[live, cols[2]] = -sign * d * phi * z / s
-    if not jacobian:
+    if jac is None:
         return x, v
     jac[:, 0] = 1.0
     jac[:, 3] = -v
@@ -77,18 +81,19 @@ def _delta_lognormal(t, p, *, jacobian=False):
 _MODEL_FUNCTIONS = {"minimum-jerk": _minimum_jerk, "delta-lognormal": _delta_lognormal}
 
 
-def model_function(model):
+def model_function(model: str) -> Callable[..., tuple[np.ndarray, ...]]:
     """``f(t, p, *, jacobian=False) -> (x, v[, jac])`` of ``model`` (t shape (n,), p shape
     (k,); jac shape (n, k)), without checks."""
     return _MODEL_FUNCTIONS[model]
 
 
-def _parameter_vector(model, params):
+def _parameter_vector(model: str, params: Mapping[str, float] | ArrayLike) -> np.ndarray:
     names = KINEMATIC_MODELS[check_choice("model", model, tuple(KINEMATIC_MODELS))]
     return named_vector("params", params, names, f"of model {model!r}")
 
 
-def kinematic_position(model, t, params):
+def kinematic_position(model: str, t: ArrayLike,
+                       params: Mapping[str, float] | ArrayLike) -> np.ndarray:
     """Position x(t) (m) of a kinematic model.
 
     Parameters
@@ -114,8 +119,23 @@ def kinematic_position(model, t, params):
     return _MODEL_FUNCTIONS[model](check_real_array("t", t).reshape(-1), p)[0]
 
 
-def kinematic_velocity(model, t, params):
-    """Velocity v(t) (m/s) of a kinematic model; arguments as for :func:`kinematic_position`.
+def kinematic_velocity(model: str, t: ArrayLike,
+                       params: Mapping[str, float] | ArrayLike) -> np.ndarray:
+    """Velocity v(t) (m/s) of a kinematic model.
+
+    Parameters
+    ----------
+    model : {"minimum-jerk", "delta-lognormal"}
+        The model (:data:`KINEMATIC_MODELS`).
+    t : array_like, shape (n,)
+        Times, s.
+    params : dict or array_like, shape (k,)
+        The model's parameters by name, or in the order of :data:`KINEMATIC_MODELS`.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n,)
+        Velocities, m/s.
 
     Examples
     --------

@@ -20,6 +20,7 @@ velocity RMS           RMS of model velocity minus ``numpy.gradient`` of the sam
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -97,7 +98,7 @@ class FitResult:
         return {n: float(v) for n, v in zip(self.names, self.estimates, strict=True)}
 
     @staticmethod
-    def statistics_fields(st) -> dict:
+    def statistics_fields(st: "Statistics") -> dict[str, Any]:
         """The fields of a :class:`Statistics` ``st``, by name, for the constructor."""
         return {"standard_errors": st.standard_errors, "intervals": st.intervals,
                 "correlation": st.correlation, "condition_number": st.condition_number,

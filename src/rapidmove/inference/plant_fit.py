@@ -12,15 +12,22 @@ laws a profile-likelihood interval of the exponent (:mod:`.profile`).
 """
 
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._checks import check_choice, check_int, check_real_array
 from ..errors import ParameterError
 from . import leastsq
 from ._samples import check_samples, movement_shape, named_vector, normalise
 from ._solve import Problem
+
+if TYPE_CHECKING:
+    from ..model import Plant, PulseStep
+    from ._samples import Frame
 from .plant_model import (
     PLANT_LAWS,
     PLANT_NAMES,
@@ -93,12 +100,12 @@ class PlantFit(leastsq.FitResult):
     units: tuple = ()
     profile_interval: np.ndarray = field(default_factory=lambda: np.full(2, np.nan))
     profile_at_bound: tuple = (False, False)
-    plant_fixed: object = None
+    plant_fixed: "Plant | None" = None
     evaluations: int = 0
     threshold: float = 0.005
 
     @property
-    def plant(self):
+    def plant(self) -> "Plant":
         """The fitted Plant (m = 1) or the fixed one."""
         if self.plant_fixed is not None:
             return self.plant_fixed
@@ -108,15 +115,26 @@ class PlantFit(leastsq.FitResult):
         return Plant(1.0, **{n: p[n] for n in PLANT_NAMES[self.model]}, damping_law=self.model)
 
     @property
-    def command(self):
+    def command(self) -> "PulseStep":
         """The fitted PulseStep (X_p, X_s relative to x_0, in the unit of x)."""
         from ..model import PulseStep
 
         p = self.params
         return PulseStep(p["pulse_amplitude"], p["pulse_duration"], p["step_amplitude"])
 
-    def trajectory(self, t):
-        """Positions (unit of x) and velocities (unit/s) of the fit at times ``t`` (s), shape (n,)."""
+    def trajectory(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        """The fitted movement at given times.
+
+        Parameters
+        ----------
+        t : array_like of float
+            Times, s, shape (n,).
+
+        Returns
+        -------
+        x, v : numpy.ndarray
+            Positions (unit of x) and velocities (unit of x per s), shape (n,).
+        """
         from ..solver.sampling import sample_movement
 
         t = check_real_array("t", t).reshape(-1)
@@ -124,16 +142,45 @@ class PlantFit(leastsq.FitResult):
                                threshold=self.threshold, engine="batch")
         return self.params["x0"] + s, v
 
-    def position(self, t):
-        """The fit's positions (unit of x) at times ``t`` (s)."""
+    def position(self, t: ArrayLike) -> np.ndarray:
+        """The fit's positions at given times.
+
+        Parameters
+        ----------
+        t : array_like of float
+            Times, s, shape (n,).
+
+        Returns
+        -------
+        numpy.ndarray
+            Positions in the unit of x, shape (n,).
+        """
         return self.trajectory(t)[0]
 
-    def velocity(self, t):
-        """The fit's velocities (unit of x per s) at times ``t`` (s)."""
+    def velocity(self, t: ArrayLike) -> np.ndarray:
+        """The fit's velocities at given times.
+
+        Parameters
+        ----------
+        t : array_like of float
+            Times, s, shape (n,).
+
+        Returns
+        -------
+        numpy.ndarray
+            Velocities in the unit of x per s, shape (n,).
+        """
         return self.trajectory(t)[1]
 
-    def to_dict(self) -> dict:
-        """JSON-ready: scalars, and per parameter its estimate, unit, standard error, interval."""
+    def to_dict(self) -> dict[str, Any]:
+        """The fit as one JSON-ready record.
+
+        Returns
+        -------
+        dict
+            The scalars, and under ``parameters`` per parameter its estimate, unit, standard
+            error and 95% interval (NaN and infinities as None).
+        """
         num = leastsq.json_number
         out = {
             "model": self.model,
@@ -154,11 +201,11 @@ class PlantFit(leastsq.FitResult):
         return out
 
 
-def _signs(names, direction):
+def _signs(names: Sequence[str], direction: float) -> np.ndarray:
     return np.array([direction if n in _SIGNED else 1.0 for n in names])
 
 
-def _to_samples(theta, names, frame):
+def _to_samples(theta: np.ndarray, names: Sequence[str], frame: "Frame") -> np.ndarray:
     """Normalised-frame parameters to the samples' frame."""
     out = theta * _signs(names, frame.direction)
     out[0] = frame.x_start + frame.direction * theta[0]
@@ -166,19 +213,20 @@ def _to_samples(theta, names, frame):
     return out
 
 
-def _to_normalised(values, names, frame):
+def _to_normalised(values: np.ndarray, names: Sequence[str], frame: "Frame") -> np.ndarray:
     out = np.asarray(values, dtype=float) * _signs(names, frame.direction)
     out[0] = frame.direction * (values[0] - frame.x_start)
     out[1] = values[1] - frame.t_start
     return out
 
 
-def _start_vector(start, names):
+def _start_vector(start: Mapping[str, float] | ArrayLike, names: Sequence[str]) -> np.ndarray:
     return named_vector("start", start, names)
 
 
-def fit_plant(t, x, damping_law="power", *, plant=None, start=None, profile=True,
-              max_evaluations=500):
+def fit_plant(t: ArrayLike, x: ArrayLike, damping_law: str = "power", *, plant: "Plant | None" = None,
+              start: Mapping[str, float] | ArrayLike | None = None, profile: bool = True,
+              max_evaluations: int = 500) -> PlantFit:
     """Fit the plant model (pulse-step, onset, start and optionally the plant) to one movement.
 
     Parameters
@@ -206,6 +254,7 @@ def fit_plant(t, x, damping_law="power", *, plant=None, start=None, profile=True
     Returns
     -------
     PlantFit
+        The estimates, their standard errors and intervals, and the fit's statistics.
 
     Notes
     -----
@@ -308,7 +357,8 @@ def fit_plant(t, x, damping_law="power", *, plant=None, start=None, profile=True
     return _result(problem, theta, res, frame, t, x, prof, prof_bound)
 
 
-def _result(problem, theta, res, frame, t, x, prof, prof_bound):
+def _result(problem: Problem, theta: np.ndarray, res: Any, frame: "Frame", t: ArrayLike,
+            x: ArrayLike, prof: ArrayLike, prof_bound: Sequence[bool]) -> PlantFit:
     model, names = problem.model, problem.model.names
     y_fit, v_fit = problem.evaluate(theta)
     jac = problem.jacobian(theta, central=True)

@@ -9,9 +9,12 @@ solved by ``scipy.optimize.least_squares`` with the LSMR trust-region solver.
 """
 
 import math
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._checks import check_choice, check_int
 from ..errors import ParameterError
@@ -27,6 +30,9 @@ from .plant_model import (
     MovementModel,
     scaled_plant,
 )
+
+if TYPE_CHECKING:
+    from ..model import Plant
 
 __all__ = ["PooledFit", "PooledMovement", "fit_pooled", "jacobian_sparsity"]
 
@@ -121,18 +127,26 @@ class PooledFit:
     evaluations: int
 
     @property
-    def plant_params(self) -> dict:
+    def plant_params(self) -> dict[str, float]:
+        """The plant's estimates (per unit mass) by name."""
         return {n: float(v) for n, v in zip(self.plant_names, self.plant_estimates, strict=True)}
 
     @property
-    def plant(self):
+    def plant(self) -> "Plant":
         """The fitted Plant (m = 1)."""
         from ..model import Plant
 
         return Plant(1.0, **self.plant_params, damping_law=self.model)
 
-    def to_dict(self) -> dict:
-        """JSON-ready: the plant with its intervals, the totals, per-movement RMS errors."""
+    def to_dict(self) -> dict[str, Any]:
+        """The fit as one JSON-ready record.
+
+        Returns
+        -------
+        dict
+            The plant with its standard errors and intervals, the totals, and the median
+            per-movement RMS errors (NaN and infinities as None).
+        """
         num = leastsq.json_number
         return {
             "model": self.model,
@@ -155,7 +169,7 @@ class PooledFit:
         }
 
 
-def jacobian_sparsity(sizes, q):
+def jacobian_sparsity(sizes: Sequence[int], q: int) -> Any:  # a scipy.sparse CSR matrix
     """The block-arrow pattern of the pooled Jacobian: a scipy CSR matrix of ones, shape
     (sum(sizes), q + 5 len(sizes)); movement i's rows use the q plant columns and its own 5.
 
@@ -182,7 +196,7 @@ def jacobian_sparsity(sizes, q):
 class _Movement:
     """One movement's samples in its normalised frame, its bounds and scales."""
 
-    def __init__(self, t, x, law, plant_start):
+    def __init__(self, t: ArrayLike, x: ArrayLike, law: str, plant_start: np.ndarray) -> None:
         self.t, self.x = check_samples(t, x, _NC + len(plant_start) + 2, law)
         self.frame, self.u, self.y = normalise(self.t, self.x)
         shape = movement_shape(self.u, self.y)
@@ -196,7 +210,8 @@ class _Movement:
                                         self.duration, plant_start)
 
 
-def _plant_start(law, plant, movements):
+def _plant_start(law: str, plant: "Plant | Mapping[str, float] | ArrayLike | None",
+                 movements: Sequence[tuple[ArrayLike, ArrayLike]]) -> np.ndarray | None:
     from ..model import Plant
 
     if plant is None:
@@ -218,8 +233,10 @@ def _plant_start(law, plant, movements):
     return p
 
 
-def fit_pooled(samples, damping_law="power", *, plant=None, commands=None, max_evaluations=500,
-               progress=None):
+def fit_pooled(samples: Sequence[tuple[ArrayLike, ArrayLike]], damping_law: str = "power", *,
+               plant: "Plant | Mapping[str, float] | ArrayLike | None" = None,
+               commands: Sequence[ArrayLike] | None = None, max_evaluations: int = 500,
+               progress: Callable[[int, int], object] | None = None) -> "PooledFit":
     """Fit one plant, shared by all movements, and one command per movement.
 
     Parameters
@@ -228,6 +245,7 @@ def fit_pooled(samples, damping_law="power", *, plant=None, commands=None, max_e
         Each movement's sample times (s, increasing) and positions (any unit u, the same
         for all), arrays of shape (n_i,), with rest before and after.
     damping_law : {"power", "hill", "power-linear"}, optional
+        The plant's damping law, default the paper's power law.
     plant : Plant, dict or array_like, optional
         The plant to start from (per unit mass: a Plant with m = 1, or the law's
         :data:`~.plant_model.PLANT_NAMES` values); default the law's default plant scaled to
@@ -244,6 +262,7 @@ def fit_pooled(samples, damping_law="power", *, plant=None, commands=None, max_e
     Returns
     -------
     PooledFit
+        The plant's estimates, each movement's command, and the fit's statistics.
 
     Notes
     -----
@@ -318,10 +337,10 @@ def fit_pooled(samples, damping_law="power", *, plant=None, commands=None, max_e
     theta = np.clip(theta, lower + 1e-9 * width, upper - 1e-9 * width)
     sizes = [m.u.size for m in moves]
     pattern = jacobian_sparsity(sizes, q)
-    cache = {}
+    cache: dict[bytes, Any] = {}  # the last parameter vector -> each movement's simulation
     counter = {"sims": evaluations}
 
-    def each(p):
+    def each(p: np.ndarray) -> Any:
         key = p.tobytes()
         if key not in cache:
             cache.clear()
@@ -333,10 +352,10 @@ def fit_pooled(samples, damping_law="power", *, plant=None, commands=None, max_e
             cache[key] = out
         return cache[key]
 
-    def fun(p):
+    def fun(p: np.ndarray) -> np.ndarray:
         return np.concatenate([xv[0] - m.y for xv, m in zip(each(p), moves, strict=True)])
 
-    def jac(p, central=False):
+    def jac(p: np.ndarray, central: bool = False) -> Any:  # a scipy.sparse matrix
         values = []
         for i, (m, (y, v)) in enumerate(zip(moves, each(p), strict=True)):
             th = np.r_[p[q + _NC * i: q + _NC * (i + 1)], p[:q]]
@@ -356,10 +375,10 @@ def fit_pooled(samples, damping_law="power", *, plant=None, commands=None, max_e
                         max_nfev=max_evaluations)
     p = res.x
     data = jac(p, central=True).data
-    blocks, start = [], 0
+    blocks, row = [], 0  # (not ``start``: that is the plant's start above)
     for size in sizes:  # each movement's rows: the plant's q columns, then its own 5
-        blocks.append(data[start * (q + _NC):(start + size) * (q + _NC)].reshape(size, q + _NC))
-        start += size
+        blocks.append(data[row * (q + _NC):(row + size) * (q + _NC)].reshape(size, q + _NC))
+        row += size
     resid = fun(p)
     n, k = resid.size, p.size
     rss = float(resid @ resid)
@@ -367,18 +386,20 @@ def fit_pooled(samples, damping_law="power", *, plant=None, commands=None, max_e
     return _result(law, p, cov, res, moves, each(p), rss, n, k, counter["sims"])
 
 
-def _held_plant(law, values):
+def _held_plant(law: str, values: np.ndarray) -> "Plant":
     from ..model import Plant
 
     return Plant(1.0, **dict(zip(PLANT_NAMES[law], values, strict=True)), damping_law=law)
 
 
-def _plant_bounds(law, start):
+def _plant_bounds(law: str, start: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     lower, upper = MovementModel(law).bounds(1.0, 1.0, 1.0, start)
     return lower[_NC:], upper[_NC:]
 
 
-def _result(law, p, cov, res, moves, evaluated, rss, n, k, sims):
+def _result(law: str, p: np.ndarray, cov: tuple[np.ndarray, Sequence[np.ndarray], float], res: Any,
+            moves: Sequence[_Movement], evaluated: Sequence[tuple[np.ndarray, np.ndarray]],
+            rss: float, n: int, k: int, sims: int) -> PooledFit:
     from scipy import stats
 
     q = len(PLANT_NAMES[law])

@@ -12,11 +12,17 @@ the recording's unit, and the part across it (the curvature of a saccade) is lef
 """
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .._checks import check_real
 from ..errors import ParameterError
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+    from ..recordings import Recording
 
 __all__ = ["MovementWindow", "movement_windows", "MIN_PAD", "PAD_FRACTION", "MIN_SAMPLES"]
 
@@ -43,6 +49,7 @@ class MovementWindow:
         Positions in ``unit`` (1-D recordings: as recorded; else the projection on the
         start-to-end direction, 0 at the start).
     unit : str
+        The recording's position unit.
     onset_time, termination_time, amplitude, peak_velocity, duration : float
         From the movement table (s, unit, unit/s, s).
     """
@@ -58,7 +65,8 @@ class MovementWindow:
     duration: float
 
 
-def movement_windows(recording, table, *, pad=None):
+def movement_windows(recording: "Recording", table: "pd.DataFrame", *,
+                     pad: float | None = None) -> tuple[list[MovementWindow], dict[int, str]]:
     """The :class:`MovementWindow` of each terminated movement of ``table``, and the reasons
     the others were left out.
 

@@ -1,5 +1,6 @@
 """Input files: a readable regular file, or one line saying what the path is instead."""
 
+import os
 from pathlib import Path
 
 from ..errors import DataError
@@ -7,10 +8,21 @@ from ..errors import DataError
 __all__ = ["check_input_file"]
 
 
-def check_input_file(path, what="recording"):
+def check_input_file(path: str | bytes | os.PathLike, what: str = "recording") -> Path:
     """``path`` as a Path after checking it names a readable regular file; the DataError says
-    what it is instead (missing, a directory, a FIFO or device)."""
-    import os
+    what it is instead (missing, a directory, a FIFO or device).
+
+    Parameters
+    ----------
+    path : str, bytes or os.PathLike
+        The file.
+    what : str, optional
+        What the file is, for the messages.
+
+    Returns
+    -------
+    pathlib.Path
+    """
     import stat
 
     if path is None or not isinstance(path, (str, bytes, os.PathLike)):

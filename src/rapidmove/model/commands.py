@@ -23,9 +23,12 @@ In the ``piecewise`` notation the pulse-step of the paper's Fig. 3 is ``0:0.1,0.
 (the pulse, its end, the jump to the step) and a 0.2 s ramp to 5 cm is ``0:0,0.2:0.05``.
 """
 
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, fields
+from typing import Any, ClassVar, Self
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import ParameterError
 from .parameters import HUGE, check_parameter
@@ -41,29 +44,53 @@ class Command:
     """Base of the command shapes. A shape lists its parameters in ``PARAMETERS`` (column
     names) and gives its breakpoints for arrays of them in ``breakpoint_arrays``."""
 
-    shape = ""
-    PARAMETERS: tuple = ()
-    TYPICAL: dict = {}
+    shape: ClassVar[str] = ""
+    PARAMETERS: ClassVar[tuple[str, ...]] = ()
+    TYPICAL: ClassVar[dict[str, float]] = {}
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         # frozen: store the checked floats through object.__setattr__
         for name in self.PARAMETERS:
             object.__setattr__(self, name, check_parameter(name, getattr(self, name)))
 
     @classmethod
-    def breakpoint_arrays(cls, cols):
-        """Breakpoint times and values, arrays of shape (n, B), for parameter columns ``cols``."""
+    def breakpoint_arrays(cls, cols: Mapping[str, ArrayLike]) -> tuple[np.ndarray, np.ndarray]:
+        """Breakpoints of many commands of this shape, one per row of parameter columns.
+
+        Parameters
+        ----------
+        cols : mapping of str to array_like
+            The shape's parameters (:attr:`PARAMETERS`) by column name, arrays of shape (n,)
+            in SI units (m, s).
+
+        Returns
+        -------
+        times, values : numpy.ndarray
+            Breakpoint times (s) and values (m), float arrays of shape (n, B).
+        """
         raise NotImplementedError
 
-    def breakpoints(self):
-        """Breakpoint times (s) and values (m), arrays of shape (B,)."""
+    def breakpoints(self) -> tuple[np.ndarray, np.ndarray]:
+        """The command's breakpoints.
+
+        Returns
+        -------
+        times, values : numpy.ndarray
+            Breakpoint times (s) and values (m), float arrays of shape (B,).
+        """
         cols = {name: np.array([getattr(self, name)]) for name in self.PARAMETERS}
         times, values = self.breakpoint_arrays(cols)
         return times[0], values[0]
 
-    def segments(self):
-        """The command as segments: start times (s), values there (m) and slopes (m/s), arrays
-        of shape (K,); the last segment is constant and lasts forever."""
+    def segments(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The command as linear segments, as the solver steps through them.
+
+        Returns
+        -------
+        start, value, slope : numpy.ndarray
+            Start times (s), values there (m) and slopes (m/s), float arrays of shape (K,); the
+            last segment is constant and lasts forever.
+        """
         t, c, s, n = segments_from_breakpoints(*(a[None, :] for a in self.breakpoints()))
         return t[0, : n[0]], c[0, : n[0]], s[0, : n[0]]
 
@@ -77,28 +104,58 @@ class Command:
         """The largest |x_eq| (m)."""
         return float(np.max(np.abs(self.breakpoints()[1])))
 
-    def x_eq(self, t):
-        """x_eq at times ``t`` (s, array-like); returns m, same shape (0 before the onset)."""
+    def x_eq(self, t: ArrayLike) -> np.ndarray:
+        """The equilibrium position at given times.
+
+        Parameters
+        ----------
+        t : array_like of float
+            Times in s, any shape.
+
+        Returns
+        -------
+        numpy.ndarray
+            x_eq(t) in m, the shape of ``t``; 0 before the onset.
+        """
         t = np.asarray(t, dtype=float)
         st, sc, ss = self.segments()
         k = np.clip(np.searchsorted(st, t, side="right") - 1, 0, st.size - 1)
         x = sc[k] + ss[k] * (t - st[k])
         return np.where(t < 0.0, 0.0, x)
 
-    def parameters(self) -> dict:
-        """The shape's parameters by column name."""
+    def parameters(self) -> dict[str, Any]:  # floats, but text for a piecewise command
+        """The shape's parameters.
+
+        Returns
+        -------
+        dict of str to float
+            The values of :attr:`PARAMETERS` (m, s) by column name.
+        """
         return {name: getattr(self, name) for name in self.PARAMETERS}
 
-    def mirrored(self):
-        """The same command in the opposite direction."""
-        values = {f.name: getattr(self, f.name) for f in fields(self)}
+    def mirrored(self) -> Self:
+        """The same command in the opposite direction.
+
+        Returns
+        -------
+        Command
+            A command of the same shape with every amplitude negated.
+        """
+        # every shape is a frozen dataclass; the base class is not one
+        values = {f.name: getattr(self, f.name) for f in fields(self)}  # type: ignore[arg-type]
         for name in values:
             if name.endswith("amplitude"):
                 values[name] = -values[name]
         return type(self)(**values)
 
     def to_text(self) -> str:
-        """The breakpoints in the ``piecewise`` notation ``t:x,t:x,...``."""
+        """The breakpoints in the ``piecewise`` notation.
+
+        Returns
+        -------
+        str
+            ``t:x,t:x,...`` (s:m), the shortest decimals that read back to the same floats.
+        """
         return ",".join(f"{_num(t)}:{_num(x)}" for t, x in zip(*self.breakpoints(), strict=True))
 
 
@@ -130,8 +187,8 @@ class PulseStep(Command):
     '0:0.1,0.1:0.1,0.1:0.02'
     """
 
-    shape = "pulse-step"
-    PARAMETERS = ("pulse_amplitude", "pulse_duration", "step_amplitude")
+    shape: ClassVar[str] = "pulse-step"
+    PARAMETERS: ClassVar[tuple[str, ...]] = ("pulse_amplitude", "pulse_duration", "step_amplitude")
     #: The documented typical movement (the paper's Fig. 3): direct, 31 mm, V_m 0.29 m/s.
     TYPICAL = {"pulse_amplitude": 0.1, "pulse_duration": 0.1, "step_amplitude": 0.02}
 
@@ -140,7 +197,20 @@ class PulseStep(Command):
     step_amplitude: float
 
     @classmethod
-    def breakpoint_arrays(cls, cols):
+    def breakpoint_arrays(cls, cols: Mapping[str, ArrayLike]) -> tuple[np.ndarray, np.ndarray]:
+        """Breakpoints of many pulse-steps: ``(0, X_p), (d, X_p), (d, X_s)``.
+
+        Parameters
+        ----------
+        cols : mapping of str to array_like
+            ``pulse_amplitude`` (m), ``pulse_duration`` (s) and ``step_amplitude`` (m), arrays
+            of shape (n,).
+
+        Returns
+        -------
+        times, values : numpy.ndarray
+            Breakpoint times (s) and values (m), float arrays of shape (n, 3).
+        """
         xp, d, xs = (np.asarray(cols[n], dtype=float) for n in cls.PARAMETERS)
         zero = np.zeros_like(d)
         return np.stack([zero, d, d], axis=1), np.stack([xp, xp, xs], axis=1)
@@ -177,9 +247,9 @@ class Triphasic(Command):
     [0.1, -0.05, 0.02]
     """
 
-    shape = "triphasic"
-    PARAMETERS = ("pulse_amplitude", "pulse_duration", "brake_amplitude", "brake_duration",
-                  "step_amplitude")
+    shape: ClassVar[str] = "triphasic"
+    PARAMETERS: ClassVar[tuple[str, ...]] = ("pulse_amplitude", "pulse_duration", "brake_amplitude",
+                                             "brake_duration", "step_amplitude")
     #: The typical pulse-step with a 30 ms brake: on the paper's plant it ends at 21 mm
     #: (31 mm without) after 0.13 s (0.20 s), with the same V_m.
     TYPICAL = {"pulse_amplitude": 0.1, "pulse_duration": 0.1, "brake_amplitude": -0.1,
@@ -192,7 +262,20 @@ class Triphasic(Command):
     step_amplitude: float
 
     @classmethod
-    def breakpoint_arrays(cls, cols):
+    def breakpoint_arrays(cls, cols: Mapping[str, ArrayLike]) -> tuple[np.ndarray, np.ndarray]:
+        """Breakpoints of many triphasic commands: pulse, brake, step.
+
+        Parameters
+        ----------
+        cols : mapping of str to array_like
+            ``pulse_amplitude`` (m), ``pulse_duration`` (s), ``brake_amplitude`` (m),
+            ``brake_duration`` (s) and ``step_amplitude`` (m), arrays of shape (n,).
+
+        Returns
+        -------
+        times, values : numpy.ndarray
+            Breakpoint times (s) and values (m), float arrays of shape (n, 5).
+        """
         xp, d, xb, db, xs = (np.asarray(cols[n], dtype=float) for n in cls.PARAMETERS)
         zero = np.zeros_like(d)
         end = d + db
@@ -224,8 +307,8 @@ class Ramp(Command):
     [0.0, 0.025, 0.05]
     """
 
-    shape = "ramp"
-    PARAMETERS = ("step_amplitude", "rise_time")
+    shape: ClassVar[str] = "ramp"
+    PARAMETERS: ClassVar[tuple[str, ...]] = ("step_amplitude", "rise_time")
     #: 5 cm in 0.2 s (a ramp to less than D* = 23 mm never moves the paper's plant faster
     #: than the threshold).
     TYPICAL = {"step_amplitude": 0.05, "rise_time": 0.2}
@@ -234,7 +317,19 @@ class Ramp(Command):
     rise_time: float
 
     @classmethod
-    def breakpoint_arrays(cls, cols):
+    def breakpoint_arrays(cls, cols: Mapping[str, ArrayLike]) -> tuple[np.ndarray, np.ndarray]:
+        """Breakpoints of many ramps: ``(0, 0), (T_r, X_s)``.
+
+        Parameters
+        ----------
+        cols : mapping of str to array_like
+            ``step_amplitude`` (m) and ``rise_time`` (s), arrays of shape (n,).
+
+        Returns
+        -------
+        times, values : numpy.ndarray
+            Breakpoint times (s) and values (m), float arrays of shape (n, 2).
+        """
         xs, tr = (np.asarray(cols[n], dtype=float) for n in cls.PARAMETERS)
         zero = np.zeros_like(tr)
         return np.stack([zero, tr], axis=1), np.stack([zero, xs], axis=1)
@@ -259,44 +354,76 @@ class PiecewiseLinear(Command):
     [0.025, 0.05]
     """
 
-    shape = "piecewise"
+    shape: ClassVar[str] = "piecewise"
 
-    times: tuple
-    values: tuple
+    times: Sequence[float]  # stored as tuples of floats
+    values: Sequence[float]
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         t, x = _check_breakpoints(self.times, self.values)
         object.__setattr__(self, "times", tuple(t.tolist()))
         object.__setattr__(self, "values", tuple(x.tolist()))
 
     @classmethod
-    def from_text(cls, text):
-        """Parse ``t:x,t:x,...`` (s:m), e.g. ``'0:0.1,0.1:0.1,0.1:0.02'``."""
+    def from_text(cls, text: str) -> Self:
+        """The command written in the ``piecewise`` notation.
+
+        Parameters
+        ----------
+        text : str
+            Breakpoints ``t:x,t:x,...`` (s:m), e.g. ``'0:0.1,0.1:0.1,0.1:0.02'``.
+
+        Returns
+        -------
+        PiecewiseLinear
+            The command; a one-line ParameterError naming ``command`` if ``text`` is bad.
+        """
         return cls(*parse_breakpoints(text))
 
-    def breakpoints(self):
+    def breakpoints(self) -> tuple[np.ndarray, np.ndarray]:
+        """The command's breakpoints, as given.
+
+        Returns
+        -------
+        times, values : numpy.ndarray
+            Breakpoint times (s) and values (m), float arrays of shape (B,).
+        """
         return np.array(self.times), np.array(self.values)
 
-    def parameters(self) -> dict:
+    def parameters(self) -> dict[str, str]:
+        """The command's one table column.
+
+        Returns
+        -------
+        dict of str to str
+            ``{"command": text}``, the breakpoints in the ``piecewise`` notation.
+        """
         return {"command": self.to_text()}
 
-    def mirrored(self):
+    def mirrored(self) -> "PiecewiseLinear":
+        """The same command in the opposite direction.
+
+        Returns
+        -------
+        PiecewiseLinear
+            The same breakpoint times with the values negated.
+        """
         return PiecewiseLinear(self.times, tuple(-x for x in self.values))
 
 
 #: shape name -> class.
-SHAPES = {"pulse-step": PulseStep, "triphasic": Triphasic, "ramp": Ramp,
+SHAPES: dict[str, type[Command]] = {"pulse-step": PulseStep, "triphasic": Triphasic, "ramp": Ramp,
           "piecewise": PiecewiseLinear}
 #: The paper's shape.
 DEFAULT_SHAPE = "pulse-step"
 
 
-def _num(x):
+def _num(x: float) -> str:
     text = repr(float(x))  # the shortest text that reads back to the same float
     return text[:-2] if text.endswith(".0") else text
 
 
-def parse_breakpoints(text, *, name="command"):
+def parse_breakpoints(text: str, *, name: str = "command") -> tuple[list[float], list[float]]:
     """Times and values from the notation ``t:x,t:x,...``; a one-line ParameterError if bad."""
     if not isinstance(text, str) or not text.strip():
         raise ParameterError(f"{name}: got {text!r}; expected breakpoints 't:x,t:x,...' (s:m), "
@@ -316,7 +443,8 @@ def parse_breakpoints(text, *, name="command"):
     return times, values
 
 
-def _check_breakpoints(times, values, name="command"):
+def _check_breakpoints(times: ArrayLike, values: ArrayLike,
+                       name: str = "command") -> tuple[np.ndarray, np.ndarray]:
     t = np.asarray(times, dtype=float).ravel()
     x = np.asarray(values, dtype=float).ravel()
     if t.size != x.size:
@@ -344,7 +472,9 @@ def _check_breakpoints(times, values, name="command"):
     return t, x
 
 
-def segments_from_breakpoints(times, values):
+def segments_from_breakpoints(
+    times: ArrayLike, values: ArrayLike
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Segments of commands given by breakpoint arrays of shape (n, B).
 
     Returns ``(seg_t, seg_c, seg_s, n_seg)``: start times (s), values there (m) and slopes

@@ -57,13 +57,13 @@ LAWS = {
 DEFAULT_LAW = "power"
 
 
-def check_law(name) -> str:
+def check_law(name: object) -> str:
     """Return ``name`` if it is a damping law, else raise a ParameterError listing them."""
     from .._checks import check_choice
 
     return check_choice("damping_law", name, tuple(LAWS))
 
 
-def law_parameters(name) -> tuple:
+def law_parameters(name: str) -> tuple[str, ...]:
     """The plant parameters of law ``name``: mass, stiffness and the law's own."""
     return ("mass", "stiffness", *LAWS[check_law(name)].parameters)

@@ -35,6 +35,7 @@ dimensional parameters (with p = 0.2 and 1) runs on the batch engine; the limits
 1e10 from there. ``tests/test_magnitudes.py`` checks both sides of each limit.
 """
 
+import math
 from dataclasses import dataclass
 
 from .._checks import check_magnitude, check_real, range_text
@@ -76,11 +77,12 @@ class ParameterSpec:
         """Words for the range within the magnitude limits, e.g. ``'a number in [0, 1e+20]'``."""
         if self.huge is None and self.tiny is None:
             return self.valid
-        low = self.tiny if self.tiny is not None else (0.0 if self.low is not None else -self.huge)
+        huge = self.huge if self.huge is not None else math.inf  # only tiny set: no upper limit
+        low = self.tiny if self.tiny is not None else (0.0 if self.low is not None else -huge)
         return range_text(low, self.huge if self.high is None else self.high,
                           low_open=self.low_open and self.tiny is None, high_open=self.high_open)
 
-    def check(self, value, name=None) -> float:
+    def check(self, value: object, name: str | None = None) -> float:
         name = name or self.name
         x = check_real(name, value, low=self.low, high=self.high,
                        low_open=self.low_open, high_open=self.high_open)
@@ -132,6 +134,29 @@ PAPER_PARAMETERS = ("mass", "damping", "stiffness", "exponent", "pulse_amplitude
                     "pulse_duration", "step_amplitude", "threshold")
 
 
-def check_parameter(name, value) -> float:
-    """Check ``value`` against the valid range of parameter ``name``; return it as a float."""
+def check_parameter(name: str, value: object) -> float:
+    """Check a value against the valid range of a model parameter.
+
+    Parameters
+    ----------
+    name : str
+        The parameter's column name, a key of :data:`PARAMETERS` (e.g. ``"mass"``).
+    value : object
+        The value, in the parameter's SI unit (:data:`PARAMETERS` ``[name].unit``).
+
+    Returns
+    -------
+    float
+        ``value`` as a float; a one-line ParameterError naming ``name``, the value and the
+        valid range if it is not a real number in range.
+
+    Examples
+    --------
+    >>> check_parameter("mass", 2)
+    2.0
+    >>> check_parameter("exponent", 1.5)
+    Traceback (most recent call last):
+    ...
+    rapidmove.errors.ParameterError: exponent: got 1.5; expected a number in (0, 1]
+    """
     return PARAMETERS[name].check(value)

@@ -1,9 +1,16 @@
 """The plant: a mass on a spring with a damping law (paper eq. 2 and its rivals)."""
 
 from dataclasses import dataclass, field, fields
+from typing import TYPE_CHECKING, cast
 
 from .laws import DEFAULT_LAW, LAWS, check_law, law_parameters
 from .parameters import PARAMETERS, check_parameter
+
+if TYPE_CHECKING:
+    import numpy as np
+    from numpy.typing import ArrayLike
+
+    from .laws import DampingLaw
 
 __all__ = ["Plant"]
 
@@ -61,11 +68,13 @@ class Plant:
     stiffness: float = 60.0
     exponent: float = 0.2
     damping_law: str = field(default=DEFAULT_LAW, kw_only=True)
-    linear_damping: float = field(default=PARAMETERS["linear_damping"].default, kw_only=True)
-    hill_force: float = field(default=PARAMETERS["hill_force"].default, kw_only=True)
-    hill_speed: float = field(default=PARAMETERS["hill_speed"].default, kw_only=True)
+    # the table's defaults of these three are numbers (ParameterSpec.default may be None)
+    linear_damping: float = field(default=cast(float, PARAMETERS["linear_damping"].default),
+                                  kw_only=True)
+    hill_force: float = field(default=cast(float, PARAMETERS["hill_force"].default), kw_only=True)
+    hill_speed: float = field(default=cast(float, PARAMETERS["hill_speed"].default), kw_only=True)
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         check_law(self.damping_law)
         # frozen: store the checked floats through object.__setattr__
         for f in fields(self):
@@ -73,7 +82,7 @@ class Plant:
                 object.__setattr__(self, f.name, check_parameter(f.name, getattr(self, f.name)))
 
     @property
-    def law(self):
+    def law(self) -> "DampingLaw":
         """The :class:`~rapidmove.model.laws.DampingLaw`."""
         return LAWS[self.damping_law]
 
@@ -92,13 +101,35 @@ class Plant:
             return self.damping == 0.0 and self.linear_damping == 0.0
         return self.damping == 0.0
 
-    def parameters(self) -> dict:
-        """The parameters the law uses, by column name (mass, stiffness and the law's own)."""
+    def parameters(self) -> dict[str, float]:
+        """The parameters the law uses.
+
+        Returns
+        -------
+        dict of str to float
+            Mass (kg), stiffness (N/m) and the law's own parameters, by column name.
+        """
         names = [n for n in PARAMETERS if n in law_parameters(self.damping_law)]
         return {name: getattr(self, name) for name in names}
 
-    def damping_force(self, v):
-        """The damping force F_d(v) in N at speeds ``v`` (m/s, array-like)."""
+    def damping_force(self, v: "ArrayLike") -> "np.ndarray":
+        """The damping force of the plant's law.
+
+        Parameters
+        ----------
+        v : array_like of float
+            Speeds in m/s, any shape.
+
+        Returns
+        -------
+        numpy.ndarray
+            F_d(v) in N, the shape of ``v``; odd in ``v``.
+
+        Examples
+        --------
+        >>> Plant(damping=4.0, exponent=1.0).damping_force([-0.5, 0.0, 0.5]).tolist()
+        [-2.0, 0.0, 2.0]
+        """
         import numpy as np
 
         v = np.asarray(v, dtype=float)

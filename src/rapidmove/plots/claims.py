@@ -1,12 +1,21 @@
 """Figures of the claims: every model under every command family, and their speed profiles."""
 
 import textwrap
+from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .._text import count
 from .legend import place_legend
 from .style import BLUE, ORANGE, VERMILLION, scenario_text
+
+if TYPE_CHECKING:
+    import pandas as pd
+    from matplotlib.figure import Figure
+
+    from ..analysis.forms import FormFit
+    from ..solver import Movement
 
 __all__ = ["plot_family_grid", "plot_profiles"]
 
@@ -16,14 +25,16 @@ _RELATIONS = {
 }
 
 
-def _formula(fit):
+def _formula(fit: "FormFit") -> str:
     """The fitted equation, short: 'V = 5.809 * |A| + 0.03284' (SI units)."""
     left, _, right = fit.formula().partition(" = ")
     return f"{'V' if left == 'peak_velocity' else 'T'} = {right}"
 
 
-def plot_family_grid(movements, fits, relation="peak_velocity", *, models=None, families=None,
-                     title=None):
+def plot_family_grid(movements: "pd.DataFrame",
+                     fits: "Mapping[tuple[str, str], Mapping[str, Sequence[FormFit]]]",
+                     relation: str = "peak_velocity", *, models: Sequence[str] | None = None,
+                     families: Sequence[str] | None = None, title: str | None = None) -> "Figure":
     """Paper Fig. 4 (or 5) for every model x command family, with the paper's and the best form.
 
     Parameters
@@ -36,9 +47,11 @@ def plot_family_grid(movements, fits, relation="peak_velocity", *, models=None, 
         ``{(model, family): {relation: [FormFit, ...]}}``, the ranked forms of each panel (the
         third result of ``claims_table``).
     relation : {"peak_velocity", "duration"}
+        The relation drawn: paper Fig. 4 (peak velocity) or Fig. 5 (duration).
     models, families : sequence of str, optional
         Rows and columns of the grid, in order; default as they appear in ``movements``.
     title : str, optional
+        The figure's title; default the relation and the scenario.
 
     Returns
     -------
@@ -104,34 +117,44 @@ def plot_family_grid(movements, fits, relation="peak_velocity", *, models=None, 
     return fig
 
 
-def plot_profiles(movements, *, labels=None, title=None):
+def plot_profiles(movements: "Sequence[Movement]", *, labels: Sequence[str] | None = None,
+                  title: str | None = None) -> "Figure":
     """Speed profiles of a few movements side by side, one panel each.
 
     Parameters
     ----------
     movements : sequence of Movement
-        Simulated with a trajectory; each panel shows ``|v|`` against time, the pulse end t = d,
-        the peak and the termination, with the profile's shape in the legend.
+        Under pulse-steps, simulated with a trajectory; each panel shows ``|v|`` against time,
+        the pulse end t = d, the peak and the termination, with the profile's shape in the
+        legend.
     labels : sequence of str, optional
         Panel titles (e.g. the model names).
     title : str, optional
+        The figure's title; default none.
 
     Returns
     -------
     matplotlib Figure
+        One panel per movement, side by side.
     """
     from matplotlib.figure import Figure
 
     from ..analysis.profiles import movement_profile_shape
+    from ..errors import ParameterError
+    from ..model import PulseStep
 
     movements = list(movements)
+    if not all(mv.trajectory is not None and isinstance(mv.command, PulseStep) for mv in movements):
+        raise ParameterError("movements: expected movements under pulse-steps, simulated with a "
+                             "trajectory (simulate(..., sample_interval=...))")
     fig = Figure(figsize=(3.8 * len(movements), 4.4), layout="constrained")
     axes = np.atleast_1d(fig.subplots(1, len(movements), squeeze=False)[0])
     for k, (ax, mv) in enumerate(zip(axes, movements, strict=True)):
-        tr = mv.trajectory
+        tr, command = mv.trajectory, mv.command
+        assert tr is not None and isinstance(command, PulseStep)  # checked above
         ax.plot(tr.t, np.abs(tr.v), "-", color=ORANGE, label="speed |v|")
-        ax.axvline(mv.command.pulse_duration, color="0.5", ls=":",
-                   label=f"pulse end d = {mv.command.pulse_duration:g} s")
+        ax.axvline(command.pulse_duration, color="0.5", ls=":",
+                   label=f"pulse end d = {command.pulse_duration:g} s")
         ax.axhline(mv.threshold, color="0.7", lw=0.8,
                    label=f"termination threshold {mv.threshold:g} m/s")
         if mv.terminated:
@@ -149,6 +172,7 @@ def plot_profiles(movements, *, labels=None, title=None):
             lines = [textwrap.fill(line, 42) for line in str(labels[k]).splitlines()]
             ax.set_title("\n".join(lines), fontsize="medium")
     c = movements[0].command
+    assert isinstance(c, PulseStep)  # checked above
     fig.suptitle(title or f"Speed profiles under one command: X_p = {c.pulse_amplitude:g} m, "
                           f"d = {c.pulse_duration:g} s, X_s = {c.step_amplitude:g} m")
     fig.draw_without_rendering()

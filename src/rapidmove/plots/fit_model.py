@@ -10,10 +10,19 @@ figure; they never call ``show()``.
 """
 
 import math
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .style import BLUE, GREEN, GREY, ORANGE, PURPLE, VERMILLION
+
+if TYPE_CHECKING:
+    import pandas as pd
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure, SubFigure
+
+    from ..inference import MovementWindow
 
 __all__ = ["plot_fit_samples", "plot_parameters", "MODEL_COLORS"]
 
@@ -24,19 +33,22 @@ MODEL_COLORS = {"power": BLUE, "hill": ORANGE, "power-linear": GREEN, "min-jerk"
 _NUISANCE = ("x0", "t0")
 
 
-def _style(model):
+def _style(model: str) -> dict[str, Any]:
     law = model.removeprefix("pooled-")
     return {"color": MODEL_COLORS.get(law, GREY), "ls": "--" if model.startswith("pooled-") else "-"}
 
 
-def _new_grid(rows, cols, *, width=2.9, height=2.4):
+def _new_grid(rows: int, cols: int, *, width: float = 2.9,
+              height: float = 2.4) -> "tuple[Figure, np.ndarray]":
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=(width * cols, height * rows), layout="constrained")
     return fig, np.atleast_2d(fig.subplots(rows, cols, squeeze=False))
 
 
-def plot_fit_samples(windows, table, *, unit, axes=None, title=None):
+def plot_fit_samples(windows: "Sequence[MovementWindow]", table: "pd.DataFrame", *, unit: str,
+                     axes: "Sequence[Sequence[Axes]] | np.ndarray | None" = None,
+                     title: str | None = None) -> "Figure | SubFigure":
     """Measured against fitted position and velocity of some movements.
 
     Parameters
@@ -55,6 +67,7 @@ def plot_fit_samples(windows, table, *, unit, axes=None, title=None):
     Returns
     -------
     matplotlib.figure.Figure
+        The figure of the axes (a new one by default).
 
     Notes
     -----
@@ -104,22 +117,24 @@ def plot_fit_samples(windows, table, *, unit, axes=None, title=None):
     return fig
 
 
-def _suptitle(fig, title):
+def _suptitle(fig: "Figure | SubFigure", title: str | None) -> None:
     """A title wrapped to the figure's width (about 14 characters an inch at 9 points)."""
     import textwrap
 
     if title:
-        width = max(30, int(14 * fig.get_figwidth()))
+        root = fig.get_figure(root=True)  # the Figure itself, or the one a SubFigure is in
+        assert root is not None
+        width = max(30, int(14 * root.get_figwidth()))
         fig.suptitle("\n".join(textwrap.wrap(title, width)), fontsize=9)
 
 
-def _source(table):
+def _source(table: "pd.DataFrame") -> str:
     if "source" in table and len(table) and table["source"].nunique() == 1:
         return f" of {table['source'].iloc[0]}"
     return ""
 
 
-def _limits(ax, values):
+def _limits(ax: "Axes", values: np.ndarray) -> None:
     """y limits from the 2nd to the 98th percentile of the estimates (a few unidentified fits
     run off by orders of magnitude); a log axis for positive values spread over a decade."""
     if values.size == 0:
@@ -133,7 +148,8 @@ def _limits(ax, values):
         ax.set_ylim(lo - pad, hi + pad)
 
 
-def plot_parameters(table, *, unit, axes=None, title=None):
+def plot_parameters(table: "pd.DataFrame", *, unit: str, axes: "Sequence[Axes] | None" = None,
+                    title: str | None = None) -> "Figure | SubFigure":
     """Each fitted parameter against the movement's amplitude, per model, with 95% intervals.
 
     Parameters
@@ -153,10 +169,12 @@ def plot_parameters(table, *, unit, axes=None, title=None):
     Returns
     -------
     matplotlib.figure.Figure
+        The figure of the axes (a new one by default).
     """
     units = table.attrs.get("units", {})
     names = [c[: -len("_ci_low")] for c in table.columns if c.endswith("_ci_low")]
     names = [n for n in names if n not in _NUISANCE]
+    fig: Figure | SubFigure
     if axes is None:
         cols = min(4, max(len(names), 1))
         fig, grid = _new_grid(math.ceil(max(len(names), 1) / cols), cols, width=3.2, height=2.6)

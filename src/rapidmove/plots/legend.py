@@ -8,13 +8,25 @@ the y limits by the legend's height) and places the legend there, or, for a lege
 for that, under the axes.
 """
 
+from collections.abc import Collection, Sequence
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
+
+if TYPE_CHECKING:
+    from matplotlib.artist import Artist
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+    from matplotlib.legend import Legend
+    from matplotlib.transforms import Bbox
+    from matplotlib.typing import LegendLocType
 
 __all__ = ["place_legend", "data_points"]
 
 #: Places tried, in order of preference.
-_LOCATIONS = ("upper left", "upper right", "lower right", "lower left", "center left",
-              "center right", "upper center", "lower center", "center")
+_LOCATIONS: "tuple[LegendLocType, ...]" = (
+    "upper left", "upper right", "lower right", "lower left", "center left", "center right",
+    "upper center", "lower center", "center")
 #: Clearance kept between a legend and the data (pixels at the figure's dpi).
 _CLEARANCE = 3.0
 #: Largest share of the axes' height given up above the data for a legend; a taller legend
@@ -22,7 +34,7 @@ _CLEARANCE = 3.0
 _MAX_HEADROOM = 0.4
 
 
-def _renderer(fig):
+def _renderer(fig: "Figure") -> Any:  # the Agg renderer of the figure's canvas
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
     canvas = fig.canvas
@@ -31,7 +43,7 @@ def _renderer(fig):
     return canvas.get_renderer()
 
 
-def _dense(xy, step=2.0):
+def _dense(xy: np.ndarray, step: float = 2.0) -> np.ndarray:
     """The polyline ``xy`` (display pixels) with a point at least every ``step`` pixels."""
     if len(xy) < 2:
         return xy
@@ -43,10 +55,23 @@ def _dense(xy, step=2.0):
     return np.vstack([*parts, xy[-1:]])
 
 
-def data_points(ax, *, exclude=()):
-    """Display coordinates (pixels) of the data drawn in ``ax``: line vertices (densified
-    where a line is drawn between them), markers, collections' offsets and segments, and the
-    corners of patches (bars). Each row is ``(x, y, radius)``, radius the marker's half size."""
+def data_points(ax: "Axes", *, exclude: Collection["Artist"] = ()) -> np.ndarray:
+    """Display coordinates (pixels) of the data drawn in some axes.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        The axes.
+    exclude : collection of matplotlib artists, optional
+        Lines, collections or patches left out.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n, 3)
+        One row ``(x, y, radius)`` per point, radius the marker's half size (pixels): line
+        vertices (densified where a line is drawn between them), markers, collections'
+        offsets and segments, and the corners of patches (bars).
+    """
     rows = []
     scale = ax.figure.dpi / 72.0
     for line in ax.lines:
@@ -62,9 +87,9 @@ def data_points(ax, *, exclude=()):
     for coll in ax.collections:
         if not coll.get_visible() or coll in exclude:
             continue
-        offsets = coll.get_offsets()
+        offsets = np.asarray(coll.get_offsets(), dtype=float)
         if len(offsets) and coll.get_offset_transform() is not None:
-            xy = coll.get_offset_transform().transform(np.asarray(offsets, dtype=float))
+            xy = coll.get_offset_transform().transform(offsets)
             rows.append(np.column_stack([xy, np.full(len(xy), 3.0 * scale)]))
         for seg in getattr(coll, "get_segments", lambda: [])():
             xy = coll.get_transform().transform(np.asarray(seg, dtype=float))
@@ -82,7 +107,7 @@ def data_points(ax, *, exclude=()):
     return out[np.all(np.isfinite(out), axis=1)]
 
 
-def _hits(box, points):
+def _hits(box: "Bbox", points: np.ndarray) -> int:
     if points.size == 0:
         return 0
     pad = points[:, 2] + _CLEARANCE
@@ -91,7 +116,7 @@ def _hits(box, points):
     return int(inside.sum())
 
 
-def _raise_top(axes, fraction):
+def _raise_top(axes: Sequence["Axes"], fraction: float) -> None:
     """Raise the top y limit of each of ``axes`` so that the data keep ``1 - fraction``."""
     for ax in axes:
         lo, hi = ax.get_ylim()
@@ -102,21 +127,24 @@ def _raise_top(axes, fraction):
             ax.set_ylim(lo, lo + (hi - lo) / (1 - fraction))
 
 
-def _own_y(axes):
+def _own_y(axes: Sequence["Axes"]) -> list["Axes"]:
     """One axes per y scale among ``axes`` (a ``twiny`` shares its y limits with its host)."""
-    kept = []
+    kept: list[Axes] = []
     for a in axes:
         if not any(a.get_shared_y_axes().joined(a, b) for b in kept):
             kept.append(a)
     return kept
 
 
-def place_legend(ax, handles=None, labels=None, *, twins=(), settle=True, **options):
+def place_legend(ax: "Axes", handles: Sequence["Artist"] | None = None,
+                 labels: Sequence[str] | None = None, *, twins: Sequence["Axes"] = (),
+                 settle: bool = True, **options: Any) -> "Legend":
     """Add a legend to ``ax`` where it covers none of the data of ``ax`` and ``twins``.
 
     Parameters
     ----------
     ax : matplotlib Axes
+        The axes the legend belongs to.
     handles, labels : sequence, optional
         Default ``ax.get_legend_handles_labels()``.
     twins : sequence of Axes
@@ -131,6 +159,7 @@ def place_legend(ax, handles=None, labels=None, *, twins=(), settle=True, **opti
     Returns
     -------
     matplotlib.legend.Legend
+        The legend, added to ``ax``.
 
     Notes
     -----
@@ -142,14 +171,17 @@ def place_legend(ax, handles=None, labels=None, *, twins=(), settle=True, **opti
     """
     if handles is None:
         handles, labels = ax.get_legend_handles_labels()
-    fig = ax.figure
+    elif labels is None:  # matplotlib's legend(handles, None) raises a TypeError
+        labels = [str(h.get_label()) for h in handles]
+    fig = ax.get_figure(root=True)  # the Figure, also for axes in a SubFigure
+    assert fig is not None  # axes drawn on always belong to a figure
     renderer = _renderer(fig)
     group = [ax, *twins]
     legend = ax.legend(handles, labels, loc=_LOCATIONS[0], **options)
     if settle:
         fig.draw_without_rendering()  # the layout, so that positions are final
 
-    def points():
+    def points() -> np.ndarray:
         return np.vstack([data_points(a) for a in group])
 
     pts = points()
@@ -171,10 +203,11 @@ def place_legend(ax, handles=None, labels=None, *, twins=(), settle=True, **opti
     return _below(ax, legend, renderer)
 
 
-def _below(ax, legend, renderer):
+def _below(ax: "Axes", legend: "Legend", renderer: Any) -> "Legend":
     """Put ``legend`` under the axes, clear of its tick labels and x label."""
     legend.set_visible(False)  # not part of the axes' extent measured here
     tight = ax.get_tightbbox(renderer)
+    assert tight is not None  # None only for an axes that is not drawn; these are
     legend.set_visible(True)
     from matplotlib.transforms import ScaledTranslation
 

@@ -8,6 +8,8 @@ otherwise (degrees against metres, say) it gets its own pair of axes in its own 
 top and right edges, in vermillion, so both keep their true units and neither is rescaled.
 """
 
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
 
 from ..analysis.fits import fit_main_sequence, usable_rows
@@ -15,14 +17,21 @@ from .legend import place_legend
 from .relations import fit_equation
 from .style import BLUE, VERMILLION
 
+if TYPE_CHECKING:
+    import pandas as pd
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure, SubFigure
+
 __all__ = ["plot_main_sequence"]
 
 
-def _label(name, unit):
+def _label(name: str, unit: str) -> str:
     return f"{name} ({unit})" if unit else name
 
 
-def _draw(ax_v, ax_d, table, fits, units, *, color, marker, label, max_reversals):
+def _draw(ax_v: "Axes", ax_d: "Axes", table: "pd.DataFrame", fits: dict[str, Any],
+          units: dict[str, str], *, color: str, marker: str, label: str,
+          max_reversals: int | None) -> tuple[str, str, str]:
     keep = usable_rows(table, max_reversals=max_reversals)
     amp = np.abs(np.asarray(table["amplitude"], dtype=float)[keep])
     vel = np.asarray(table["peak_velocity"], dtype=float)[keep]
@@ -43,10 +52,11 @@ def _draw(ax_v, ax_d, table, fits, units, *, color, marker, label, max_reversals
     return au, vu, du
 
 
-def plot_main_sequence(table, *, axes=None, units: dict | None = None,
-                       max_reversals: int | None = None, label: str = "measured",
-                       model=None, model_units: dict | None = None, model_label: str = "model",
-                       title: str | None = None):
+def plot_main_sequence(table: "pd.DataFrame", *, axes: "tuple[Axes, Axes] | None" = None,
+                       units: dict[str, str] | None = None, max_reversals: int | None = None,
+                       label: str = "measured", model: "pd.DataFrame | None" = None,
+                       model_units: dict[str, str] | None = None, model_label: str = "model",
+                       title: str | None = None) -> "Figure | SubFigure":
     """Draw the main sequence of a movement table (paper Fig. 1 layout).
 
     Parameters
@@ -64,19 +74,22 @@ def plot_main_sequence(table, *, axes=None, units: dict | None = None,
     label, model_label : str
         Legend names of the two tables.
     model : pandas.DataFrame, optional
-        A second (e.g. simulated) table to overlay, with ``model_units`` (default its
-        ``attrs["units"]``).
+        A second (e.g. simulated) table to overlay.
+    model_units : dict, optional
+        Its column units, as ``units``; default its ``attrs["units"]``.
     title : str, optional
+        Title of the upper panel; default none.
 
     Returns
     -------
     matplotlib Figure
+        The figure of ``axes`` (or the new one); a SubFigure if ``axes`` are in one.
         ``fig.main_sequence_fits`` holds the fits drawn, ``{"measured": ..., "model": ...}``.
     """
     if axes is None:
         from matplotlib.figure import Figure
 
-        fig = Figure(figsize=(6.4, 8.0), layout="constrained")
+        fig: Figure | SubFigure = Figure(figsize=(6.4, 8.0), layout="constrained")
         ax_v, ax_d = fig.subplots(2, 1)
     else:
         ax_v, ax_d = axes
@@ -89,7 +102,7 @@ def plot_main_sequence(table, *, axes=None, units: dict | None = None,
     ax_v.set_ylabel(_label("peak velocity", vu))
     ax_d.set_xlabel(_label("amplitude |A|", au))
     ax_d.set_ylabel(_label("duration", du))
-    twins = ((), ())
+    twins: tuple[tuple[Axes, ...], tuple[Axes, ...]] = ((), ())
     if model is not None:
         m_units = dict(model.attrs.get("units", {}) if model_units is None else model_units)
         fits["model"] = fit_main_sequence(model, max_reversals=max_reversals)
@@ -118,5 +131,5 @@ def plot_main_sequence(table, *, axes=None, units: dict | None = None,
             h2, lab2 = twin.get_legend_handles_labels()
             h, lab = h + h2, lab + lab2
         place_legend(ax, h, lab, twins=own, fontsize="x-small")
-    fig.main_sequence_fits = fits
+    fig.main_sequence_fits = fits  # type: ignore[union-attr]  # documented: the fits drawn
     return fig

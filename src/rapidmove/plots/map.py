@@ -1,14 +1,21 @@
 """Heat maps of the main-sequence map: R^2 of each relation over the cells."""
 
+from typing import TYPE_CHECKING, Literal
+
 import numpy as np
 
 from .save import new_axes
 from .style import VERMILLION
 
+if TYPE_CHECKING:
+    import pandas as pd
+    from matplotlib.artist import Artist
+    from matplotlib.axes import Axes
+
 __all__ = ["plot_map"]
 
 
-def _edges(v):
+def _edges(v: np.ndarray) -> np.ndarray:
     if v.size == 1:
         return np.array([v[0] - 0.5, v[0] + 0.5])
     mid = (v[1:] + v[:-1]) / 2
@@ -19,9 +26,11 @@ def _edges(v):
 LEVELS = (0.0, 0.5, 0.8, 0.9, 0.95, 0.98, 0.99, 1.0)
 
 
-def plot_map(cells, column="linear_r2", ax=None, *, vmin=None, x="pulse_duration",
-             y="step_amplitude", xlabel="pulse duration d (s)", ylabel="step amplitude $X_s$ (m)",
-             title=None, boundary=None, min_r2=0.95, swept=None):
+def plot_map(cells: "pd.DataFrame", column: str = "linear_r2", ax: "Axes | None" = None, *,
+             vmin: float | None = None, x: str = "pulse_duration", y: str = "step_amplitude",
+             xlabel: str = "pulse duration d (s)", ylabel: str = "step amplitude $X_s$ (m)",
+             title: str | None = None, boundary: float | None = None, min_r2: float = 0.95,
+             swept: str | None = None) -> "Axes":
     """Heat map of ``column`` (``linear_r2`` or ``log_r2``) over two cell axes.
 
     R^2 is coloured in the bands of :data:`LEVELS` (0 to 1, so no value is hidden under a
@@ -38,12 +47,16 @@ def plot_map(cells, column="linear_r2", ax=None, *, vmin=None, x="pulse_duration
     cells : pandas.DataFrame
         The cell table of a map (``testable``, ``n_direct`` or ``n_fitted``, both R^2).
     column : {"linear_r2", "log_r2"}
+        The R^2 coloured.
     ax : matplotlib Axes, optional
+        Where to draw; a new figure if None.
     vmin : float, optional
         Lowest R^2 coloured apart (default 0: the whole range); lower values share the
         darkest colour and the colour bar says so.
     x, y : str
-        The cell columns on the axes, with their labels ``xlabel``, ``ylabel`` (units included).
+        The cell columns on the axes.
+    xlabel, ylabel : str
+        Their axis labels, units included.
     title : str, optional
         First lines of the title (default: the relation); the swept parameter follows.
     boundary : float, optional
@@ -56,6 +69,7 @@ def plot_map(cells, column="linear_r2", ax=None, *, vmin=None, x="pulse_duration
     Returns
     -------
     matplotlib Axes
+        The axes drawn on (the colour bar beside them).
     """
     import matplotlib.patheffects as pe
     from matplotlib.colors import BoundaryNorm
@@ -84,7 +98,7 @@ def plot_map(cells, column="linear_r2", ax=None, *, vmin=None, x="pulse_duration
     if vmin is not None and vmin not in levels:
         levels = [vmin, *levels]
     low = np.nanmin(grid) if np.isfinite(grid).any() else levels[0]
-    extend = "min" if low < levels[0] else "neither"
+    extend: Literal["min", "neither"] = "min" if low < levels[0] else "neither"
     norm = BoundaryNorm(levels, 256, extend=extend)
     ax.set_facecolor("0.82")
     ex, ey = _edges(xs), _edges(ys)
@@ -117,7 +131,7 @@ def plot_map(cells, column="linear_r2", ax=None, *, vmin=None, x="pulse_duration
             tick.set_color(VERMILLION)
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
-    key = [Line2D([], [], ls="none", marker="o", mfc="w", mec="k", mew=0.6, ms=4,
+    key: list[Artist] = [Line2D([], [], ls="none", marker="o", mfc="w", mec="k", mew=0.6, ms=4,
                   label=f"both relations hold ($R^2$ >= {min_r2:g})")]
     if has_form:
         key.append(Line2D([], [], ls="none", marker="o", mfc="none", mec="k", ms=7, mew=1.0,

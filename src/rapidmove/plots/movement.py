@@ -1,16 +1,21 @@
 """The paper's Fig. 2 (the command, any shape) and Fig. 3 (a movement)."""
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
-from ..model import Command
+from ..model import Command, PulseStep, Ramp, Triphasic
 from ..solver import Movement
 from .save import new_axes
 from .style import BLUE, GREEN, GREY, ORANGE, command_text
 
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+
 __all__ = ["plot_movement", "plot_command"]
 
 
-def plot_movement(movement: Movement, ax=None):
+def plot_movement(movement: Movement, ax: "Axes | None" = None) -> "Axes":
     """Paper Fig. 3: position (solid), speed (dashed) and x_eq (dotted) against time.
 
     Parameters
@@ -64,13 +69,14 @@ def plot_movement(movement: Movement, ax=None):
     if new:
         ax.figure.legend(handles=handles, loc="outside lower center", ncol=2, fontsize="small")
     else:
-        place_legend(ax, handles, [h.get_label() for h in handles], twins=[speed],
+        place_legend(ax, handles, [str(h.get_label()) for h in handles], twins=[speed],
                      fontsize="small")
-    ax.speed_axes = speed
+    ax.speed_axes = speed  # type: ignore[attr-defined]  # the documented handle on the twin
     return ax
 
 
-def plot_command(command: Command, ax=None, *, until=None):
+def plot_command(command: Command, ax: "Axes | None" = None, *,
+                 until: float | None = None) -> "Axes":
     """Paper Fig. 2: the command x_eq(t), with its parameters annotated.
 
     Parameters
@@ -80,6 +86,7 @@ def plot_command(command: Command, ax=None, *, until=None):
         (also X_b and d_b), a ramp (X_s and T_r) or any piecewise-linear command (its
         breakpoints marked).
     ax : matplotlib Axes, optional
+        Where to draw; a new figure if None.
     until : float, optional
         Last time shown (s); default 3 times the last breakpoint (0.3 s for a pure step).
 
@@ -105,7 +112,7 @@ def plot_command(command: Command, ax=None, *, until=None):
     arrow = dict(arrowstyle="<->", color="k", lw=0.8, shrinkA=0, shrinkB=0)
     span = max(float(np.ptp(y)), 1e-12)
 
-    def duration(t0, t1, level, label):
+    def duration(t0: float, t1: float, level: float, label: str) -> None:
         # a duration arrow on the level itself would hide under the command's line
         up = level >= 0
         at = level + (0.07 if up else -0.07) * span
@@ -113,28 +120,28 @@ def plot_command(command: Command, ax=None, *, until=None):
         ax.text((t0 + t1) / 2, at + (0.015 if up else -0.03) * span, label, ha="center",
                 va="bottom" if up else "top")
 
-    def amplitude(at, level, label, *, text_at=None):
+    def amplitude(at: float, level: float, label: str, *, text_at: float | None = None) -> None:
         ax.annotate("", (at, 0.0), (at, level), arrowprops=arrow)
         right = text_at is None
-        ax.text(at + 0.02 * until if right else text_at, level / 2, label, va="center",
+        ax.text(at + 0.02 * until if text_at is None else text_at, level / 2, label, va="center",
                 ha="left" if right else "right")
 
     shape = command.shape
-    if shape in ("pulse-step", "triphasic"):
+    if isinstance(command, PulseStep | Triphasic):
         d, xp = command.pulse_duration, command.pulse_amplitude
         if d > 0:
             duration(0.0, d, xp, f"$d$ = {d:g} s")
             amplitude(0.3 * d, xp, f"$X_p$ = {xp:g} m")
-    if shape == "triphasic" and command.brake_duration > 0:
+    if isinstance(command, Triphasic) and command.brake_duration > 0:
         d, db, xb = command.pulse_duration, command.brake_duration, command.brake_amplitude
         duration(d, d + db, xb, f"$d_b$ = {db:g} s")
         # the brake is short: its label goes left of it, over the empty side of the pulse
         amplitude(d + 0.5 * db, xb, f"$X_b$ = {xb:g} m", text_at=d - 0.02 * until)
-    if shape == "ramp" and command.rise_time > 0:
+    if isinstance(command, Ramp) and command.rise_time > 0:
         duration(0.0, command.rise_time, command.step_amplitude, f"$T_r$ = {command.rise_time:g} s")
     if shape == "piecewise":
         ax.plot(bt, bx, "o", color=BLUE, ms=4)
-    if shape != "piecewise":
+    if isinstance(command, PulseStep | Triphasic | Ramp):  # the shapes with an X_s
         x_s_at = end + 0.5 * (until - end)
         amplitude(x_s_at, command.step_amplitude, f"$X_s$ = {command.step_amplitude:g} m")
     lo, hi = float(min(y.min(), 0.0)), float(max(y.max(), 0.0))

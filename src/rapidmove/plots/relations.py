@@ -1,11 +1,18 @@
 """The main-sequence relations of a movement table: the paper's Figs. 4 and 5."""
 
+from collections.abc import Callable, Mapping
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
 
 from ..analysis.fits import usable_rows
 from .legend import place_legend
 from .save import new_axes
 from .style import BLUE, scenario_text
+
+if TYPE_CHECKING:
+    import pandas as pd
+    from matplotlib.axes import Axes
 
 __all__ = ["plot_peak_velocity", "plot_duration", "fit_equation", "strategy_text"]
 
@@ -18,8 +25,20 @@ _STRATEGIES = {
 }
 
 
-def strategy_text(table):
-    """Which command parameter varies in ``table``, in words ('' when none or several do)."""
+def strategy_text(table: "pd.DataFrame") -> str:
+    """Which command parameter varies in a movement table, in words.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        A simulated movement table.
+
+    Returns
+    -------
+    str
+        E.g. the strategy of varying the pulse amplitude; ``''`` when none or several of the
+        command parameters vary.
+    """
     varied = [n for n in _STRATEGIES
               if n in table and np.unique(np.asarray(table[n], dtype=float)).size > 1]
     if "pulse_ratio" in varied or ("pulse_ratio" in table and "step_amplitude" in varied):
@@ -27,12 +46,13 @@ def strategy_text(table):
     return _STRATEGIES[varied[0]] if len(varied) == 1 else ""
 
 
-def _pm(value, stderr, unit):
+def _pm(value: float, stderr: float | None, unit: str) -> str:
     err = f" ± {stderr:.2g}" if stderr is not None and np.isfinite(stderr) else ""
     return f"({value:.4g}{err}) {unit}" if err else f"{value:.4g} {unit}"
 
 
-def fit_equation(fit, kind, *, length_unit="m", time_unit="s"):
+def fit_equation(fit: Mapping[str, Any], kind: str, *, length_unit: str = "m",
+                 time_unit: str = "s") -> str:
     """The fitted line as an equation with its parameters, standard errors and units.
 
     Parameters
@@ -41,7 +61,9 @@ def fit_equation(fit, kind, *, length_unit="m", time_unit="s"):
         An entry of :func:`rapidmove.analysis.fit_main_sequence` (``slope``, ``intercept``,
         ``slope_stderr``, ``intercept_stderr``, ``r2``).
     kind : {"linear", "logarithmic"}
+        The relation: peak velocity linear in amplitude, or duration logarithmic in it.
     length_unit, time_unit : str
+        Units of the table's columns (m and s for simulated tables).
 
     Returns
     -------
@@ -55,8 +77,10 @@ def fit_equation(fit, kind, *, length_unit="m", time_unit="s"):
             f" + {_pm(fit['intercept'], fit.get('intercept_stderr'), time_unit)}")
 
 
-def _plot_relation(table, column, curve, fit, ax, *, ylabel, xlabel, kind, label, marker,
-                   color, title, heading, units):
+def _plot_relation(table: "pd.DataFrame", column: str, curve: Callable[[np.ndarray], np.ndarray],
+                   fit: Mapping[str, Any] | None, ax: "Axes | None", *, ylabel: str, xlabel: str,
+                   kind: str, label: str, marker: str, color: str, title: str | None,
+                   heading: str, units: tuple[str, str]) -> "Axes":
     """Points of ``column`` against |amplitude| for the usable rows, and the fitted ``curve``."""
     ax = new_axes(ax, figsize=(6.4, 4.8))
     keep = usable_rows(table)
@@ -79,8 +103,10 @@ def _plot_relation(table, column, curve, fit, ax, *, ylabel, xlabel, kind, label
     return ax
 
 
-def plot_peak_velocity(table, fit=None, ax=None, *, length_unit="m", time_unit="s",
-                       label="movements", marker="o", color=BLUE, title=None):
+def plot_peak_velocity(table: "pd.DataFrame", fit: Mapping[str, Any] | None = None,
+                       ax: "Axes | None" = None, *, length_unit: str = "m", time_unit: str = "s",
+                       label: str = "movements", marker: str = "o", color: str = BLUE,
+                       title: str | None = None) -> "Axes":
     """Paper Fig. 4: peak velocity against amplitude, with the linear fit.
 
     Parameters
@@ -91,11 +117,13 @@ def plot_peak_velocity(table, fit=None, ax=None, *, length_unit="m", time_unit="
         The ``"linear"`` entry of :func:`rapidmove.analysis.fit_main_sequence`; drawn as a line,
         with its equation (parameters, standard errors, units) and R^2 in the legend.
     ax : matplotlib Axes, optional
+        Where to draw; a new figure if None.
     length_unit, time_unit : str
         Units of the table's columns, for the axis labels (m and s for simulated tables).
     label : str
         Legend name of the points.
     marker, color : str
+        The points' matplotlib marker and colour.
     title : str, optional
         Default: the figure's name, the strategy (which command parameter varies), the varied
         parameter's range, the fixed ones and the plant, from the table's columns; '' for none.
@@ -103,6 +131,7 @@ def plot_peak_velocity(table, fit=None, ax=None, *, length_unit="m", time_unit="
     Returns
     -------
     matplotlib Axes
+        The axes drawn on.
     """
     return _plot_relation(
         table, "peak_velocity", lambda a: a, fit, ax,
@@ -113,15 +142,35 @@ def plot_peak_velocity(table, fit=None, ax=None, *, length_unit="m", time_unit="
     )
 
 
-def plot_duration(table, fit=None, ax=None, *, length_unit="m", time_unit="s",
-                  label="movements", marker="o", color=BLUE, title=None):
+def plot_duration(table: "pd.DataFrame", fit: Mapping[str, Any] | None = None,
+                  ax: "Axes | None" = None, *, length_unit: str = "m", time_unit: str = "s",
+                  label: str = "movements", marker: str = "o", color: str = BLUE,
+                  title: str | None = None) -> "Axes":
     """Paper Fig. 5: duration against amplitude, with the logarithmic fit.
 
-    Parameters as for :func:`plot_peak_velocity`, with ``fit`` the ``"logarithmic"`` entry.
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        A movement table (columns ``amplitude``, ``duration``...).
+    fit : dict, optional
+        The ``"logarithmic"`` entry of :func:`rapidmove.analysis.fit_main_sequence`; drawn as
+        a curve, with its equation and R^2 in the legend.
+    ax : matplotlib Axes, optional
+        Where to draw; a new figure if None.
+    length_unit, time_unit : str
+        Units of the table's columns, for the axis labels (m and s for simulated tables).
+    label : str
+        Legend name of the points.
+    marker, color : str
+        The points' matplotlib marker and colour.
+    title : str, optional
+        Default: the figure's name and the scenario, as for :func:`plot_peak_velocity`; ''
+        for none.
 
     Returns
     -------
     matplotlib Axes
+        The axes drawn on.
     """
     return _plot_relation(
         table, "duration", np.log, fit, ax,

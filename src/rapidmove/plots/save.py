@@ -1,6 +1,15 @@
 """Saving figures atomically, in the formats the CLI offers, byte-identical from run to run."""
 
+import os
+from typing import TYPE_CHECKING, TypeVar
+
 from ..io.atomic import atomic_output
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure, SubFigure
+
+_PathT = TypeVar("_PathT", str, os.PathLike[str])
 
 FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
 
@@ -10,8 +19,22 @@ _METADATA = {"svg": {"Date": None}, "pdf": {"CreationDate": None}}
 SVG_HASHSALT = "rapidmove"
 
 
-def new_axes(ax=None, *, figsize=(6.0, 4.0)):
-    """Return ``ax``, or the axes of a new figure (no pyplot state is kept)."""
+def new_axes(ax: "Axes | None" = None, *, figsize: tuple[float, float] = (6.0, 4.0)) -> "Axes":
+    """The axes to draw on: the caller's, or those of a new figure.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes, optional
+        Returned as it is when given.
+    figsize : (float, float), optional
+        Width and height of a new figure, inches.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        ``ax``, or the axes of a new :class:`~matplotlib.figure.Figure` (constrained layout;
+        no pyplot state is kept).
+    """
     if ax is not None:
         return ax
     from matplotlib.figure import Figure
@@ -20,22 +43,52 @@ def new_axes(ax=None, *, figsize=(6.0, 4.0)):
     return fig.add_subplot()
 
 
-def save_figure(fig, path, *, dpi=150):
+def save_figure(fig: "Figure | SubFigure", path: _PathT, *, dpi: float = 150) -> _PathT:
     """Write ``fig`` to ``path`` (.png, .svg or .pdf) atomically.
 
     The same figure gives the same bytes in every run: no date in the SVG or PDF metadata and
     fixed SVG ids (``svg.hashsalt``). SVG text is written as text, not outlines
     (``svg.fonttype: none``), so that it can be edited and searched.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure (``ax.figure`` of what a plotting function returns); of a SubFigure, the
+        whole figure it belongs to is saved.
+    path : str or os.PathLike
+        The file; its suffix (:data:`FIGURE_SUFFIXES`) gives the format.
+    dpi : float, optional
+        Resolution of a PNG, dots per inch; default 150.
+
+    Returns
+    -------
+    str or os.PathLike
+        ``path``, as given.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from rapidmove import PulseStep
+    >>> from rapidmove.plots import plot_command
+    >>> folder = tempfile.TemporaryDirectory()
+    >>> ax = plot_command(PulseStep(0.1, 0.1, 0.02))
+    >>> path = save_figure(ax.figure, Path(folder.name) / "command.svg")
+    >>> path.read_bytes() == save_figure(ax.figure, path).read_bytes()  # the same bytes again
+    True
+    >>> folder.cleanup()
     """
     import matplotlib
 
     from ..errors import ParameterError
     from .style import SAVE_RC
 
+    root = fig.get_figure(root=True)  # the Figure itself, or the one a SubFigure is in
+    assert root is not None
     fmt = str(path).rsplit(".", 1)[-1].lower()
     with matplotlib.rc_context({"svg.hashsalt": SVG_HASHSALT, **SAVE_RC}), atomic_output(path) as tmp:
         try:
-            fig.savefig(tmp, format=fmt, dpi=dpi, metadata=_METADATA.get(fmt))
+            root.savefig(tmp, format=fmt, dpi=dpi, metadata=_METADATA.get(fmt))
         except ValueError as exc:  # e.g. a label matplotlib cannot typeset (mathtext '$\\frac{$')
             raise ParameterError(f"{path}: a text in the figure cannot be drawn: "
                                  f"{' '.join(str(exc).split())}") from None

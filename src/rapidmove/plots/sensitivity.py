@@ -1,8 +1,17 @@
 """Bar charts of the Sobol indices of the main sequence: S1 and ST per output and parameter."""
 
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from .style import BLUE, ORANGE
+
+if TYPE_CHECKING:
+    import pandas as pd
+    from matplotlib.figure import Figure
+
+    from ..analysis.sensitivity import SensitivityResult
 
 __all__ = ["plot_sensitivity"]
 
@@ -18,11 +27,11 @@ _TITLES = {
 _LABELS = {"m": "$m$", "b": "$b$", "k": "$k$", "p": "$p$", "thr": "thr", "d": "$d$", "X_s": "$X_s$"}
 
 
-def _title(result):
+def _title(result: "SensitivityResult") -> str:
     from ..analysis.sensitivity import SYMBOLS, span_text
     from ..model.parameters import PARAMETERS
 
-    def unit(name):
+    def unit(name: str) -> str:
         return "" if PARAMETERS[name].unit == "1" else " " + PARAMETERS[name].unit
 
     parts = [f"{SYMBOLS[name]} {span_text(low, high)}{unit(name)}"
@@ -38,7 +47,9 @@ def _title(result):
     return text
 
 
-def plot_sensitivity(result, fig=None, *, outputs=None, ncols=4, title=None):
+def plot_sensitivity(result: "SensitivityResult | pd.DataFrame", fig: "Figure | None" = None, *,
+                     outputs: Sequence[str] | None = None, ncols: int = 4,
+                     title: str | None = None) -> "Figure":
     """First-order (S1) and total (ST) Sobol indices, one panel per output.
 
     Parameters
@@ -67,6 +78,7 @@ def plot_sensitivity(result, fig=None, *, outputs=None, ncols=4, title=None):
 
     from ..analysis.sensitivity import SYMBOLS
 
+    table: pd.DataFrame  # SensitivityResult.indices, or the table itself
     if hasattr(result, "indices"):
         table = result.indices
         if title is None:

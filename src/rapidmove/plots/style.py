@@ -6,7 +6,16 @@ deficiencies; the plots name its colours explicitly rather than relying on matpl
 ``C0``..``C9`` cycle, so a user's own style settings cannot change what the legends refer to.
 """
 
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
+from numpy.typing import ArrayLike
+
+if TYPE_CHECKING:
+    import pandas as pd
+    from matplotlib.typing import RcKeyType
+
+    from ..model import Command
 
 __all__ = ["PALETTE", "BLUE", "ORANGE", "GREEN", "VERMILLION", "PURPLE", "SKY", "YELLOW", "GREY",
            "SAVE_RC", "command_text", "scenario_text", "range_text"]
@@ -25,7 +34,7 @@ PALETTE = (BLUE, ORANGE, GREEN, VERMILLION, PURPLE, SKY, YELLOW, GREY)
 #: rcParams applied while a figure is saved: SVG text stays text (editable, searchable) in
 #: the fonts the reader's viewer has, rather than outlines; PDF fonts embedded as Type 42
 #: (TrueType) so that the text there is text too.
-SAVE_RC = {"svg.fonttype": "none", "pdf.fonttype": 42}
+SAVE_RC: "dict[RcKeyType, Any]" = {"svg.fonttype": "none", "pdf.fonttype": 42}
 
 #: Symbol and unit of each command (and plant) column, for captions.
 _SYMBOLS = {
@@ -39,8 +48,25 @@ _PLANT = {"mass": ("m", "kg"), "damping": ("b", "N (s/m)^p"), "stiffness": ("k",
           "hill_speed": ("$v_0$", "m/s"), "threshold": ("threshold", "m/s")}
 
 
-def range_text(values):
-    """``'0.045-0.115 (17 values)'`` for several values, ``'0.1'`` for one (``%g``)."""
+def range_text(values: ArrayLike) -> str:
+    """The range of some values in words.
+
+    Parameters
+    ----------
+    values : array_like of float
+        Any shape; NaN and infinities are ignored.
+
+    Returns
+    -------
+    str
+        ``'0.1 to 0.3 (3 values)'`` for several distinct values, ``'0.1'`` for one (``%g``),
+        ``'-'`` for none.
+
+    Examples
+    --------
+    >>> range_text([0.1, 0.3, 0.2, 0.1]), range_text([0.1]), range_text([])
+    ('0.1 to 0.3 (3 values)', '0.1', '-')
+    """
     values = np.unique(np.asarray(values, dtype=float)[np.isfinite(values)])
     if values.size == 0:
         return "-"
@@ -49,12 +75,12 @@ def range_text(values):
     return f"{values[0]:g} to {values[-1]:g} ({values.size} values)"
 
 
-def parameter_text(name, values):
+def parameter_text(name: str, values: ArrayLike) -> str:
     """``'$X_p$ = 0.045 to 0.115 m (17 values)'``: a command column's symbol, values and unit."""
     return _one(name, values, _SYMBOLS)
 
 
-def _one(name, values, symbols):
+def _one(name: str, values: ArrayLike, symbols: dict[str, tuple[str, str]]) -> str:
     symbol, unit = symbols[name]
     unit = f" {unit}" if unit else ""
     values = np.unique(np.asarray(values, dtype=float))
@@ -63,7 +89,7 @@ def _one(name, values, symbols):
     return f"{symbol} = {values[0]:g} to {values[-1]:g}{unit} ({values.size} values)"
 
 
-def _constant_ratio(table):
+def _constant_ratio(table: "pd.DataFrame") -> float | None:
     """r when X_p = r X_s in every row and X_s varies (a target-scaled table), else None."""
     if "pulse_amplitude" not in table or "step_amplitude" not in table:
         return None
@@ -75,7 +101,7 @@ def _constant_ratio(table):
     return float(r[0]) if np.allclose(r, r[0], rtol=1e-9) else None
 
 
-def scenario_text(table, *, plant=False, sep="; "):
+def scenario_text(table: "pd.DataFrame", *, plant: bool = False, sep: str = "; ") -> str:
     """What a table of simulated movements holds, in words: varied parameters first, with
     their range, then the fixed ones, e.g. ``'X_p 0.045 to 0.115 m (17 values); d = 0.1 s,
     X_s = 0.02 m'``.
@@ -93,8 +119,10 @@ def scenario_text(table, *, plant=False, sep="; "):
     Returns
     -------
     str
+        The varied parameters with their ranges, ``sep``, the fixed ones with their values.
     """
-    varied, fixed = [], []
+    varied: list[str] = []
+    fixed: list[str] = []
     names = [n for n in _SYMBOLS if n in table]
     ratio = _constant_ratio(table)
     if ratio is not None:  # a target-scaled family: X_p follows X_s
@@ -115,22 +143,43 @@ def scenario_text(table, *, plant=False, sep="; "):
     return text
 
 
-def command_text(command, *, math=True):
-    """A command in words for a title, e.g. ``'X_p = 0.1 m for d = 0.1 s, then X_s = 0.02 m'``
-    (symbols as matplotlib mathtext, or plain text with ``math=False``)."""
+def command_text(command: "Command", *, math: bool = True) -> str:
+    """A command in words, for a title.
+
+    Parameters
+    ----------
+    command : Command
+        Any command shape.
+    math : bool, optional
+        Symbols as matplotlib mathtext (``$X_p$``, default) or as plain text.
+
+    Returns
+    -------
+    str
+        E.g. ``'X_p = 0.1 m for d = 0.1 s, then X_s = 0.02 m'``; a piecewise command's
+        breakpoints.
+
+    Examples
+    --------
+    >>> from rapidmove import PulseStep
+    >>> command_text(PulseStep(0.1, 0.1, 0.02), math=False)
+    'X_p = 0.1 m for d = 0.1 s, then X_s = 0.02 m'
+    """
     text = _command_words(command)
     return text if math else text.replace("$", "")
 
 
-def _command_words(command):
+def _command_words(command: "Command") -> str:
+    from ..model import PulseStep, Ramp, Triphasic
+
     c = command
-    if c.shape == "pulse-step":
+    if isinstance(c, PulseStep):
         return (f"$X_p$ = {c.pulse_amplitude:g} m for $d$ = {c.pulse_duration:g} s, "
                 f"then $X_s$ = {c.step_amplitude:g} m")
-    if c.shape == "triphasic":
+    if isinstance(c, Triphasic):
         return (f"$X_p$ = {c.pulse_amplitude:g} m for $d$ = {c.pulse_duration:g} s, "
                 f"$X_b$ = {c.brake_amplitude:g} m for $d_b$ = {c.brake_duration:g} s, "
                 f"then $X_s$ = {c.step_amplitude:g} m")
-    if c.shape == "ramp":
+    if isinstance(c, Ramp):
         return f"ramp to $X_s$ = {c.step_amplitude:g} m over $T_r$ = {c.rise_time:g} s"
     return f"breakpoints (s:m) {c.to_text()}"

@@ -11,14 +11,21 @@ follow; the sidecar ``NAME.json`` gives each column's description and unit.
 """
 
 import json
+import os
+from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 __all__ = ["bids_events", "write_bids_events"]
 
 
-def bids_events(table, first_sample_times):
+def bids_events(table: "pd.DataFrame",
+                first_sample_times: float | Sequence[float]) -> "tuple[pd.DataFrame, dict[str, Any]]":
     """The events table of a movement table.
 
     Parameters
@@ -75,9 +82,25 @@ def bids_events(table, first_sample_times):
     return events, {k: v for k, v in side.items() if k in events.columns}
 
 
-def write_bids_events(table, first_sample_times, path) -> Path:
-    """Write :func:`bids_events` as ``path`` (.tsv, ``n/a`` for missing values) and its sidecar
-    ``path`` with ``.json``, together (both or neither)."""
+def write_bids_events(table: "pd.DataFrame", first_sample_times: float | Sequence[float],
+                      path: str | os.PathLike[str]) -> Path:
+    """Write a movement table's BIDS events file and its JSON sidecar, together.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        A measured movement table, as for :func:`bids_events`.
+    first_sample_times : float or sequence of float
+        Time of the first sample of each recording (trial), s, as for :func:`bids_events`.
+    path : str or os.PathLike
+        The events file, ``*_events.tsv`` (``n/a`` for missing values); the sidecar is
+        ``path`` with ``.json``. Both are written atomically, both or neither.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+    """
     from ..io.atomic import atomic_output
     from ..io.staging import staged_outputs
 

@@ -8,6 +8,10 @@ x, y, z in the file's ``POINT:UNITS`` (usually mm). A frame where the marker was
 Install with ``pip install ezc3d`` (or the package's ``c3d`` extra).
 """
 
+import os
+from pathlib import Path
+from typing import Any
+
 import numpy as np
 
 from ..errors import DataError, ParameterError
@@ -16,7 +20,7 @@ from .recording import Recording
 __all__ = ["read_c3d", "c3d_markers"]
 
 
-def _load(path):
+def _load(path: Path) -> Any:
     try:
         import ezc3d
     except ImportError:
@@ -28,23 +32,23 @@ def _load(path):
         raise DataError(f"{path.name}: cannot be read as a C3D file ({exc})") from None
 
 
-def _labels(c3d):
+def _labels(c3d: Any) -> list[str]:
     return [str(x).strip() for x in c3d["parameters"]["POINT"]["LABELS"]["value"]]
 
 
-def c3d_markers(path) -> list:
+def c3d_markers(path: str | os.PathLike[str]) -> list[str]:
     """The marker labels of a C3D file, in file order."""
     from ..io.inputs import check_input_file
 
     return _labels(_load(check_input_file(path, "C3D")))
 
 
-def read_c3d(path, *, marker: str | None = None) -> Recording:
+def read_c3d(path: str | os.PathLike[str], *, marker: str | None = None) -> Recording:
     """Read one marker's trajectory from a C3D file.
 
     Parameters
     ----------
-    path : str or Path
+    path : str or os.PathLike
         The ``.c3d`` file.
     marker : str, optional
         Its label (``POINT:LABELS``); a file with a single marker needs none.
@@ -64,7 +68,7 @@ def read_c3d(path, *, marker: str | None = None) -> Recording:
     """
     from ..io.inputs import check_input_file
 
-    path = check_input_file(path, "C3D")
+    path = Path(check_input_file(path, "C3D"))  # a Path: what the checker returns, typed
     c3d = _load(path)
     labels = _labels(c3d)
     if marker is None:

@@ -1,13 +1,19 @@
 """Compare segmented movements with a reference detection (e.g. the eye tracker's saccades)."""
 
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
 
 from .._checks import check_real
 
+if TYPE_CHECKING:
+    import pandas as pd
+
 __all__ = ["match_movements", "compare_movements"]
 
 
-def match_movements(found, reference, *, tolerance: float = 0.008):
+def match_movements(found: "pd.DataFrame", reference: "pd.DataFrame", *,
+                    tolerance: float = 0.008) -> np.ndarray:
     """Pair each reference movement with the found movement whose onset is nearest, if within
     ``tolerance`` s.
 
@@ -39,8 +45,8 @@ def match_movements(found, reference, *, tolerance: float = 0.008):
     return out
 
 
-def compare_movements(found, reference, *, tolerance: float = 0.008,
-                      min_amplitude: float = 1.0) -> dict:
+def compare_movements(found: "pd.DataFrame", reference: "pd.DataFrame", *, tolerance: float = 0.008,
+                      min_amplitude: float = 1.0) -> dict[str, Any]:
     """How well ``found`` movements reproduce a ``reference`` detection.
 
     Parameters

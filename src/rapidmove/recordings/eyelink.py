@@ -15,6 +15,10 @@ samples far apart is still read at its 2000 Hz. Both eyes of a binocular file ar
 pass (:func:`read_eyelink_eyes`); :func:`read_eyelink` returns one of them, or their mean.
 """
 
+import os
+from pathlib import Path
+from typing import Any, NoReturn
+
 import numpy as np
 
 from .._checks import check_choice
@@ -28,7 +32,7 @@ __all__ = ["EyeLinkEvents", "read_eyelink", "read_eyelink_eyes", "EYE_CHOICES"]
 EYE_CHOICES = ("left", "right", "mean")
 
 
-def _number(token):
+def _number(token: str) -> float:
     """A float from an ASC field; "." (no data) is NaN."""
     return float("nan") if token == "." else float(token)
 
@@ -49,20 +53,30 @@ _EVENT_FIELDS = {  # keyword: (fields after the keyword, at least)
 class _Parsed:
     """Everything one pass over the file collects."""
 
-    def __init__(self, name):
+    def __init__(self, name: str) -> None:
         self.name = name
-        self.t, self.left, self.right, self.block = [], [], [], []
-        self.sacc, self.fix, self.blink, self.msgs, self.blocks = [], [], [], [], []
-        self.rates = {"SAMPLES": set(), "EVENTS": set()}
-        self.eyes = set()  # eyes recorded in some block
-        self.binocular_line = None
-        self.gaze_coords = self.display_coords = None
+        self.t: list[float] = []
+        self.left: list[tuple[float, float]] = []
+        self.right: list[tuple[float, float]] = []
+        self.block: list[bool] = []
+        # the event lines' fields, one tuple per line (see _events for the columns)
+        self.sacc: list[tuple[Any, ...]] = []
+        self.fix: list[tuple[Any, ...]] = []
+        self.blink: list[tuple[Any, ...]] = []
+        self.msgs: list[tuple[float, str]] = []
+        self.blocks: list[tuple[float | None, float]] = []
+        self.rates: dict[str, set[float]] = {"SAMPLES": set(), "EVENTS": set()}
+        self.eyes: set[str] = set()  # eyes recorded in some block
+        self.binocular_line: int | None = None
+        self.gaze_coords: tuple[float, ...] | None = None
+        self.display_coords: tuple[float, ...] | None = None
 
-    def fail(self, lineno, why):
+    def fail(self, lineno: int, why: str) -> NoReturn:
         raise DataError(f"{self.name}: line {lineno}: {why}")
 
 
-def _layout(fields, lineno, parsed, current):
+def _layout(fields: list[str], lineno: int, parsed: _Parsed,
+            current: tuple[str, ...] | None) -> tuple[str, ...] | None:
     """Which eyes a block records, from its START or SAMPLES line: ("left",), ("right",) or
     ("left", "right") (binocular: left first on the sample lines)."""
     words = {f.upper() for f in fields}
@@ -75,7 +89,7 @@ def _layout(fields, lineno, parsed, current):
     return eyes
 
 
-def _parse(path, name):
+def _parse(path: Path, name: str) -> _Parsed:
     try:
         text = path.read_text(encoding="utf-8", errors="replace")
     except OSError as exc:
@@ -166,7 +180,7 @@ def _parse(path, name):
     return p
 
 
-def _coords(p, msg):
+def _coords(p: _Parsed, msg: str) -> None:
     words = msg.split()
     if len(words) == 5 and words[0] in ("GAZE_COORDS", "DISPLAY_COORDS"):
         try:
@@ -179,7 +193,7 @@ def _coords(p, msg):
             p.display_coords = box
 
 
-def _events(p):
+def _events(p: _Parsed) -> EyeLinkEvents:
     import pandas as pd
 
     rates = p.rates["SAMPLES"] or p.rates["EVENTS"]
@@ -198,12 +212,12 @@ def _events(p):
     )
 
 
-def read_eyelink_eyes(path) -> dict:
+def read_eyelink_eyes(path: str | os.PathLike[str]) -> dict[str, Recording]:
     """Read every recorded eye of an EyeLink ASC file in one pass.
 
     Parameters
     ----------
-    path : str or Path
+    path : str or os.PathLike
         The ``.asc`` file.
 
     Returns
@@ -221,12 +235,12 @@ def read_eyelink_eyes(path) -> dict:
     return _read_eyes(path)[0]
 
 
-def _read_eyes(path):
+def _read_eyes(path: str | os.PathLike[str]) -> tuple[dict[str, Recording], int | None]:
     """:func:`read_eyelink_eyes` and the line of the first binocular START/SAMPLES (or None)."""
     from ..io.inputs import check_input_file
     from .readers import check_sampling
 
-    path = check_input_file(path, "EyeLink .asc")
+    path = Path(check_input_file(path, "EyeLink .asc"))  # a Path: what the checker returns, typed
     p = _parse(path, path.name)
     check_sampling(p.name, p.t)
     events = _events(p)
@@ -243,12 +257,12 @@ def _read_eyes(path):
     return out, p.binocular_line
 
 
-def read_eyelink(path, *, eye: str | None = None) -> Recording:
+def read_eyelink(path: str | os.PathLike[str], *, eye: str | None = None) -> Recording:
     """Read the gaze samples and events of an EyeLink ASC file.
 
     Parameters
     ----------
-    path : str or Path
+    path : str or os.PathLike
         The ``.asc`` file.
     eye : {"left", "right", "mean"}, optional
         Which eye of a binocular recording; ``"mean"``: the average of both eyes' positions

@@ -8,8 +8,12 @@ than passed on as movements, so ``fit`` leaves them out.
 """
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 __all__ = ["EyeLinkEvents", "MAX_TRACKER_AMPLITUDE", "EYE_CODES"]
 
@@ -47,18 +51,25 @@ class EyeLinkEvents:
         last ``GAZE_COORDS`` (else ``DISPLAY_COORDS``) message.
     """
 
-    saccades: object
-    fixations: object
-    blinks: object
-    messages: object
-    blocks: object
+    saccades: "pd.DataFrame"
+    fixations: "pd.DataFrame"
+    blinks: "pd.DataFrame"
+    messages: "pd.DataFrame"
+    blocks: "pd.DataFrame"
     rate: float | None = None
-    gaze_coords: tuple | None = None
+    gaze_coords: tuple[float, ...] | None = None  # 4 floats
 
     def artefacts(self) -> np.ndarray:
-        """Status of each tracker saccade: ``"terminated"`` (a real saccade), ``"blink"`` (a
-        blink of the same eye lies within it) or ``"placeholder"`` (amplitude missing or above
-        :data:`MAX_TRACKER_AMPLITUDE`, or a start or end position missing)."""
+        """Which tracker saccades are real and which are artefacts.
+
+        Returns
+        -------
+        numpy.ndarray of str (object dtype), shape (n_saccades,)
+            The status of each row of :attr:`saccades`: ``"terminated"`` (a real saccade),
+            ``"blink"`` (a blink of the same eye lies within it) or ``"placeholder"``
+            (amplitude missing or above :data:`MAX_TRACKER_AMPLITUDE`, or a start or end
+            position missing).
+        """
         s = self.saccades
         status = np.full(len(s), "terminated", dtype=object)
         if not len(s):
@@ -78,13 +89,14 @@ class EyeLinkEvents:
         status[blink] = "blink"
         return status
 
-    def _placeholder(self):
+    def _placeholder(self) -> np.ndarray:
         """True where the tracker's amplitude is missing or impossibly large."""
         amp = self.saccades["amplitude"].to_numpy(float)
         with np.errstate(invalid="ignore"):
             return ~np.isfinite(amp) | (np.abs(amp) > MAX_TRACKER_AMPLITUDE)
 
-    def saccade_table(self, *, pixels_per_degree: float | None = None, eye: str | None = None):
+    def saccade_table(self, *, pixels_per_degree: float | None = None,
+                      eye: str | None = None) -> "pd.DataFrame":
         """The tracker's saccades as a movement table.
 
         Parameters

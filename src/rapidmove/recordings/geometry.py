@@ -17,6 +17,7 @@ import numpy as np
 
 from .._checks import check_real
 from ..errors import DataError, ParameterError
+from .recording import Recording
 
 __all__ = ["ScreenGeometry", "to_degrees"]
 
@@ -53,7 +54,7 @@ class ScreenGeometry:
             raise ParameterError("screen_pixels: give both width and height in pixels, or neither")
 
 
-def to_degrees(recording, geometry: ScreenGeometry):
+def to_degrees(recording: Recording, geometry: ScreenGeometry) -> Recording:
     """``recording`` (positions in px, columns x and y) in degrees of visual angle, sample by
     sample (module notes).
 
@@ -69,7 +70,7 @@ def to_degrees(recording, geometry: ScreenGeometry):
             f"screen_distance: the positions of {recording.source} are "
             f"{recording.ndim}-D in {recording.position_unit!r}; the screen geometry converts "
             "2-D screen pixels ('px')")
-    if geometry.width_px is not None:
+    if geometry.width_px is not None and geometry.height_px is not None:  # both or neither
         left, top = 0.0, 0.0
         right, bottom = geometry.width_px, geometry.height_px
     else:

@@ -142,7 +142,7 @@ def choose_cutoff(rate: float, sigma: float, noise_budget: float, *,
     budget = check_real("noise_budget", noise_budget, low=0, low_open=True)
     top = min(check_real("max_cutoff", max_cutoff, low=0, low_open=True),
               NYQUIST_FRACTION * rate)
-    candidates = [None] if max_cutoff >= NYQUIST_FRACTION * rate else []
+    candidates: list[float | None] = [None] if max_cutoff >= NYQUIST_FRACTION * rate else []
     fc = top
     while fc >= MIN_CUTOFF:
         candidates.append(fc)

@@ -7,20 +7,51 @@ tables are stacked, with a ``trial`` column (1, 2, ... in the order the files we
 ``segment`` numbers the movements within each recording (and eye).
 """
 
+import os
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING, Any
+
 from ..errors import DataError
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+    from .geometry import ScreenGeometry
+    from .recording import Recording
+    from .segment import SegmentOptions
 
 __all__ = ["read_eyes", "segment_many", "tracker_saccades", "end_of_data_terminates"]
 
 
-def read_eyes(path, *, eye: str | None = None, pixels_per_degree: float | None = None,
-              geometry=None, **table_options) -> list:
-    """The recordings of one file, as ``[(eye label or None, Recording), ...]``.
+def read_eyes(path: str | os.PathLike[str], *, eye: str | None = None,
+              pixels_per_degree: float | None = None, geometry: "ScreenGeometry | None" = None,
+              **table_options: Any) -> "list[tuple[str | None, Recording]]":
+    """The recordings of one file, one per eye asked for.
 
     ``eye="both"`` on an EyeLink file gives every recorded eye (read in one pass), labelled
     ``"left"``/``"right"``; ``"left"``, ``"right"`` or ``"mean"`` one recording so labelled;
     no ``eye`` (a monocular or table recording) one recording labelled None. Pixels become
     degrees with ``pixels_per_degree`` (one constant) or ``geometry`` (a
     :class:`~rapidmove.recordings.geometry.ScreenGeometry`: sample by sample).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A recording file (:func:`~rapidmove.recordings.readers.read_recording`).
+    eye : {"both", "left", "right", "mean"}, optional
+        The eyes of an EyeLink file; None for a monocular or table recording.
+    pixels_per_degree : float, optional
+        Screen pixels per degree of visual angle, > 0.
+    geometry : ScreenGeometry, optional
+        The screen's geometry, for a sample-by-sample conversion of pixels to degrees (not
+        with ``pixels_per_degree``).
+    **table_options
+        Options of :func:`~rapidmove.recordings.readers.read_table_recording` (tables only).
+
+    Returns
+    -------
+    list of (str or None, Recording)
+        ``[(eye label or None, recording), ...]``.
     """
     from .eyelink import read_eyelink_eyes
     from .geometry import to_degrees
@@ -36,7 +67,9 @@ def read_eyes(path, *, eye: str | None = None, pixels_per_degree: float | None =
     return items
 
 
-def _read(path, eye, pixels_per_degree, table_options, read_eyelink_eyes, read_recording):
+def _read(path: str | os.PathLike[str], eye: str | None, pixels_per_degree: float | None,
+          table_options: dict[str, Any], read_eyelink_eyes: Callable[..., Any],
+          read_recording: Callable[..., Any]) -> "list[tuple[str | None, Recording]]":
     if eye == "both" and str(path).lower().endswith(".asc"):
         given = [k for k, v in table_options.items() if v is not None]
         if given:
@@ -55,7 +88,8 @@ def _read(path, eye, pixels_per_degree, table_options, read_eyelink_eyes, read_r
     return [(eye, rec)]
 
 
-def end_of_data_terminates(table, recording, options):
+def end_of_data_terminates(table: "pd.DataFrame", recording: "Recording",
+                           options: "SegmentOptions") -> "pd.DataFrame":
     """``table`` with each movement that ran into the end of its run (status ``"gap"``: a pen
     lift, the end of the file, missing samples) ended at the run's last sample instead.
 
@@ -98,7 +132,8 @@ def end_of_data_terminates(table, recording, options):
     return table
 
 
-def segment_many(items, options, *, end_of_data: bool = False):
+def segment_many(items: "Sequence[tuple[dict[str, Any], Recording]]", options: "SegmentOptions", *,
+                 end_of_data: bool = False) -> "pd.DataFrame":
     """Segment each recording and stack the tables.
 
     Parameters
@@ -107,6 +142,7 @@ def segment_many(items, options, *, end_of_data: bool = False):
         Extra columns for each recording's rows (e.g. ``{"trial": 2, "eye": "left"}``), and
         the recording. Every recording must have the same position unit.
     options : SegmentOptions
+        The thresholds and differentiator of every recording.
     end_of_data : bool
         Accept the end of a run as a movement's end (:func:`end_of_data_terminates`).
 
@@ -139,10 +175,24 @@ def segment_many(items, options, *, end_of_data: bool = False):
     return table
 
 
-def tracker_saccades(items, *, eye: str | None = None):
-    """The EyeLink tracker's saccades of every file in ``items`` as one movement table (each
-    file's events once, whatever the number of eyes read from it), ``trial`` as in ``items``,
-    filtered to ``eye`` when it is "left" or "right"."""
+def tracker_saccades(items: "Sequence[tuple[dict[str, Any], Recording]]", *,
+                     eye: str | None = None) -> "pd.DataFrame":
+    """The EyeLink tracker's own saccades of every file read, as one movement table.
+
+    Parameters
+    ----------
+    items : sequence of (dict, Recording)
+        Extra columns (``trial`` is kept) and the recordings read (:func:`read_eyes`); each
+        file's events are taken once, whatever the number of eyes read from it.
+    eye : {"left", "right"}, optional
+        Keep only that eye's saccades; default (or "mean", "both") every eye's.
+
+    Returns
+    -------
+    pandas.DataFrame
+        The rows of :meth:`~rapidmove.recordings.eyelink_events.EyeLinkEvents.saccade_table`
+        of every file, in order, with ``trial`` as in ``items``.
+    """
     import pandas as pd
 
     tables, seen = [], set()

@@ -7,9 +7,14 @@ False); anything else that is not a number is an error naming the file and the l
 """
 
 import math
+import os
 import re
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._checks import check_choice
 from ..errors import DataError, ParameterError
@@ -40,8 +45,18 @@ _UNIT_PATTERN = re.compile(r"^(?P<base>.*?)\s*(?:[_ ]|\(|\[)\s*(?P<unit>[A-Za-z]
 
 
 def split_unit(name: str) -> tuple[str, str]:
-    """Split a column name into base and unit: ``"t_ms"`` -> ``("t", "ms")``, ``"x [mm]"`` ->
-    ``("x", "mm")``; ``("x", "")`` when no known unit is written.
+    """Split a column name into its base and its unit.
+
+    Parameters
+    ----------
+    name : str
+        A column name with or without a unit: ``"t_ms"``, ``"time (s)"``, ``"x [mm]"``.
+
+    Returns
+    -------
+    base, unit : str
+        ``("t", "ms")``, ``("time", "s")``, ``("x", "mm")``; ``(name, "")`` when no known unit
+        (:data:`TIME_UNITS`, :data:`POSITION_UNITS`) is written.
 
     Examples
     --------
@@ -55,7 +70,7 @@ def split_unit(name: str) -> tuple[str, str]:
     return name, ""
 
 
-def read_table_recording(path, *, time_column: str | None = None,
+def read_table_recording(path: str | os.PathLike[str], *, time_column: str | None = None,
                          position_columns: list[str] | tuple[str, ...] | None = None,
                          time_unit: str | None = None, position_unit: str | None = None,
                          delimiter: str | None = None, header: bool | None = True) -> Recording:
@@ -63,7 +78,8 @@ def read_table_recording(path, *, time_column: str | None = None,
 
     Parameters
     ----------
-    path : str or Path
+    path : str or os.PathLike
+        The table file (.csv, .tsv, .txt).
     time_column : str, optional
         Default: the column named t, time or timestamp (with or without a unit suffix); without
         a header, column ``"1"``.
@@ -97,7 +113,7 @@ def read_table_recording(path, *, time_column: str | None = None,
     ParameterError
         An option has an invalid value (e.g. an unknown time unit, a two-character delimiter).
     """
-    path = check_input_file(path)
+    path = Path(check_input_file(path))  # a Path: what the checker returns, typed
     name = path.name
     if time_unit is not None:
         check_choice("time_unit", time_unit, tuple(TIME_UNITS))
@@ -125,7 +141,7 @@ def read_table_recording(path, *, time_column: str | None = None,
         raise DataError(f"{name}: no samples after the header")
     check_sampling(name, data[:, 0])
     notes = []
-    t_unit = time_unit or split_unit(tcol)[1]
+    t_unit: str | None = time_unit or split_unit(tcol)[1]
     if t_unit not in TIME_UNITS:
         t_unit = infer_time_unit(data[:, 0])
         if t_unit is None:
@@ -154,7 +170,7 @@ def read_table_recording(path, *, time_column: str | None = None,
     )
 
 
-def _median_step(t):
+def _median_step(t: np.ndarray) -> float:
     dt = np.diff(t[np.isfinite(t)])
     dt = dt[dt > 0]
     return float(np.median(dt)) if dt.size else float("nan")
@@ -164,9 +180,20 @@ def _median_step(t):
 INFERENCE_RATES = (20.0, 5_000.0)
 
 
-def infer_time_unit(t) -> str | None:
-    """The time unit under which the median interval of ``t`` is a sampling rate within
-    :data:`INFERENCE_RATES`, if exactly one unit does; else None.
+def infer_time_unit(t: ArrayLike) -> str | None:
+    """The time unit of sample times written without one, from their sampling rate.
+
+    Parameters
+    ----------
+    t : array_like of float
+        Sample times in an unknown unit, shape (n,); NaN ignored.
+
+    Returns
+    -------
+    str or None
+        The unit of :data:`TIME_UNITS` under which the median interval of ``t`` is a sampling
+        rate within :data:`INFERENCE_RATES` (20 Hz to 5 kHz), if exactly one unit is; else
+        None.
 
     Examples
     --------
@@ -181,7 +208,7 @@ def infer_time_unit(t) -> str | None:
     return fits[0] if len(fits) == 1 else None
 
 
-def check_sampling(name, t):
+def check_sampling(name: str, t: ArrayLike) -> None:
     """A DataError unless the samples have at least two distinct finite times (no sampling
     rate otherwise, and nothing to differentiate)."""
     t = np.asarray(t, dtype=float)
@@ -191,7 +218,7 @@ def check_sampling(name, t):
                         "distinct times; a sampling rate needs at least two")
 
 
-def _is_number(text):
+def _is_number(text: str) -> bool:
     try:
         float(text)
     except ValueError:
@@ -199,7 +226,8 @@ def _is_number(text):
     return True
 
 
-def _choose_columns(name, header, time_column, position_columns):
+def _choose_columns(name: str, header: list[str], time_column: str | None,
+                    position_columns: Sequence[str] | None) -> tuple[str, list[str]]:
     bases = [split_unit(h)[0].lower() for h in header]
     if time_column is None:
         found = [h for h, b in zip(header, bases, strict=True) if b in _TIME_NAMES]
@@ -228,8 +256,9 @@ def _choose_columns(name, header, time_column, position_columns):
     return time_column, list(position_columns)
 
 
-def read_recording(path, *, pixels_per_degree: float | None = None, eye: str | None = None,
-                   marker: str | None = None, **table_options) -> Recording:
+def read_recording(path: str | os.PathLike[str], *, pixels_per_degree: float | None = None,
+                   eye: str | None = None, marker: str | None = None,
+                   **table_options: Any) -> Recording:
     """Read a recording, choosing the reader by file type.
 
     ``.asc``: :func:`~rapidmove.recordings.eyelink.read_eyelink` (``eye``: "left", "right" or
@@ -237,10 +266,51 @@ def read_recording(path, *, pixels_per_degree: float | None = None, eye: str | N
     ``.txt``: :func:`read_table_recording` (``table_options``); ``.c3d``:
     :func:`~rapidmove.recordings.c3d.read_c3d` (``marker``). With ``pixels_per_degree`` the
     positions (which must be in px, or of unknown unit) are converted to degrees.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The recording: ``.csv``, ``.tsv``, ``.txt``, ``.asc`` or ``.c3d``
+        (:data:`RECORDING_SUFFIXES`).
+    pixels_per_degree : float, optional
+        Screen pixels per degree of visual angle, > 0: the positions are converted to degrees.
+    eye : {"left", "right", "mean"}, optional
+        The eye of a binocular EyeLink recording (``.asc`` only).
+    marker : str, optional
+        The marker of a C3D file (``.c3d`` only); default its only or first one.
+    **table_options
+        Options of :func:`read_table_recording` (tables only): ``time_column``,
+        ``position_columns``, ``time_unit``, ``position_unit``, ``delimiter``, ``header``.
+
+    Returns
+    -------
+    Recording
+        Times in s, positions in the file's unit (``"deg"`` with ``pixels_per_degree``).
+
+    Raises
+    ------
+    DataError
+        The file is missing, of an unknown type, or not a recording (the message names it).
+    ParameterError
+        An option that does not apply to the file type, or a bad value.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> folder = tempfile.TemporaryDirectory()
+    >>> path = Path(folder.name) / "trial.csv"
+    >>> _ = path.write_text("t_ms,x_deg\\n0,0.0\\n1,0.5\\n2,1.0\\n3,1.5\\n")
+    >>> recording = read_recording(path)
+    >>> recording.n, recording.position_unit, recording.sample_rate
+    (4, 'deg', 1000.0)
+    >>> recording.t.tolist()
+    [0.0, 0.001, 0.002, 0.003]
+    >>> folder.cleanup()
     """
     from .eyelink import read_eyelink
 
-    path = check_input_file(path)
+    path = Path(check_input_file(path))  # a Path: what the checker returns, typed
     suffix = path.suffix.lower()
     if marker is not None and suffix != ".c3d":
         raise ParameterError(f"marker: got {marker!r}; only C3D files have markers, not "

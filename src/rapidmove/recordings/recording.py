@@ -6,11 +6,15 @@ dropped sample, a jump of the clock or a new recording block splits the recordin
 """
 
 from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .._checks import check_real
 from ..errors import ParameterError
+
+if TYPE_CHECKING:
+    from .eyelink_events import EyeLinkEvents
 
 __all__ = ["Recording", "DEFAULT_GAP_FACTOR", "JITTER_ALLOWANCE"]
 
@@ -59,11 +63,11 @@ class Recording:
     source: str = ""
     columns: tuple[str, ...] = ("x",)
     block_start: np.ndarray | None = None
-    events: object = field(default=None, repr=False)
+    events: "EyeLinkEvents | None" = field(default=None, repr=False)
     nominal_rate: float | None = None
     notes: tuple[str, ...] = ()
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if self.nominal_rate is not None:
             object.__setattr__(self, "nominal_rate", check_real(
                 "nominal_rate", self.nominal_rate, low=0, low_open=True))
@@ -132,6 +136,16 @@ class Recording:
         samples never reach; on a regular clock it is 0 and the rule is ``gap_factor`` x the
         nominal interval alone. A rate declared by the file (:attr:`nominal_rate`) is trusted:
         no jitter is added.
+
+        Parameters
+        ----------
+        gap_factor : float, optional
+            An interval longer than this many nominal sample intervals (> 1) is a gap.
+
+        Returns
+        -------
+        float
+            The interval, s.
         """
         gap_factor = check_real("gap_factor", gap_factor, low=1, low_open=True)
         nominal = self.sample_interval
@@ -145,6 +159,11 @@ class Recording:
 
     def breaks(self, *, gap_factor: float = DEFAULT_GAP_FACTOR) -> np.ndarray:
         """Where the recording must not be joined to the previous sample.
+
+        Parameters
+        ----------
+        gap_factor : float, optional
+            An interval longer than this many nominal sample intervals (> 1) is a gap.
 
         Returns
         -------
@@ -164,8 +183,19 @@ class Recording:
         return out | self.block_start
 
     def runs(self, *, gap_factor: float = DEFAULT_GAP_FACTOR) -> list[tuple[int, int]]:
-        """Maximal stretches of valid, evenly sampled samples, as ``(start, stop)`` index pairs
-        (``stop`` exclusive), in file order. No run contains an invalid sample or a break."""
+        """Maximal stretches of valid, evenly sampled samples.
+
+        Parameters
+        ----------
+        gap_factor : float, optional
+            An interval longer than this many nominal sample intervals (> 1) is a gap.
+
+        Returns
+        -------
+        list of (int, int)
+            ``(start, stop)`` index pairs (``stop`` exclusive), in file order. No run contains
+            an invalid sample or a break (:meth:`breaks`).
+        """
         good = self.valid
         starts = good & (self.breaks(gap_factor=gap_factor) | ~np.r_[False, good[:-1]])
         start_idx = np.flatnonzero(starts)
@@ -179,8 +209,21 @@ class Recording:
             stops.append(int(min(nxt, first_bad)))
         return [(int(a), b) for a, b in zip(start_idx, stops, strict=True)]
 
-    def summary(self, *, gap_factor: float = DEFAULT_GAP_FACTOR) -> dict:
-        """Counts that say what was not bridged: samples, invalid samples, runs, clock breaks."""
+    def summary(self, *, gap_factor: float = DEFAULT_GAP_FACTOR) -> dict[str, Any]:
+        """Counts that say what was not bridged: samples, invalid samples, runs, clock breaks.
+
+        Parameters
+        ----------
+        gap_factor : float, optional
+            An interval longer than this many nominal sample intervals (> 1) is a gap.
+
+        Returns
+        -------
+        dict
+            ``source``, ``samples``, ``invalid_samples``, ``runs``, ``time_not_increasing``,
+            ``long_intervals``, ``sample_rate_hz`` (Hz), ``sample_rate_source`` and
+            ``position_unit``.
+        """
         dt = np.diff(self.t)
         with np.errstate(invalid="ignore"):
             backwards = int(np.sum(dt <= 0))
@@ -198,13 +241,38 @@ class Recording:
         }
 
     def scaled(self, factor: float, unit: str) -> "Recording":
-        """The same recording with positions multiplied by ``factor`` and labelled ``unit``
-        (e.g. ``rec.scaled(1 / 21.75, "deg")`` turns screen pixels into degrees)."""
+        """The same recording with its positions rescaled and relabelled.
+
+        Parameters
+        ----------
+        factor : float
+            Multiplies every position; > 0 (e.g. ``1 / 21.75`` turns screen pixels into
+            degrees at 21.75 px/deg).
+        unit : str
+            The unit of the new positions, e.g. ``"deg"``.
+
+        Returns
+        -------
+        Recording
+            A copy with positions ``factor * position`` in ``unit``.
+        """
         factor = check_real("factor", factor, low=0, low_open=True)
         return replace(self, position=self.position * factor, position_unit=unit)
 
     def in_degrees(self, pixels_per_degree: float) -> "Recording":
-        """Positions converted from screen pixels to degrees of visual angle."""
+        """Positions converted from screen pixels to degrees of visual angle.
+
+        Parameters
+        ----------
+        pixels_per_degree : float
+            Screen pixels per degree of visual angle, > 0.
+
+        Returns
+        -------
+        Recording
+            A copy with positions in ``"deg"``; a ParameterError if the positions are in a unit
+            other than ``"px"`` (or unknown).
+        """
         ppd = check_real("pixels_per_degree", pixels_per_degree, low=0, low_open=True)
         if self.position_unit not in ("", "px"):
             raise ParameterError(

@@ -60,7 +60,9 @@ hand start rule the rows agree (``tests/test_segment_roundtrip.py``): durations 
 amplitudes within 1%, peak velocities within 1.5% at 1000 Hz, reversals equal (0, 1 and 2).
 """
 
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -77,6 +79,9 @@ from .velocity import (
     differentiate,
     tangential_speed,
 )
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 __all__ = ["SegmentOptions", "segment", "SEGMENT_COLUMNS", "segment_units", "velocity_for"]
 
@@ -153,6 +158,18 @@ class SegmentOptions:
         Measure the peak velocity by a fit of the positions within this many seconds of the
         sampled peak (a cubic on each side of a corner, so a sharp peak as the model's is not
         rounded off), s, > 0; None: the largest sampled speed. Hand default 0.05 s.
+
+    Examples
+    --------
+    >>> options = SegmentOptions.for_unit("deg")
+    >>> options.onset_threshold, options.termination_threshold, options.pso
+    (40.0, 30.0, True)
+    >>> options.with_(onset_threshold=50.0).onset_threshold
+    50.0
+    >>> SegmentOptions.for_unit("deg", min_still=-1.0)
+    Traceback (most recent call last):
+    ...
+    rapidmove.errors.ParameterError: min_still: got -1.0; expected a finite number >= 0
     """
 
     onset_threshold: float
@@ -173,7 +190,7 @@ class SegmentOptions:
     fit_onset: bool = False
     peak_window: float | None = None
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         onset = check_real("onset_threshold", self.onset_threshold, low=0, low_open=True)
         term = check_real("termination_threshold", self.termination_threshold, low=0,
                           low_open=True, high=onset)
@@ -203,10 +220,25 @@ class SegmentOptions:
             object.__setattr__(self, name, value)
 
     @classmethod
-    def for_unit(cls, unit: str, **overrides) -> "SegmentOptions":
-        """The documented defaults for positions in ``unit`` ("deg": eye; "m", "cm", "mm":
-        hand), with any field replaced by ``overrides`` (None values are ignored)."""
+    def for_unit(cls, unit: str, **overrides: Any) -> "SegmentOptions":
+        """The documented defaults for positions in a unit, with some fields replaced.
+
+        Parameters
+        ----------
+        unit : str
+            The recording's position unit: ``"deg"`` (eye), ``"m"``, ``"cm"``, ``"mm"``
+            (hand); for any other unit ``onset_threshold``, ``termination_threshold`` and
+            ``min_still`` must be given.
+        **overrides
+            Fields of :class:`SegmentOptions` to replace (None values are ignored).
+
+        Returns
+        -------
+        SegmentOptions
+            The options, validated; a ParameterError naming the field if one is bad.
+        """
         overrides = {k: v for k, v in overrides.items() if v is not None}
+        base: dict[str, Any]  # floats, and the booleans pso, extrapolate_onset, fit_onset
         if unit == "deg":
             base = dict(onset_threshold=EYE["onset"], termination_threshold=EYE["termination"],
                         start_threshold=EYE["start"], min_still=0.012, min_duration=0.008,
@@ -238,8 +270,19 @@ class SegmentOptions:
             base["start_threshold"] = min(base["start_threshold"], base["onset_threshold"])
         return cls(**base)
 
-    def with_(self, **changes) -> "SegmentOptions":
-        """A copy with some fields changed (validated again)."""
+    def with_(self, **changes: Any) -> "SegmentOptions":
+        """A copy with some fields changed.
+
+        Parameters
+        ----------
+        **changes
+            Fields of :class:`SegmentOptions` and their new values.
+
+        Returns
+        -------
+        SegmentOptions
+            The copy, validated again.
+        """
         return replace(self, **changes)
 
 
@@ -248,8 +291,28 @@ EYE = {"onset": 40.0, "termination": 30.0, "start": 30.0, "ceiling": 1000.0, "ma
        "noise": 5.0}
 
 
-def segment_units(position_unit: str, columns=()) -> dict:
-    """Units of the columns of a measured movement table with positions in ``position_unit``."""
+def segment_units(position_unit: str, columns: Sequence[str] = ()) -> dict[str, str]:
+    """Units of the columns of a measured movement table.
+
+    Parameters
+    ----------
+    position_unit : str
+        The recording's position unit, e.g. ``"deg"``; ``""`` if unknown (then ``"unit"``).
+    columns : sequence of str, optional
+        The position coordinates, e.g. ``("x", "y")``: adds ``start_<c>`` and ``end_<c>``.
+
+    Returns
+    -------
+    dict of str to str
+        Column name to unit: times in ``"s"``, lengths in ``position_unit``, speeds in
+        ``position_unit + "/s"``.
+
+    Examples
+    --------
+    >>> units = segment_units("deg", ("x",))
+    >>> units["peak_velocity"], units["duration"], units["end_x"]
+    ('deg/s', 's', 'deg')
+    """
     u = position_unit or "unit"
     units = {
         "onset_time": "s", "termination_time": "s", "pso_end_time": "s", "duration": "s",
@@ -262,7 +325,8 @@ def segment_units(position_unit: str, columns=()) -> dict:
     return units
 
 
-def velocity_for(recording: Recording, options: SegmentOptions):
+def velocity_for(recording: Recording,
+                 options: SegmentOptions) -> tuple[np.ndarray, float | None]:
     """The velocity (n, d), unit/s, that :func:`segment` uses, and the cutoff (Hz; None: no
     filter or ``savgol``)."""
     if options.differentiator == "savgol":
@@ -282,7 +346,7 @@ def velocity_for(recording: Recording, options: SegmentOptions):
     return vel, cutoff
 
 
-def segment(recording: Recording, options: SegmentOptions | None = None):
+def segment(recording: Recording, options: SegmentOptions | None = None) -> "pd.DataFrame":
     """Cut a recording into rapid movements and measure them.
 
     Parameters
@@ -320,6 +384,21 @@ def segment(recording: Recording, options: SegmentOptions | None = None):
 
         ``attrs["units"]`` maps columns to units, ``attrs["options"]`` holds the options used,
         ``attrs["cutoff_hz"]`` the low-pass cutoff (None: none).
+
+    Examples
+    --------
+    A 10 deg minimum-jerk saccade of 50 ms, sampled at 1 kHz:
+
+    >>> import numpy as np
+    >>> t = np.arange(0.0, 0.5, 0.001)
+    >>> s = np.clip((t - 0.2) / 0.05, 0.0, 1.0)
+    >>> x = 10.0 * (10 * s**3 - 15 * s**4 + 6 * s**5)
+    >>> recording = Recording(t, x[:, None], np.ones(t.size, dtype=bool), position_unit="deg")
+    >>> table = segment(recording)
+    >>> len(table), table["status"].tolist()
+    (1, ['terminated'])
+    >>> table[["amplitude", "peak_velocity", "duration"]].round(2).iloc[0].tolist()
+    [9.92, 374.6, 0.04]
     """
     import pandas as pd
 

@@ -1,70 +1,66 @@
-"""Movement tables with their units: a CSV/Parquet table plus a JSON sidecar of units.
+"""Movement tables with their units: the names the recordings' code has always used.
 
-A CSV has nowhere to put units without breaking the plain one-header-row layout that ``fit`` and
-spreadsheets read, so :func:`write_movement_table` writes them beside it:
-``movements.csv`` gets ``movements.units.json`` (``{"amplitude": "deg", "peak_velocity":
-"deg/s", ...}``). :func:`read_movement_table` reads it back into ``table.attrs["units"]``; a
-table without a sidecar that has the simulation's parameter columns (``pulse_amplitude``, or
-``step_amplitude`` and ``threshold``: every command shape) is SI (m, m/s, s).
+A measured movement table carries its units in ``attrs["units"]`` (``{"amplitude": "deg",
+"peak_velocity": "deg/s", ...}``); :func:`write_movement_table` and :func:`read_movement_table`
+are :func:`rapidmove.io.tables.write_table` and :func:`rapidmove.io.tables.read_table`, which
+store them in a CSV's sidecar (``movements.csv`` -> ``movements.units.json``) or in the Parquet
+schema, and read them back. A table stored without units that has the simulation's parameter
+columns (``pulse_amplitude``, or ``step_amplitude`` and ``threshold``: every command shape) is
+SI (:data:`rapidmove.model.columns.COLUMNS`).
 """
 
-import json
+import os
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from ..errors import DataError
-from ..io.atomic import atomic_output
+from ..io import tables as _io
+from ..io.tables import units_path
+from ..model.columns import COLUMNS
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 __all__ = ["units_path", "write_movement_table", "read_movement_table", "SIMULATED_UNITS"]
 
-#: Units of a simulated movement table.
-SIMULATED_UNITS = {"amplitude": "m", "peak_velocity": "m/s", "duration": "s",
-                   "termination_time": "s", "reversals": "1"}
+#: Units of the result columns of a simulated movement table (SI).
+SIMULATED_UNITS = {name: COLUMNS[name].unit for name in
+                   ("amplitude", "peak_velocity", "duration", "termination_time", "reversals")}
 
 
-def units_path(path) -> Path:
-    """The units sidecar of a table: ``movements.csv`` -> ``movements.units.json``."""
-    path = Path(path)
-    return path.with_name(path.stem + ".units.json")
+def write_movement_table(table: "pd.DataFrame", path: str | os.PathLike) -> Path:
+    """Write ``table`` (.csv or .parquet) with its ``attrs["units"]``.
 
+    :func:`rapidmove.io.tables.write_table`: a CSV and its sidecar appear, complete,
+    together, or neither does (a failed write leaves the old ones as they were). Called inside
+    :func:`rapidmove.io.staging.staged_outputs`, the pair joins that group.
 
-def write_movement_table(table, path) -> Path:
-    """Write ``table`` (.csv or .parquet) and its ``attrs["units"]`` as a sidecar, together:
-    both appear, complete, or neither does (a failed write leaves the old ones as they were).
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        The movement table, its units in ``attrs["units"]`` (none: a simulated table's SI).
+    path : str or Path
+        The file, ``.csv`` or ``.parquet``.
 
-    Called inside :func:`rapidmove.io.staging.staged_outputs`, the pair joins that group.
+    Returns
+    -------
+    Path
+        ``path``.
     """
-    from ..io.staging import staged_outputs
-    from ..io.tables import write_table
-
-    path = Path(path)
-    units = dict(table.attrs.get("units", {}))
-    text = json.dumps(units, indent=1, sort_keys=True) + "\n"
-    plain = table.copy()
-    plain.attrs = {}  # parquet would store attrs as well; the sidecar is the one source
-    with staged_outputs() as stage:
-        staged = stage.file(path)
-        with atomic_output(units_path(staged), mode="w") as tmp:
-            tmp.write_text(text, encoding="utf-8")
-        write_table(plain, staged)
-    return path
+    return _io.write_table(table, path)
 
 
-def read_movement_table(path):
-    """Read a movement table with its units in ``attrs["units"]`` (empty dict if unknown)."""
-    from ..io.tables import read_table
+def read_movement_table(path: str | os.PathLike) -> "pd.DataFrame":
+    """Read a movement table with its units (:func:`rapidmove.io.tables.read_table`).
 
-    path = Path(path)
-    table = read_table(path)
-    side = units_path(path)
-    units = {}
-    if side.is_file():
-        try:
-            units = json.loads(side.read_text(encoding="utf-8"))
-        except (OSError, ValueError) as exc:
-            raise DataError(f"{side}: cannot be read as units ({exc})") from None
-        if not isinstance(units, dict):
-            raise DataError(f"{side}: expected a JSON object of column units")
-    elif "pulse_amplitude" in table.columns or {"step_amplitude", "threshold"} <= set(table.columns):
-        units = dict(SIMULATED_UNITS)  # every simulated model has X_s and the threshold
-    table.attrs["units"] = units
-    return table
+    Parameters
+    ----------
+    path : str or Path
+        A ``.csv`` (with its units sidecar) or ``.parquet`` file.
+
+    Returns
+    -------
+    pandas.DataFrame
+        The table in its documented dtypes; ``attrs["units"]`` column -> unit (empty if
+        unknown).
+    """
+    return _io.read_table(path)

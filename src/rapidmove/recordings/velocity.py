@@ -31,6 +31,7 @@ NaN velocity.
 import math
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._checks import check_choice, check_int, check_real
 from .recording import DEFAULT_GAP_FACTOR, Recording
@@ -62,8 +63,20 @@ LOWPASS_MIN_SAMPLES = 5
 def window_samples(window: float, sample_rate: float, *, polyorder: int = DEFAULT_POLYORDER) -> int:
     """Samples in a differentiator window of ``window`` s at ``sample_rate`` Hz.
 
-    The odd number nearest to ``window * sample_rate``, at least ``polyorder + 3`` (rounded up
-    to odd).
+    Parameters
+    ----------
+    window : float
+        The window's length, s, > 0.
+    sample_rate : float
+        The sampling rate, Hz, > 0.
+    polyorder : int, optional
+        The degree of the Savitzky-Golay polynomial, 1..5.
+
+    Returns
+    -------
+    int
+        The odd number nearest to ``window * sample_rate``, at least ``polyorder + 3``
+        (rounded up to odd).
 
     Examples
     --------
@@ -80,7 +93,7 @@ def window_samples(window: float, sample_rate: float, *, polyorder: int = DEFAUL
     return max(n, least)
 
 
-def savgol_derivative(position, sample_interval: float, *, window_length: int,
+def savgol_derivative(position: ArrayLike, sample_interval: float, *, window_length: int,
                       polyorder: int = DEFAULT_POLYORDER, deriv: int = 1) -> np.ndarray:
     """Savitzky-Golay derivative of evenly sampled positions.
 
@@ -163,7 +176,7 @@ def differentiate(recording: Recording, *, window: float = EYE_WINDOW,
     return out
 
 
-def tangential_speed(velocity) -> np.ndarray:
+def tangential_speed(velocity: ArrayLike) -> np.ndarray:
     """Speed: the Euclidean norm of velocity over its coordinates.
 
     Parameters

@@ -2,8 +2,9 @@
 
 import math
 
-from ._dop853 import dop853_step, dop853_step_w
+from ._dop853 import dop853_step_w
 from .registry import force_slope, kernel_function, w_terms
+from .step import XW_FLOOR, time_step
 
 # What a located event is a root of.
 EV_VELOCITY = 0  # v(tau) = 0
@@ -38,10 +39,13 @@ def locate(kind, x, v, a, lo, hi, f_lo, f_hi, sv, c, slope, prm, threshold, atol
     ar = a
     best_tau = lo
     best_f = math.inf
+    # The step's own form (time_step), except for a reversal: there w = 0 is the (x, w)
+    # form's singularity, and the step that reached it was taken in (x, v).
+    v_floor = math.inf if kind == EV_VELOCITY else XW_FLOOR * threshold
     for _ in range(60):
         if not (lo < tau < hi):
             tau = 0.5 * (lo + hi)
-        xr, vr, ar, _err = dop853_step(x, v, a, tau, c, slope, prm, atol_x, atol_v, rtol)
+        xr, vr, ar, _err = time_step(x, v, a, tau, c, slope, prm, atol_x, atol_v, rtol, v_floor)
         f, df = event_value(kind, vr, ar, sv, slope, threshold, prm)
         if abs(f) < best_f:
             best_f = abs(f)
@@ -63,7 +67,7 @@ def locate(kind, x, v, a, lo, hi, f_lo, f_hi, sv, c, slope, prm, threshold, atol
         tau = tau_new
     if best_tau != tau:
         tau = best_tau
-        xr, vr, ar, _err = dop853_step(x, v, a, tau, c, slope, prm, atol_x, atol_v, rtol)
+        xr, vr, ar, _err = time_step(x, v, a, tau, c, slope, prm, atol_x, atol_v, rtol, v_floor)
     return tau, xr, vr, ar
 
 

@@ -60,15 +60,23 @@ def simulate_checked(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, 
     scale_x = 0.0
     for k in range(n_seg):
         scale_x = max(scale_x, abs(seg_c[k]))
-    r = integrate(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, max_steps, grid,
-                  grid_x, grid_v)
-    ratio = error_ratio(r, rtol, omega, scale_x)
-    if ratio > 1.0 and rtol > RTOL_FLOOR and r[11] > GRAZE:
-        tight = max(RTOL_FLOOR, _MARGIN * rtol / ratio)
-        r2 = integrate(prm, seg_t, seg_c, seg_s, n_seg, threshold, tight, horizon,
-                       max_steps, grid, grid_x, grid_v)
-        r = (r2[0], r2[1], r2[2], r2[3], r2[4], r2[5], r2[6], r[7] + r2[7], r2[8], r2[9],
-             r2[10], r2[11])
+    # One call site in a loop, not two calls: the compiled kernel then holds one copy of
+    # integrate (half the compilation time of two inlined copies).
+    r = (math.nan, math.nan, math.nan, math.nan, -1, -1, math.nan, 0, math.nan, math.nan,
+         math.nan, math.inf)
+    steps = 0
+    tol = rtol
+    for attempt in range(2):
+        r = integrate(prm, seg_t, seg_c, seg_s, n_seg, threshold, tol, horizon, max_steps,
+                      grid, grid_x, grid_v)
+        steps += r[7]
+        if attempt == 1:
+            break
+        ratio = error_ratio(r, rtol, omega, scale_x)
+        if not (ratio > 1.0 and rtol > RTOL_FLOOR and r[11] > GRAZE):
+            break
+        tol = max(RTOL_FLOOR, _MARGIN * rtol / ratio)
+    r = (r[0], r[1], r[2], r[3], r[4], r[5], r[6], steps, r[8], r[9], r[10], r[11])
     return r
 
 

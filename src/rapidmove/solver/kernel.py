@@ -19,6 +19,9 @@ Method (``docs/solver.md`` and ``docs/termination.md``):
   are smooth. A reversal is then the step end w = 0 and a threshold crossing the step end
   |w| = w(threshold), both exact. Only on constant command segments, and only for laws and
   exponents where t(w) is smooth enough for 8th-order steps (``w_mode``).
+* For the power laws with p = 1/(2j+1) (1/5, 1/3, 1) the steps in time away from v = 0 take
+  (x, w) as their state, w = sign(v)|v|^p (``step.time_step``): no stage needs a power of a
+  float there, most of a step's cost otherwise.
 * Where the object is stuck and drifts (|v| tiny, the damping's slope huge) the equation is
   stiff; implicit (extrapolated Euler) steps are taken there.
 * Events (reversal, extremum of |v|, crossings of |v| = threshold) are located by a safeguarded
@@ -30,7 +33,6 @@ Method (``docs/solver.md`` and ``docs/termination.md``):
 
 import math
 
-from ._dop853 import dop853_step
 from .control import (
     ERROR_EXPONENT,
     MIN_FACTOR,
@@ -41,6 +43,7 @@ from .control import (
 from .dynamics import accel, inside_invariant_set
 from .events import EV_ACCEL, EV_THRESHOLD, EV_VELOCITY, locate, locate_time_w
 from .registry import force_slope, kernel_function, w_mode, w_of_v, w_terms
+from .step import XW_FLOOR, time_step
 from .stiff import stiff_step
 from .wmode import (
     W_LEAVE,
@@ -289,6 +292,7 @@ def integrate(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, max_ste
     # The damping's slope is infinite at rest (the power laws with p < 1): see _SMOOTH.
     rough = force_slope(0.0, prm) == math.inf
     w_thr = w_of_v(thr, prm)
+    v_floor = XW_FLOOR * thr  # explicit steps from this speed on in (x, w), where possible
     w_cap = w_of_v(_W_SPEED * scale_x * omega, prm)
     wmode = False
     w = 0.0
@@ -418,7 +422,7 @@ def integrate(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, max_ste
                 x1, v1, a1, err = stiff_step(x, v, hh, c, s, prm, atol_x, atol_v, rtol)
                 exponent = -0.5
             else:
-                x1, v1, a1, err = dop853_step(x, v, a, hh, c, s, prm, atol_x, atol_v, rtol)
+                x1, v1, a1, err = time_step(x, v, a, hh, c, s, prm, atol_x, atol_v, rtol, v_floor)
                 exponent = ERROR_EXPONENT
             steps += 1
             if not (err <= 1.0):  # also catches NaN
@@ -452,8 +456,8 @@ def integrate(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, max_ste
                     t, x, v, a, hh, x1, v1, a1, c, s, prm, thr, atol_x, atol_v, rtol, entered,
                     g_v, g_t, metrics,
                 )
-                ig = sample_time(t, x, v, a, tau_end, c, s, prm, atol_x, atol_v, rtol, grid,
-                                 grid_x, grid_v, ig)
+                ig = sample_time(t, x, v, a, tau_end, c, s, prm, atol_x, atol_v, rtol, v_floor,
+                                 grid, grid_x, grid_v, ig)
                 h = hh * accepted_factor(err, ERROR_EXPONENT, rejected, hh, h_acc, err_acc)
                 h_acc = hh
                 err_acc = err

@@ -21,6 +21,13 @@ and provides, under the role names of :data:`.registry.LAW_ROLES`:
     Whether the kernel may cross the neighbourhood of v = 0 with w as independent variable.
 ``w_of_force(F, prm)``
     A w >= 0 at which the damping force is at least F (an upper bound of the exact w is fine).
+``w_power(prm)``
+    j >= 0 if v = w^(2j+1) exactly and f = beta w + beta_1 w^(2j+1) (the power laws with
+    p = 1 / (2j + 1): 1/5, 1/3, 1, ...), else -1. Then the explicit steps in time can take
+    (x, w) as their state, in which no stage needs a power of a float
+    (``dop853_step_xw``).
+``w_force(w, v, prm)``
+    f at w, given v = v(w) too (for the power laws no power of a float).
 
 ``prm`` is the parameter record of :func:`record`; a new law is one more set of these functions
 and an entry in :mod:`rapidmove.model.laws`.
@@ -56,6 +63,16 @@ def w_mode_power(beta, q):
     return beta > 0.0 and (q >= 5.0 - 1e-9 or abs(q - 3.0) < 1e-9)
 
 
+@kernel_function
+def odd_power(q):
+    """j if q = 1 / p is the odd integer 2j + 1 (to 1e-13 relative: the force's exponent is
+    then exact to ~1e-14 over the speeds of a movement), else -1."""
+    j = int(math.floor(0.5 * (q - 1.0) + 0.5))
+    if j >= 0 and abs(q - (2.0 * j + 1.0)) <= 1e-13 * q:
+        return j
+    return -1
+
+
 # --------------------------------------------------------------- power: b sign(v) |v|^p
 
 
@@ -85,8 +102,19 @@ def power_w_of_v(v, prm):
 @law_function("power", "w_terms")
 def power_w_terms(w, prm):
     q = prm[3]
-    pw = abs(w) ** (q - 1.0)
+    j = odd_power(q)
+    pw = (w * w) ** j if j >= 0 else abs(w) ** (q - 1.0)
     return w * pw, q * pw, prm[0] * w, prm[0]
+
+
+@law_function("power", "w_power")
+def power_w_power(prm):
+    return odd_power(prm[3])
+
+
+@law_function("power", "w_force")
+def power_w_force(w, v, prm):
+    return prm[0] * w
 
 
 @law_function("power", "w_mode")
@@ -137,8 +165,19 @@ def power_linear_w_of_v(v, prm):
 @law_function("power-linear", "w_terms")
 def power_linear_w_terms(w, prm):
     q = prm[3]
-    pw = abs(w) ** (q - 1.0)
+    j = odd_power(q)
+    pw = (w * w) ** j if j >= 0 else abs(w) ** (q - 1.0)
     return w * pw, q * pw, prm[0] * w + prm[4] * (w * pw), prm[0] + prm[4] * q * pw
+
+
+@law_function("power-linear", "w_power")
+def power_linear_w_power(prm):
+    return odd_power(prm[3])
+
+
+@law_function("power-linear", "w_force")
+def power_linear_w_force(w, v, prm):
+    return prm[0] * w + prm[4] * v
 
 
 @law_function("power-linear", "w_mode")
@@ -188,6 +227,16 @@ def hill_w_terms(w, prm):
 @law_function("hill", "w_mode")
 def hill_w_mode(prm):
     return False  # smooth at v = 0 (f'(0) = c / v_0): steps in time cross it well
+
+
+@law_function("hill", "w_power")
+def hill_w_power(prm):
+    return -1  # w = v: no power to avoid
+
+
+@law_function("hill", "w_force")
+def hill_w_force(w, v, prm):
+    return hill_force(v, prm)
 
 
 @law_function("hill", "w_of_force")

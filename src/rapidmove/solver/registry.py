@@ -11,13 +11,16 @@ names or files is kept by hand anywhere.
 import hashlib
 import sys
 import types
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 __all__ = ["kernel_function", "law_function", "LAW_ROLES", "build", "law_names", "source_files",
            "sources_hash"]
 
 #: What each damping law provides (the names the kernel calls); see :mod:`.laws`.
-LAW_ROLES = ("force", "force_slope", "stop_distance", "w_of_v", "w_terms", "w_mode", "w_of_force")
+LAW_ROLES = ("force", "force_slope", "stop_distance", "w_of_v", "w_terms", "w_mode", "w_of_force",
+             "w_power", "w_force")
 
 
 
@@ -26,12 +29,12 @@ def _unbound(*args):
 
 
 # The role names, importable by kernel modules: build() binds them to one law's functions.
-force = force_slope = stop_distance = w_of_v = w_terms = w_mode = w_of_force = _unbound
+force = force_slope = stop_distance = w_of_v = w_terms = w_mode = w_of_force = w_power = w_force = _unbound
 
-_KERNEL = {}  # name -> function
-_INLINE = set()  # names compiled with numba inline="always"
-_LAWS = {}  # law name -> {role: function}
-_MODULES = set()  # module names of every registered function
+_KERNEL: dict[str, Callable[..., Any]] = {}  # name -> function
+_INLINE: set[str] = set()  # names compiled with numba inline="always"
+_LAWS: dict[str, dict[str, Callable[..., Any]]] = {}  # law name -> {role: function}
+_MODULES: set[str] = set()  # module names of every registered function
 
 
 def kernel_function(f=None, *, inline=False):

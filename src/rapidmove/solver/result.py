@@ -3,6 +3,7 @@
 import enum
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -10,6 +11,9 @@ from ..model import Command, Plant
 from ..model.columns import is_paper_model
 from ..model.parameters import PAPER_PARAMETERS, PARAMETERS
 from . import kernel
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 __all__ = ["Status", "Movement", "Trajectory", "PARAMETER_COLUMNS", "RESULT_COLUMNS"]
 
@@ -27,6 +31,7 @@ RESULT_COLUMNS = (
     "reversals",
     "terminated",
     "status",
+    "grazing",
 )
 
 #: Units of the parameter and result columns (SI).
@@ -43,7 +48,16 @@ UNITS.update({
 
 
 class Status(enum.Enum):
-    """How a movement ended; ``.message`` says it in words."""
+    """How a movement ended; ``.message`` says it in words.
+
+    Examples
+    --------
+    >>> from rapidmove import PulseStep, simulate
+    >>> simulate(PulseStep(0.1, 0.1, 0.02)).status
+    <Status.TERMINATED: 'terminated'>
+    >>> Status.NOT_SETTLED.message
+    'not settled: termination could not be proven within the horizon'
+    """
 
     TERMINATED = "terminated"
     BELOW_THRESHOLD = "below_threshold"
@@ -52,10 +66,24 @@ class Status(enum.Enum):
 
     @property
     def message(self) -> str:
+        """The status in words, one line."""
         return _MESSAGES[self]
 
     @classmethod
     def from_code(cls, code: int) -> "Status":
+        """The status of a kernel's status code.
+
+        Parameters
+        ----------
+        code : int
+            One of the kernel's codes (:mod:`rapidmove.solver.kernel`: ``TERMINATED``,
+            ``BELOW_THRESHOLD``, ``NOT_SETTLED``, ``STEP_LIMIT``).
+
+        Returns
+        -------
+        Status
+            The member for ``code``; KeyError for any other code.
+        """
         return _BY_CODE[int(code)]
 
 
@@ -77,21 +105,49 @@ _BY_CODE = {
 class Trajectory:
     """A sampled movement: time ``t`` (s), position ``x`` (m), velocity ``v`` (m/s) and the
     commanded equilibrium ``x_eq`` (m), arrays of shape (n,). The samples include the exact
-    event points (pulse end, peak, termination)."""
+    event points (pulse end, peak, termination).
+
+    Attributes
+    ----------
+    t : numpy.ndarray
+        Sample times, s from the onset, increasing, shape (n,).
+    x : numpy.ndarray
+        Position, m, shape (n,).
+    v : numpy.ndarray
+        Velocity, m/s, shape (n,).
+    x_eq : numpy.ndarray
+        The command's equilibrium position, m, shape (n,).
+
+    Examples
+    --------
+    >>> from rapidmove import PulseStep, simulate
+    >>> trajectory = simulate(PulseStep(0.1, 0.1, 0.02), sample_interval=0.01).trajectory
+    >>> float(trajectory.t[0]), float(trajectory.x_eq[0])
+    (0.0, 0.1)
+    >>> trajectory.to_frame().columns.tolist()
+    ['t_s', 'x_m', 'v_m_per_s', 'x_eq_m']
+    """
 
     t: np.ndarray
     x: np.ndarray
     v: np.ndarray
     x_eq: np.ndarray
 
-    def to_frame(self):
-        """The trajectory as a pandas DataFrame with unit-suffixed column names."""
+    def to_frame(self) -> "pd.DataFrame":
+        """The trajectory as a table.
+
+        Returns
+        -------
+        pandas.DataFrame
+            Columns ``t_s``, ``x_m``, ``v_m_per_s`` and ``x_eq_m`` (unit-suffixed names), one
+            row per sample.
+        """
         import pandas as pd
 
         return pd.DataFrame({"t_s": self.t, "x_m": self.x, "v_m_per_s": self.v, "x_eq_m": self.x_eq})
 
 
-def _none_if_nan(value):
+def _none_if_nan(value: Any) -> Any:
     return None if value is None or (isinstance(value, float) and math.isnan(value)) else value
 
 
@@ -117,12 +173,26 @@ class Movement:
         Sign changes of v before T_t; None unless terminated.
     status : Status
         How it ended. ``terminated`` is ``status is Status.TERMINATED``.
+    grazing : bool
+        True if a swing only grazes the threshold: a local peak of ``|v|`` within
+        :data:`rapidmove.solver.guarantee.GRAZE` (1e-6, relative) of it, on either side. There
+        T_t, the reversal count and the status jump with the parameters, and the accuracy
+        guarantee of :func:`rapidmove.simulate` does not hold for them.
     stop_time : float
         When integration stopped (entry into the invariant set, or the horizon), s.
     steps : int
         Integration steps taken (accepted and rejected).
     trajectory : Trajectory or None
         The sampled trajectory, when asked for.
+
+    Examples
+    --------
+    >>> from rapidmove import PulseStep, simulate
+    >>> movement = simulate(PulseStep(0.1, 0.1, 0.02))
+    >>> movement.terminated, round(movement.peak_velocity, 4), round(movement.amplitude, 4)
+    (True, 0.2947, 0.0308)
+    >>> movement.metrics()["status"]
+    'terminated'
     """
 
     plant: Plant
@@ -136,23 +206,35 @@ class Movement:
     status: Status
     stop_time: float
     steps: int
+    grazing: bool = False
     trajectory: Trajectory | None = field(default=None, repr=False)
 
     @property
     def terminated(self) -> bool:
+        """True when the movement terminated (``status is Status.TERMINATED``)."""
         return self.status is Status.TERMINATED
 
     @property
     def amplitude(self) -> float:
+        """A = X_t, m: the termination position (the object starts at x = 0); NaN unless
+        terminated."""
         return self.termination_position  # the object starts at x = 0
 
     @property
     def duration(self) -> float:
+        """D = T_t, s from the command onset; NaN unless terminated."""
         return self.termination_time  # measured from command onset
 
-    def parameters(self) -> dict:
-        """The parameters by column name: the plant's (its law's), the command's, the threshold;
-        for a model other than the paper's, first ``damping_law`` and ``command`` (the shape)."""
+    def parameters(self) -> dict[str, Any]:
+        """The parameters simulated, as the columns of a movement table.
+
+        Returns
+        -------
+        dict
+            By column name: the plant's (its law's, SI), the command's (m, s) and the threshold
+            (m/s); for a model other than the paper's, first ``damping_law`` and ``command``
+            (the shape), and for a piecewise command its ``breakpoints`` (text).
+        """
         out = {}
         if not is_paper_model(self.plant.damping_law, self.command.shape):
             out = {"damping_law": self.plant.damping_law, "command": self.command.shape}
@@ -163,8 +245,15 @@ class Movement:
             out["breakpoints"] = values["command"]
         return out
 
-    def metrics(self) -> dict:
-        """The result columns by name, None where undefined (JSON-ready)."""
+    def metrics(self) -> dict[str, Any]:
+        """The result columns of the movement.
+
+        Returns
+        -------
+        dict
+            :data:`RESULT_COLUMNS` by name (units: :data:`UNITS`), None where undefined, the
+            status as its text: JSON-ready.
+        """
         return {
             "peak_velocity": _none_if_nan(self.peak_velocity),
             "termination_time": _none_if_nan(self.termination_time),
@@ -174,10 +263,18 @@ class Movement:
             "reversals": self.reversals,
             "terminated": self.terminated,
             "status": self.status.value,
+            "grazing": self.grazing,
         }
 
-    def to_dict(self) -> dict:
-        """Metrics plus ``status_message``, ``peak_time`` and a ``parameters`` object."""
+    def to_dict(self) -> dict[str, Any]:
+        """The movement as one JSON-ready record.
+
+        Returns
+        -------
+        dict
+            :meth:`metrics` plus ``status_message``, ``peak_time`` (s) and ``parameters``
+            (:meth:`parameters`).
+        """
         out = self.metrics()
         out["status_message"] = self.status.message
         out["peak_time"] = _none_if_nan(self.peak_time)

@@ -1,6 +1,7 @@
 """Positions and velocities of a movement at given times: what a fit to samples needs."""
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._checks import check_choice
 from ..model import Command, Plant
@@ -18,10 +19,10 @@ from .simulate import (
 __all__ = ["sample_movement"]
 
 
-def sample_movement(command: Command, plant: Plant | None = None, times=(), *,
+def sample_movement(command: Command, plant: Plant | None = None, times: ArrayLike = (), *,
                     threshold: float = DEFAULT_THRESHOLD, rtol: float = DEFAULT_RTOL,
                     horizon: float = DEFAULT_HORIZON, max_steps: int = DEFAULT_MAX_STEPS,
-                    engine: str = "reference"):
+                    engine: str = "reference") -> tuple[np.ndarray, np.ndarray]:
     """The state of one movement at the given times, from one integration.
 
     Parameters

@@ -1,13 +1,17 @@
 """Simulate one movement with the reference engine (the kernel run as plain Python)."""
 
 import functools
+from collections.abc import Callable, Sequence
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._checks import check_int, check_real
 from ..model import Command, Plant
 from ..model.parameters import check_parameter
 from . import registry
+from .guarantee import GRAZE
 from .laws import record
 from .result import Movement, Status, Trajectory
 
@@ -35,7 +39,8 @@ MAX_TRAJECTORY_SAMPLES = 2_000_000
 _EMPTY = np.empty(0)
 
 
-def check_solver_options(threshold, rtol, horizon, max_steps):
+def check_solver_options(threshold: object, rtol: object, horizon: object,
+                         max_steps: object) -> tuple[float, float, float, int]:
     """Validate the options shared by both engines; return them as floats / int."""
     return (
         check_parameter("threshold", threshold),
@@ -45,7 +50,8 @@ def check_solver_options(threshold, rtol, horizon, max_steps):
     )
 
 
-def check_samples(sample_interval, until, *, flag="sample_interval", why=""):
+def check_samples(sample_interval: float, until: float, *, flag: str = "sample_interval",
+                  why: str = "") -> None:
     """Check that a trajectory from 0 to ``until`` at ``sample_interval`` has at most
     :data:`MAX_TRAJECTORY_SAMPLES` samples, naming ``sample_interval`` and the limit."""
     smallest = until / (MAX_TRAJECTORY_SAMPLES - 1)
@@ -58,25 +64,27 @@ def check_samples(sample_interval, until, *, flag="sample_interval", why=""):
 
 
 @functools.cache
-def reference_kernel(damping_law):
-    """The kernel for ``damping_law`` as plain Python (the reference engine)."""
-    return registry.build(damping_law)["simulate_kernel"]
+def reference_kernel(damping_law: str) -> Callable[..., Any]:
+    """The kernel for ``damping_law`` as plain Python (the reference engine): the checked
+    integration of :mod:`rapidmove.solver.guarantee`, returning the metrics, their error
+    bounds and the graze margin."""
+    return registry.build(damping_law)["simulate_checked"]
 
 
-def plant_record(plant):
+def plant_record(plant: Plant) -> ArrayLike:  # a tuple of floats (an array for the batch kernel)
     """The kernel's parameter record of ``plant``."""
     return record(plant.mass, plant.damping, plant.stiffness, plant.exponent,
                   plant.linear_damping, plant.hill_force, plant.hill_speed)
 
 
-def command_segments(command):
+def command_segments(command: Command) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
     """The kernel's command arguments ``(seg_t, seg_c, seg_s, n_seg)`` of ``command``."""
     seg_t, seg_c, seg_s = command.segments()
     return (np.ascontiguousarray(seg_t), np.ascontiguousarray(seg_c), np.ascontiguousarray(seg_s),
             int(seg_t.size))
 
 
-def _sample_grid(movement, sample_interval, until):
+def _sample_grid(movement: Movement, sample_interval: float, until: float) -> np.ndarray:
     """Uniform samples from 0 to ``until`` plus the exact event points, sorted and unique."""
     check_samples(sample_interval, until)
     n = int(np.floor(until / sample_interval + 1e-9)) + 1
@@ -153,7 +161,8 @@ def simulate(
     random movements, ``docs/accuracy.md``), not proofs. A movement whose swing only grazes
     the threshold (a local peak of ``|v|`` within 1e-6 of it, relative) is the exception:
     there T_t, the reversal count and the status are discontinuous in the parameters and are
-    not guaranteed; such movements are not yet flagged in the result.
+    not guaranteed; such movements are flagged (``Movement.grazing``, the ``grazing`` column
+    of a table).
 
     Examples
     --------
@@ -214,8 +223,9 @@ def simulate(
     return _movement(plant, command, threshold, out, trajectory)
 
 
-def _movement(plant, command, threshold, out, trajectory=None):
-    peak, t_peak, t_t, x_t, reversals, code, stop_time, steps = out
+def _movement(plant: Plant, command: Command, threshold: float, out: Sequence[Any],
+              trajectory: Trajectory | None = None) -> Movement:
+    peak, t_peak, t_t, x_t, reversals, code, stop_time, steps = out[:8]
     return Movement(
         plant=plant,
         command=command,
@@ -228,5 +238,6 @@ def _movement(plant, command, threshold, out, trajectory=None):
         status=Status.from_code(code),
         stop_time=float(stop_time),
         steps=int(steps),
+        grazing=bool(out[11] <= GRAZE),
         trajectory=trajectory,
     )

@@ -5,10 +5,11 @@ power laws sign(v)|v|^p) through the neighbourhood of v = 0, where they are smoo
 (``docs/solver.md``). Also here: writing the samples of a step into the caller's grid.
 """
 
-from ._dop853 import dop853_step, dop853_step_w
+from ._dop853 import dop853_step_w
 from .dynamics import accel
 from .events import locate_time_w
 from .registry import kernel_function, w_of_force, w_terms
+from .step import time_step
 from .stiff import stiff_step
 
 # In w-mode the spring must dominate the damping: leave w-mode while the spring force is still
@@ -100,15 +101,17 @@ def sample_w(t, x, w, t1, x1, w1, c, prm, atol_t, atol_x, rtol, grid, grid_x, gr
 
 
 @kernel_function
-def sample_time(t, x, v, a, tau_end, c, s, prm, atol_x, atol_v, rtol, grid, grid_x, grid_v, ig):
-    """Write the samples in [t, t + tau_end] of an explicit step; returns the next index."""
+def sample_time(t, x, v, a, tau_end, c, s, prm, atol_x, atol_v, rtol, v_floor, grid, grid_x,
+                grid_v, ig):
+    """Write the samples in [t, t + tau_end] of an explicit step (re-integrated as the step
+    was, ``time_step`` with ``v_floor``); returns the next index."""
     while ig < grid.shape[0] and grid[ig] <= t + tau_end:
         tau = grid[ig] - t
         if tau <= 0.0:
             grid_x[ig] = x
             grid_v[ig] = v
         else:
-            xs, vs, _as, _e = dop853_step(x, v, a, tau, c, s, prm, atol_x, atol_v, rtol)
+            xs, vs, _as, _e = time_step(x, v, a, tau, c, s, prm, atol_x, atol_v, rtol, v_floor)
             grid_x[ig] = xs
             grid_v[ig] = vs
         ig += 1

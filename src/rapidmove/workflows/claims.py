@@ -1,11 +1,20 @@
 """The claims to files: models x families table, Figs. 4/5 grids, speed profiles, dimensionless maps."""
 
 import json
+import os
+from collections.abc import Callable, Mapping
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from ..io.jsonio import write_json
 from ..io.staging import output_folder
 from ..io.tables import write_table
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+    from ..analysis.cells import MapCriteria
+    from ..analysis.claims import FamilySpec, ModelSpec
 
 __all__ = ["claims_to_folder", "dimensionless_maps_to_folder", "TYPICAL_COMMAND"]
 
@@ -13,18 +22,33 @@ __all__ = ["claims_to_folder", "dimensionless_maps_to_folder", "TYPICAL_COMMAND"
 TYPICAL_COMMAND = {"pulse_amplitude": 0.1, "pulse_duration": 0.1, "step_amplitude": 0.02}
 
 
-def _save(fig, folder, stem):
+def _save(fig: "Figure", folder: Path, stem: str) -> None:
     from ..plots.save import save_figure
 
     for suffix in (".png", ".svg"):
         save_figure(fig, folder / f"{stem}{suffix}")
 
 
-def claims_to_folder(out, *, models=None, families=None, engine="batch", jobs=None) -> dict:
+def claims_to_folder(out: str | os.PathLike[str], *, models: "Mapping[str, ModelSpec] | None" = None,
+                     families: "Mapping[str, FamilySpec] | None" = None, engine: str = "batch",
+                     jobs: int | None = None) -> dict[str, Any]:
     """Run :func:`rapidmove.analysis.claims.claims_table` and write into folder ``out``:
     ``claims.json`` and ``claims.csv`` (one row per model x family), ``claims-movements.csv``,
     ``claims-figure4``/``claims-figure5`` (panel grids) and ``claims-profiles`` (.png, .svg);
     all together, or (on a failure) nothing (see :mod:`rapidmove.io.staging`).
+
+    Parameters
+    ----------
+    out : str or os.PathLike
+        The output folder (created; existing files of the same names are replaced).
+    models : dict of str to ModelSpec, optional
+        Default :data:`rapidmove.analysis.claims.MODELS`.
+    families : dict of str to FamilySpec, optional
+        Default :data:`rapidmove.analysis.claims.DEFAULT_FAMILIES`.
+    engine : {"batch", "reference"}, optional
+        The engine of every simulation (:func:`rapidmove.run_movements`); default ``batch``.
+    jobs : int, optional
+        Worker threads or processes; default all cores.
 
     Returns
     -------
@@ -74,22 +98,38 @@ def claims_to_folder(out, *, models=None, families=None, engine="batch", jobs=No
     return result
 
 
-def dimensionless_maps_to_folder(out, models=None, *, axes=None, criteria=None, forms=True,
-                                 engine="batch", jobs=None, progress=None, **solver_options) -> dict:
+def dimensionless_maps_to_folder(
+    out: str | os.PathLike[str], models: "Mapping[str, ModelSpec] | None" = None, *,
+    axes: Mapping[str, Any] | None = None, criteria: "MapCriteria | None" = None,
+    forms: bool = True, engine: str = "batch", jobs: int | None = None,
+    progress: Callable[[int, int], object] | None = None, **solver_options: Any,
+) -> dict[str, Any]:
     """The dimensionless map of each model into ``out``: ``<model>-cells.csv``, heat maps of both
     R^2 (``<model>-linear-r2``, ``<model>-log-r2``, .png and .svg) and ``summary.json``; all
     together, or (on a failure) nothing (see :mod:`rapidmove.io.staging`).
 
     Parameters
     ----------
+    out : str or os.PathLike
+        The output folder (created; existing files of the same names are replaced).
     models : dict of str to ModelSpec, optional
         Default the power-law models of :data:`rapidmove.analysis.claims.MODELS` (the groups
         p and Pi are the power law's: a model of another damping law is a ParameterError).
     axes : dict, optional
         ``d_omega``, ``xs_over_dstar``, ``xp_over_dstar`` value specs (default
         :data:`rapidmove.analysis.mapping.DEFAULT_DIMENSIONLESS_MAP`).
+    criteria : MapCriteria, optional
+        When a cell's relations hold (default :class:`~rapidmove.analysis.cells.MapCriteria`).
     forms : bool
         Also compare the competing forms in each cell (the form criterion of the summary).
+    engine : {"batch", "reference"}, optional
+        The engine of every simulation (:func:`rapidmove.run_movements`); default ``batch``.
+    jobs : int, optional
+        Worker threads or processes; default all cores.
+    progress : callable, optional
+        Called as ``progress(done, total)`` as movements complete.
+    **solver_options
+        ``rtol``, ``horizon``, ``max_steps``, as for :func:`rapidmove.simulate`.
 
     Returns
     -------

@@ -13,12 +13,26 @@ samples (:mod:`rapidmove.inference.windows`), so that AICc and RMS errors compar
 
 import math
 import os
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..errors import ParameterError
+
+if TYPE_CHECKING:
+    import distributed
+    import pandas as pd
+
+    from ..inference.pooled import PooledFit
+    from ..inference.windows import MovementWindow
+    from ..recordings.recording import Recording
+    from ..recordings.segment import SegmentOptions
+
+#: ``progress(done, total)``
+_Progress = Callable[[int, int], object]
 
 __all__ = ["MODEL_CHOICES", "resolve_models", "ModelFits", "fit_models", "fit_model_to_folder",
            "sample_windows"]
@@ -29,12 +43,24 @@ MODEL_CHOICES = ("power", "hill", "power-linear", "min-jerk", "delta-lognormal",
 DEFAULT_SAMPLE = 6
 
 
-def resolve_models(model) -> tuple:
-    """The models of ``model`` (a name of :data:`MODEL_CHOICES`, or a sequence of them)."""
+def resolve_models(model: str | Sequence[str]) -> tuple[str, ...]:
+    """The models of ``model`` (a name of :data:`MODEL_CHOICES`, or a sequence of them).
+
+    Parameters
+    ----------
+    model : str or sequence of str
+        Names of :data:`MODEL_CHOICES`; ``all`` stands for every model of
+        :data:`rapidmove.inference.compare.MODELS`.
+
+    Returns
+    -------
+    tuple of str
+        The models, each once, in the order given (``all`` expanded in place).
+    """
     from ..inference.compare import MODELS
 
     names = [model] if isinstance(model, str) else list(model)
-    out = []
+    out: list[str] = []
     for name in names:
         if name not in MODEL_CHOICES:
             raise ParameterError(f"model: got {name!r}; expected one of "
@@ -61,14 +87,14 @@ class ModelFits:
         Law -> PooledFit.
     """
 
-    table: object
-    summary: dict
-    windows: list
-    movements: object
-    pooled: dict = field(default_factory=dict)
+    table: "pd.DataFrame"
+    summary: dict[str, Any]
+    windows: "list[MovementWindow]"
+    movements: "pd.DataFrame"
+    pooled: "dict[str, PooledFit]" = field(default_factory=dict)
 
 
-def _worker_init(parent_pid):
+def _worker_init(parent_pid: int) -> None:
     """In each worker: the default SIGTERM (the parent's handler is inherited by fork), no
     Ctrl-C (the parent handles it), and death with the parent (Linux)."""
     import signal
@@ -87,14 +113,14 @@ def _worker_init(parent_pid):
         os._exit(1)
 
 
-def _fit_chunk(args):
+def _fit_chunk(args: tuple[Any, ...]) -> list[list[dict[str, Any]]]:
     from ..inference.compare import fit_window
 
     windows, models, profile = args
     return [fit_window(w, models, profile=profile) for w in windows]
 
 
-def _start_chunk(args):
+def _start_chunk(args: tuple[Any, ...]) -> list[Any]:
     """The commands of some windows with the pooled fit's start plant held."""
     from ..inference import PLANT_NAMES, fit_plant
     from ..model import Plant
@@ -104,10 +130,21 @@ def _start_chunk(args):
     return [fit_plant(w.t, w.x, plant=plant, profile=False).estimates for w in windows]
 
 
-def _map(func, items, extra, *, jobs, progress):
+def _map(func: Callable[[tuple[Any, ...]], list[Any]], items: Sequence[Any],
+         extra: tuple[Any, ...], *, jobs: int | None, progress: _Progress | None,
+         client: "distributed.Client | None" = None) -> list[Any]:
     """``func((chunk, *extra))`` over chunks of ``items``, its results in order: in this
-    process, or in ``jobs`` worker processes (each compiles or loads the kernels once; the
-    results do not depend on ``jobs``)."""
+    process, in ``jobs`` worker processes (each compiles or loads the kernels once; the
+    results do not depend on ``jobs``), or on ``client``'s cluster, an item a task."""
+    if client is not None:
+        from ..distributed.run import run_items
+
+        # an item a task: a movement's fits take 0.6 s of CPU (the power law alone, no
+        # profile) to 13 s (every model, profile), a task's round trip ~17 ms
+        # (docs/guide/cluster.md); small tasks keep the workers evenly loaded
+        fitted = run_items(func, [([item], *extra) for item in items], client=client,
+                           progress=progress)
+        return [r for chunk in fitted for r in chunk]
     workers = min(jobs or os.cpu_count() or 1, len(items))
     total = len(items)
     if workers <= 1:
@@ -122,7 +159,7 @@ def _map(func, items, extra, *, jobs, progress):
     # small chunks keep the workers evenly loaded; their order is restored below
     size = max(1, min(8, total // (4 * workers)))
     chunks = [items[i:i + size] for i in range(0, total, size)]
-    results = [None] * len(chunks)
+    results: list[list[Any]] = [[] for _ in chunks]
     pool = ProcessPoolExecutor(max_workers=workers, initializer=_worker_init,
                                initargs=(os.getpid(),))
     try:
@@ -145,8 +182,12 @@ def _map(func, items, extra, *, jobs, progress):
     return [r for chunk in results for r in chunk]
 
 
-def fit_models(recording, movements=None, *, models="all", pooled=False, segment_options=None,
-               profile=True, jobs=None, progress=None, pooled_progress=None) -> ModelFits:
+def fit_models(recording: "Recording", movements: "pd.DataFrame | None" = None, *,
+               models: str | Sequence[str] = "all", pooled: bool = False,
+               segment_options: "SegmentOptions | None" = None, profile: bool = True,
+               jobs: int | None = None, progress: _Progress | None = None,
+               pooled_progress: _Progress | None = None,
+               client: "distributed.Client | None" = None) -> ModelFits:
     """Fit the models to every terminated movement of a recording.
 
     Parameters
@@ -161,13 +202,20 @@ def fit_models(recording, movements=None, *, models="all", pooled=False, segment
         Of :data:`MODEL_CHOICES`; default all.
     pooled : bool, optional
         Also fit one plant per damping law among ``models`` to all the movements.
+    segment_options : SegmentOptions, optional
+        How to segment the recording when ``movements`` is not given (default
+        :meth:`SegmentOptions.for_unit` of its position unit); ignored with ``movements``.
     profile : bool, optional
         Profile-likelihood intervals of the exponent (power laws); default True.
     jobs : int, optional
-        Worker processes for the per-movement fits (default: all cores).
+        Worker processes for the per-movement fits (default: all cores); not used with
+        ``client``.
     progress, pooled_progress : callable, optional
         ``progress(done, total)`` over the movements, of the fits and of the pooled fits'
         command starts (each law's).
+    client : distributed.Client, optional
+        Fit on its cluster, each movement's fits (and each pooled fit's command start) one
+        task; the pooled fits themselves run here. The same fits as without it.
 
     Returns
     -------
@@ -191,7 +239,8 @@ def fit_models(recording, movements=None, *, models="all", pooled=False, segment
     if not windows:
         raise ParameterError(f"movements: got {len(movements)} movements, none with a window "
                              "to fit (terminated, enough samples); expected at least one")
-    rows = _map(_fit_chunk, windows, (names, profile), jobs=jobs, progress=progress)
+    rows = _map(_fit_chunk, windows, (names, profile), jobs=jobs, progress=progress,
+                client=client)
     table = pd.DataFrame([r for group in rows for r in group])
     fits = {}
     summary_pooled = {}
@@ -207,14 +256,15 @@ def fit_models(recording, movements=None, *, models="all", pooled=False, segment
             # the plant starts at the median of the single fits', the commands (in parallel)
             # with it held
             start = [float(good[n].median()) for n in PLANT_NAMES[law]]
-            commands = _map(_start_chunk, use, (law, start), jobs=jobs, progress=pooled_progress)
+            commands = _map(_start_chunk, use, (law, start), jobs=jobs, progress=pooled_progress,
+                            client=client)
             fit = fit_pooled([(w.t, w.x) for w in use], law, plant=start, commands=commands)
             fits[law] = fit
             extra.extend(pooled_rows(use, fit))
             summary_pooled[law] = _pooled_summary(fit, good, use)
         table = pd.concat([table, pd.DataFrame(extra)], ignore_index=True)
     table.attrs["units"] = row_units(table.columns, recording.position_unit)
-    reasons = {}
+    reasons: dict[str, int] = {}
     for why in skipped.values():
         reasons[why] = reasons.get(why, 0) + 1
     summary = {
@@ -234,7 +284,8 @@ def fit_models(recording, movements=None, *, models="all", pooled=False, segment
     return ModelFits(table, summary, windows, movements, fits)
 
 
-def _pooled_summary(fit, single, windows):
+def _pooled_summary(fit: "PooledFit", single: "pd.DataFrame",
+                    windows: "list[MovementWindow]") -> dict[str, Any]:
     """The pooled fit's plant and how it compares with a plant per movement (same samples)."""
     out = fit.to_dict()
     rss = float(single["rss"].sum())
@@ -251,8 +302,23 @@ def _pooled_summary(fit, single, windows):
     return out
 
 
-def sample_windows(windows, size=DEFAULT_SAMPLE):
-    """Up to ``size`` windows spread evenly over the movements' amplitudes (deterministic)."""
+def sample_windows(windows: "Sequence[MovementWindow]",
+                   size: int = DEFAULT_SAMPLE) -> "list[MovementWindow]":
+    """Up to ``size`` windows spread evenly over the movements' amplitudes (deterministic).
+
+    Parameters
+    ----------
+    windows : sequence of MovementWindow
+        The windows to draw from.
+    size : int
+        How many at most (all of them when there are no more).
+
+    Returns
+    -------
+    list of MovementWindow
+        The windows of the movements at ``size`` evenly spaced ranks of the absolute
+        amplitude (a NaN amplitude ranks as 0), from the smallest to the largest.
+    """
     if len(windows) <= size:
         return list(windows)
     order = np.argsort([abs(w.amplitude) if math.isfinite(w.amplitude) else 0.0 for w in windows],
@@ -261,7 +327,9 @@ def sample_windows(windows, size=DEFAULT_SAMPLE):
     return [windows[i] for i in order[picks]]
 
 
-def fit_model_to_folder(out, recording, movements=None, *, sample=DEFAULT_SAMPLE, **options):
+def fit_model_to_folder(out: str | os.PathLike[str], recording: "Recording",
+                        movements: "pd.DataFrame | None" = None, *, sample: int = DEFAULT_SAMPLE,
+                        **options: Any) -> ModelFits:
     """Run :func:`fit_models` and write into the folder ``out``: ``fits.csv`` (with
     ``fits.units.json``), ``movements.csv`` (the movement table used, with its units),
     ``summary.json``, ``fit-samples.png``/``.svg`` (measured against fitted position and
@@ -270,6 +338,25 @@ def fit_model_to_folder(out, recording, movements=None, *, sample=DEFAULT_SAMPLE
 
     The folder is written all at once when everything succeeded (see
     :mod:`rapidmove.io.staging`); a failure leaves it as it was.
+
+    Parameters
+    ----------
+    out : str or Path
+        The output folder.
+    recording : Recording
+        As for :func:`fit_models`.
+    movements : pandas.DataFrame, optional
+        As for :func:`fit_models`.
+    sample : int
+        Movements drawn in ``fit-samples`` (:func:`sample_windows`).
+    **options
+        ``models``, ``pooled``, ``segment_options``, ``profile``, ``jobs``, ``progress``,
+        ``pooled_progress``, ``client``: as for :func:`fit_models`.
+
+    Returns
+    -------
+    ModelFits
+        What :func:`fit_models` found.
     """
     from ..io.jsonio import write_json
     from ..io.staging import output_folder

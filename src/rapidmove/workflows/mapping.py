@@ -1,13 +1,34 @@
-"""The main-sequence map to files: the cell table, heat maps of both R^2, summary.json."""
+"""The main-sequence map to files: the cell table, heat maps of both R^2, summary.json.
 
+With ``client=`` (a ``distributed.Client``) the map's movements are simulated on a Dask
+cluster, a chunk of whole cells per task (:func:`rapidmove.distributed.run.run_tables`), and
+fitted here: the same movements (the kernel is deterministic per movement), so the same cells.
+"""
+
+import functools
+import os
+from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import ArrayLike
 
 from ..analysis.families import get_family
 from ..analysis.mapping import MapCriteria, family_map, map_summary
 from ..io.jsonio import write_json
 from ..io.tables import write_table
 
-__all__ = ["map_to_folder", "family_map_to_folder", "AXIS_LABELS"]
+if TYPE_CHECKING:
+    import distributed
+    import pandas as pd
+
+__all__ = ["map_to_folder", "family_map_to_folder", "cluster_simulate_cells", "AXIS_LABELS",
+           "MAP_CHUNK"]
+
+#: Movements per task of a map on a cluster (whole cells: at least one cell a task). A map's
+#: tasks return their movements to this process, so smaller than a sweep's parts.
+MAP_CHUNK = 2**14
 
 #: Axis labels of the cell columns a map can have.
 AXIS_LABELS = {
@@ -18,8 +39,83 @@ AXIS_LABELS = {
 }
 
 
-def family_map_to_folder(out, family, axes, values, *, criteria=None, plant=None, damping_law=None,
-                         **options):
+def _cell_rows(family, cells, n_cells, values, damping_law, options, start, stop):
+    """The movements of cells ``start`` .. ``stop - 1`` (a task on a worker), numbered as in
+    the whole map."""
+    from ..analysis.cells import simulate_cells
+
+    part = {name: a[start:stop] if np.ndim(a) and len(a) == n_cells else a
+            for name, a in cells.items()}
+    movements = simulate_cells(family, part, values, damping_law=damping_law, **options)
+    movements["cell"] += start
+    return movements
+
+
+def cluster_simulate_cells(client: "distributed.Client",
+                           chunk: int | None = None) -> Callable[..., "pd.DataFrame"]:
+    """:func:`rapidmove.analysis.cells.simulate_cells` on ``client``'s cluster.
+
+    Parameters
+    ----------
+    client : distributed.Client
+        The cluster's client.
+    chunk : int, optional
+        Movements per task, whole cells (at least one a task), 1 to 2^24; default
+        :data:`MAP_CHUNK`.
+
+    Returns
+    -------
+    callable
+        A function of ``simulate_cells``'s arguments that returns its table (the same rows, in
+        cell order), the cells simulated on the cluster and gathered here.
+    """
+    from .._checks import check_int
+    from ..analysis.families import get_family
+    from ..distributed.chunks import ChunkPlan
+    from ..distributed.run import run_tables
+    from .sweep import _cluster_jobs
+
+    chunk = check_int("chunk", MAP_CHUNK if chunk is None else chunk, low=1, high=2**24)
+
+    def simulate(family, cells, values, *, damping_law="power", progress=None, **options):
+        values = np.asarray(values, dtype=float).ravel()
+        cells = {name: np.atleast_1d(np.asarray(v, dtype=float)).ravel() for name, v in cells.items()}
+        n_cells = max([a.size for a in cells.values()] or [1])
+        cells = {name: a if a.size == n_cells else a[0] for name, a in cells.items()}
+        options["jobs"] = _cluster_jobs(client, options.get("jobs"))
+        task = functools.partial(_cell_rows, get_family(family).name, cells, n_cells, values,
+                                 damping_law, options)
+        per_cell = max(1, values.size)
+        return run_tables(task, ChunkPlan(n_cells, max(1, chunk // per_cell)), client=client,
+                          progress=None if progress is None else (
+                              lambda done, total: progress(done * per_cell, total * per_cell)))
+
+    return simulate
+
+
+def _family_map_on(client, chunk, fam, axes, values, *, criteria, plant, threshold=0.005,
+                   rows="direct", forms=False, **options):
+    """:func:`rapidmove.analysis.mapping.family_map`'s cells, the movements simulated on
+    ``client``'s cluster."""
+    from ..analysis.cells import fit_cells
+    from ..analysis.grid import cartesian_grid
+
+    grid = cartesian_grid(axes)
+    cells = dict(grid, **plant.parameters(), threshold=threshold)
+    movements = cluster_simulate_cells(client, chunk)(fam, cells, values,
+                                                      damping_law=plant.damping_law, **options)
+    fitted = fit_cells(movements, criteria=criteria, rows=rows, forms=forms)
+    for i, (name, column) in enumerate(grid.items()):
+        fitted.insert(i, name, column)
+    return fitted.drop(columns="cell")
+
+
+def family_map_to_folder(out: str | os.PathLike, family: str, axes: dict,
+                         values: np.ndarray | Sequence[float], *,
+                         criteria: MapCriteria | None = None, plant: Any = None,
+                         damping_law: str | None = None,
+                         client: "distributed.Client | None" = None, chunk: int | None = None,
+                         **options: Any) -> dict:
     """Run :func:`rapidmove.analysis.mapping.family_map` and write ``map.csv``,
     ``map-linear-r2``/``map-log-r2`` heat maps (.png, .svg) and ``summary.json`` into the folder
     ``out``; return the summary.
@@ -30,15 +126,33 @@ def family_map_to_folder(out, family, axes, values, *, criteria=None, plant=None
 
     Parameters
     ----------
+    out : str or Path
+        The output folder.
     family : str
+        The command family (:data:`rapidmove.analysis.families.FAMILIES`).
     axes : dict
         The two cell axes (the family's fixed parameters), name -> values; the first is drawn
         on the x axis.
     values : array-like
         The varied parameter's values swept in each cell.
+    criteria : MapCriteria, optional
+        When a cell is testable and the relations hold (default ``MapCriteria()``).
     plant, damping_law
         The plant (a Plant, or its parameters with ``damping_law``; see
         :func:`rapidmove.analysis.mapping.resolve_plant`); default the paper's.
+    client : distributed.Client, optional
+        Simulate the movements on its cluster (:func:`cluster_simulate_cells`); the same cells
+        as without it.
+    chunk : int, optional
+        Movements per task with ``client``, whole cells (default :data:`MAP_CHUNK`).
+    **options
+        ``threshold`` (m/s), ``rows``, ``forms``, ``engine``, ``jobs``, ``progress`` and the
+        solver's options, as for :func:`rapidmove.analysis.mapping.family_map`.
+
+    Returns
+    -------
+    dict
+        The summary written to ``summary.json``.
 
     Notes
     -----
@@ -60,7 +174,12 @@ def family_map_to_folder(out, family, axes, values, *, criteria=None, plant=None
     criteria = criteria or MapCriteria()
     plant = resolve_plant(plant, damping_law)
     threshold = options.get("threshold", 0.005)
-    cells, _movements = family_map(fam, axes, values, criteria=criteria, plant=plant, **options)
+    if client is None:
+        cells, _movements = family_map(fam, axes, values, criteria=criteria, plant=plant,
+                                       **options)
+    else:
+        cells = _family_map_on(client, chunk, fam, axes, values, criteria=criteria, plant=plant,
+                               **options)
     boundary = None
     if "step_amplitude" in axes:
         d_star = sticking_distance(plant, threshold)
@@ -89,10 +208,30 @@ def family_map_to_folder(out, family, axes, values, *, criteria=None, plant=None
     return summary
 
 
-def map_to_folder(out, pulse_durations, step_amplitudes, pulse_amplitudes, *, criteria=None,
-                  **options):
-    """The pulse-amplitude family's map over (d, X_s) cells into folder ``out`` (see
-    :func:`family_map_to_folder`); return the summary."""
+def map_to_folder(out: str | os.PathLike, pulse_durations: ArrayLike, step_amplitudes: ArrayLike,
+                  pulse_amplitudes: np.ndarray | Sequence[float], *,
+                  criteria: MapCriteria | None = None,
+                  **options: Any) -> dict:
+    """The pulse-amplitude family's map over (d, X_s) cells into folder ``out``.
+
+    Parameters
+    ----------
+    out : str or Path
+        The output folder.
+    pulse_durations, step_amplitudes : array-like
+        The cells' d (s) and X_s (m).
+    pulse_amplitudes : array-like
+        X_p (m) swept in each cell.
+    criteria : MapCriteria, optional
+        As for :func:`family_map_to_folder`.
+    **options
+        As for :func:`family_map_to_folder` (``client=`` included).
+
+    Returns
+    -------
+    dict
+        The summary written to ``summary.json``.
+    """
     return family_map_to_folder(
         out, "pulse-amplitude", {"pulse_duration": pulse_durations, "step_amplitude": step_amplitudes},
         pulse_amplitudes, criteria=criteria, **options)

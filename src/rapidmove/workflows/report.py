@@ -1,26 +1,32 @@
 """report.md of ``rapidmove reproduce``: every sentence from a number computed in the same run."""
 
+import os
+from collections.abc import Mapping, Sequence
+from typing import Any, TypeVar
+
 __all__ = ["write_report"]
+
+_PathT = TypeVar("_PathT", str, os.PathLike[str])
 
 _FORM_WORDS = {"linear": "linear", "proportional": "proportional", "power": "power law",
                "saturating": "saturating exponential", "logarithmic": "logarithmic"}
 
 
-def _r2(x):
+def _r2(x: float | None) -> str:
     return "n/a" if x is None else f"{x:.3f}"
 
 
-def _rng(pair, scale=1.0, fmt=".3g"):
+def _rng(pair: Sequence[float] | None, scale: float = 1.0, fmt: str = ".3g") -> str:
     return "n/a" if not pair else f"{scale * pair[0]:{fmt}}-{scale * pair[1]:{fmt}}"
 
 
-def _forms_line(forms, relation):
+def _forms_line(forms: Mapping[str, Any], relation: str) -> str:
     ranked = [f for f in forms[relation] if f["ok"]]
     return ", ".join(f"{f['form']} (ΔAICc {f['delta_aicc']:.1f}, R^2 {f['r2']:.4f}, runs p "
                      f"{f['runs_pvalue']:.2g})" for f in ranked)
 
 
-def _verdict(r2, delta):
+def _verdict(r2: float | None, delta: float | None) -> str:
     if r2 is None:
         return "cannot be fitted"
     if r2 >= 0.95 and delta is not None and delta <= 2:
@@ -30,14 +36,14 @@ def _verdict(r2, delta):
     return "fails"
 
 
-def _claims_rows(summary):
+def _claims_rows(summary: Sequence[Mapping[str, Any]]) -> str:
     head = ("| model | family | started / terminated / direct | max reversals | peak velocity: best "
             "form; paper's linear R^2 (ΔAICc) | duration: best form; paper's log R^2 (ΔAICc) | "
             "direct only: linear / log R^2 | durations (s) | median landing error (mm) | time to "
             "peak / duration | skewness | peak at t = d |\n|" + "---|" * 12 + "\n")
     rows = []
     for e in summary:
-        def part(rel, e=e):
+        def part(rel: str, e: Mapping[str, Any] = e) -> str:
             d = e[f"{rel}_paper_delta_aicc"]
             return (f"{e[f'{rel}_best_form'] or 'n/a'}; {_r2(e[f'{rel}_paper_r2'])} "
                     f"({'n/a' if d is None else f'{d:.1f}'})")
@@ -55,7 +61,7 @@ def _claims_rows(summary):
     return head + "\n".join(rows) + "\n"
 
 
-def _claims_findings(summary):
+def _claims_findings(summary: Sequence[Mapping[str, Any]]) -> str:
     lines = []
     for e in summary:
         v = _verdict(e["peak_velocity_paper_r2"], e["peak_velocity_paper_delta_aicc"])
@@ -66,12 +72,12 @@ def _claims_findings(summary):
     return "\n".join(lines)
 
 
-def _cell(text):
+def _cell(text: str) -> str:
     """Text for a markdown table cell: its pipes (|v|) escaped."""
     return text.replace("|", "\\|")
 
 
-def _models_table(claims):
+def _models_table(claims: Mapping[str, Any]) -> str:
     """One row per model: its damping law, the force, the plant's parameters and D*."""
     plants = claims.get("plants", {})
     head = ("| model | damping law | F_d(v) | parameters (SI) | D* = F_d(thr)/k (mm) | "
@@ -88,7 +94,7 @@ def _models_table(claims):
     return head + "\n".join(rows) + "\n"
 
 
-def _other_laws(claims, profiles):
+def _other_laws(claims: Mapping[str, Any], profiles: Mapping[str, Mapping[str, Any]]) -> str:
     """The bullet on the damping laws other than the power law (empty when none was run)."""
     plants = claims.get("plants", {})
     others = [n for n, p in plants.items() if p["damping_law"] != "power"]
@@ -112,7 +118,7 @@ def _other_laws(claims, profiles):
             "movements): " + ". ".join(parts) + ".\n")
 
 
-def _map_section(name, m):
+def _map_section(name: str, m: Mapping[str, Any]) -> str:
     s, sc = m["summary"], m["scales"]
     floors = ", ".join(f"{100 * f['fraction_holds']:.1f}% at R^2 >= {f['min_r2']:g} "
                        f"({100 * f.get('fraction_holds_with_form', float('nan')):.1f}% with the form "
@@ -137,8 +143,21 @@ def _map_section(name, m):
     )
 
 
-def write_report(path, r):
-    """Write report.md from the results dict of :func:`rapidmove.workflows.reproduce.reproduce`."""
+def write_report(path: _PathT, r: Mapping[str, Any]) -> _PathT:
+    """Write report.md, atomically.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file written.
+    r : dict
+        The results of :func:`rapidmove.workflows.reproduce.reproduce`.
+
+    Returns
+    -------
+    str or os.PathLike
+        ``path``, as given.
+    """
     from ..io.atomic import atomic_output
 
     with atomic_output(path) as tmp:
@@ -146,7 +165,7 @@ def write_report(path, r):
     return path
 
 
-def report_text(r) -> str:
+def report_text(r: Mapping[str, Any]) -> str:
     """The text of report.md (see :func:`write_report`)."""
     mv, amp, dur, maps = r["movement"], r["amplitude_fits"], r["duration_fits"], r["dimensionless"]
     window, spec, summary = r["window"], r["map_spec"], r["map"]
@@ -265,7 +284,7 @@ See `map/map.csv` and `map/map-linear-r2.png`, `map/map-log-r2.png`.
 """
 
 
-def _unmapped(r):
+def _unmapped(r: Mapping[str, Any]) -> str:
     plants = r["claims"].get("plants", {})
     left = [f"{n} ({p['damping_law']} law)" for n, p in plants.items()
             if n not in r["dimensionless"]["models"]]
@@ -276,7 +295,7 @@ def _unmapped(r):
             "plant; `rapidmove map --damping-law ...` maps them in SI units.\n\n")
 
 
-def _claim_of(claims, model, family):
+def _claim_of(claims: Sequence[Mapping[str, Any]], model: str, family: str) -> str:
     e = next(x for x in claims if x["model"] == model and x["family"] == family)
     return (f"{e['n_started']} of {e['n_movements']} commands start; linear peak velocity R^2 = "
             f"{_r2(e['peak_velocity_paper_r2'])} (best form {e['peak_velocity_best_form']}), "
@@ -284,7 +303,7 @@ def _claim_of(claims, model, family):
             f"{e['duration_best_form']}).")
 
 
-def _fit_rows(name, fits):
+def _fit_rows(name: str, fits: Mapping[str, Any]) -> str:
     lin, log = fits["linear"], fits["logarithmic"]
     return (f"| {name} | peak velocity = a * amplitude + c | a = {lin['slope']:.4g} 1/s (95% CI "
             f"{lin['slope_ci95'][0]:.4g} to {lin['slope_ci95'][1]:.4g}), c = {lin['intercept']:.3g} m/s "
@@ -294,7 +313,7 @@ def _fit_rows(name, fits):
             f"| {log['r2']:.5f} |\n")
 
 
-def _sensitivity_line(sens):
+def _sensitivity_line(sens: Mapping[str, Any]) -> str:
     top = {out: names[0] for out, names in sens["ranking"].items() if names}
     return (f"ranked by total Sobol index over {sens['n_samples']} parameter samples "
             f"({sens['n_movements']} movements), the largest influence on the linear slope is "
@@ -305,7 +324,7 @@ def _sensitivity_line(sens):
             "fitted (details and caveats below).")
 
 
-def _sensitivity_section(sens):
+def _sensitivity_section(sens: Mapping[str, Any]) -> str:
     ranges = "; ".join(f"{r['symbol']} {r['low']:g}-{r['high']:g} {r['unit']}"
                        for r in sens["ranges"].values())
     rank = "\n".join(f"| {out} | {', '.join(names)} | {100 * sens['fraction_unfittable'][out]:.0f}% | "

@@ -1,7 +1,10 @@
 """The paper end to end: Figs. 2-5 for both control strategies, the map, and a report."""
 
+import os
 import time
+from collections.abc import Callable, Mapping
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -16,10 +19,15 @@ from ..solver import simulate
 from .mapping import map_to_folder
 from .sweep import sweep
 
+if TYPE_CHECKING:
+    import pandas as pd
+
+    from ..analysis.claims import FamilySpec
+
 __all__ = ["reproduce", "SCENARIO"]
 
 #: The paper does not give d or X_s for its Figs. 3-5; these reproduce them (DESIGN.md sec. 6).
-SCENARIO = {
+SCENARIO: dict[str, Any] = {
     "plant": {"mass": 1.0, "damping": 4.0, "stiffness": 60.0, "exponent": 0.2},
     "typical": {"pulse_amplitude": 0.1, "pulse_duration": 0.1, "step_amplitude": 0.02},
     # Fig. 4/5: vary the pulse amplitude (Gottlieb's "speed-sensitive" strategy), 17 movements
@@ -32,11 +40,11 @@ SCENARIO = {
 }
 
 
-def _values(spec):
+def _values(spec: float | tuple[float, float, int]) -> np.ndarray:
     return np.linspace(*spec) if isinstance(spec, tuple) else np.array([spec], dtype=float)
 
 
-def _figures(folder, prefix, table, fits):
+def _figures(folder: Path, prefix: str, table: "pd.DataFrame", fits: Mapping[str, Any]) -> None:
     from ..plots.relations import plot_duration, plot_peak_velocity
     from ..plots.save import save_figure
 
@@ -47,7 +55,8 @@ def _figures(folder, prefix, table, fits):
             save_figure(ax.figure, folder / f"{prefix}{name}{suffix}")
 
 
-def _strategy(folder, prefix, spec, engine, jobs):
+def _strategy(folder: Path, prefix: str, spec: Mapping[str, Any], engine: str,
+              jobs: int | None) -> "tuple[pd.DataFrame, dict[str, Any]]":
     values = {name: _values(spec[name]) for name in ("pulse_amplitude", "pulse_duration",
                                                       "step_amplitude")}
     values.update({k: np.array([v]) for k, v in SCENARIO["plant"].items()})
@@ -60,8 +69,11 @@ def _strategy(folder, prefix, spec, engine, jobs):
     return table, fits
 
 
-def reproduce(out, *, engine="batch", jobs=None, map_spec=None, dimensionless_spec=None,
-              sensitivity_n=64, families=None, progress=None) -> dict:
+def reproduce(out: str | os.PathLike[str], *, engine: str = "batch", jobs: int | None = None,
+              map_spec: Mapping[str, Any] | None = None,
+              dimensionless_spec: Mapping[str, Any] | None = None, sensitivity_n: int = 64,
+              families: "Mapping[str, FamilySpec] | None" = None,
+              progress: Callable[[int, int], object] | None = None) -> dict[str, Any]:
     """The paper end to end, and a test of its claim, into folder ``out``.
 
     Writes the paper's Figs. 2-5 for both strategies with their tables and fits (and the
@@ -69,6 +81,28 @@ def reproduce(out, *, engine="batch", jobs=None, map_spec=None, dimensionless_sp
     every command family); ``dimensionless/`` (the dimensionless map of each model); ``map/``
     (the dimensional map of the paper's plant); ``sensitivity/`` (Sobol indices from a modest
     sample of ``sensitivity_n`` base samples, and the one-at-a-time table); and ``report.md``.
+
+    Parameters
+    ----------
+    out : str or os.PathLike
+        The output folder.
+    engine : {"batch", "reference"}, optional
+        The engine of every simulation (:func:`rapidmove.run_movements`); default ``batch``.
+    jobs : int, optional
+        Worker threads or processes; default all cores.
+    map_spec : dict, optional
+        Value specs replacing those of :data:`rapidmove.analysis.mapping.DEFAULT_MAP`
+        (``pulse_duration``, ``step_amplitude``, ``pulse_amplitude``) for ``map/``.
+    dimensionless_spec : dict, optional
+        The axes of ``dimensionless/`` (see
+        :func:`~rapidmove.workflows.claims.dimensionless_maps_to_folder`).
+    sensitivity_n : int, optional
+        Sobol base samples N of ``sensitivity/``; default 64.
+    families : dict of str to FamilySpec, optional
+        The command families of ``claims/``; default
+        :data:`rapidmove.analysis.claims.DEFAULT_FAMILIES`.
+    progress : callable, optional
+        Called as ``progress(done, total)`` as the movements of each map complete.
 
     Returns
     -------
@@ -90,8 +124,10 @@ def reproduce(out, *, engine="batch", jobs=None, map_spec=None, dimensionless_sp
     return result
 
 
-def _reproduce(out, t0, *, engine, jobs, map_spec, dimensionless_spec, sensitivity_n, families,
-               progress):
+def _reproduce(out: Path, t0: float, *, engine: str, jobs: int | None,
+               map_spec: Mapping[str, Any] | None, dimensionless_spec: Mapping[str, Any] | None,
+               sensitivity_n: int, families: "Mapping[str, FamilySpec] | None",
+               progress: Callable[[int, int], object] | None) -> dict[str, Any]:
     """The body of :func:`reproduce`, writing into the (temporary) folder ``out``."""
     from ..analysis.forms import fit_forms
     from ..plots import plot_command, plot_movement, save_figure
@@ -115,7 +151,7 @@ def _reproduce(out, t0, *, engine, jobs, map_spec, dimensionless_spec, sensitivi
     write_json(window_forms, out / "forms.json")
     timings = {"figures_2_5": time.perf_counter() - t0}
 
-    def lap(name, start):
+    def lap(name: str, start: float) -> None:
         timings[name] = time.perf_counter() - start
 
     t = time.perf_counter()

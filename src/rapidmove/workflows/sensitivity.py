@@ -1,10 +1,25 @@
-"""Sensitivity of the main sequence to files: sobol.csv, oat.csv, sensitivity.json and the bar chart."""
+"""Sensitivity of the main sequence to files: sobol.csv, oat.csv, sensitivity.json and the bar chart.
+
+With ``client=`` (a ``distributed.Client``) the samples' movements are simulated on a Dask
+cluster, a chunk of whole samples per task
+(:func:`rapidmove.workflows.mapping.cluster_simulate_cells`), and fitted here: the same
+movements (the kernel is deterministic per movement), so the same indices, bit for bit.
+"""
 
 import math
+import os
+from collections.abc import Callable, Mapping
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
+from numpy.typing import ArrayLike
+
+from ..analysis.cells import MapCriteria
 from ..io.jsonio import write_json
 from ..io.tables import write_table
+
+if TYPE_CHECKING:
+    import distributed
 
 __all__ = ["sensitivity_to_folder", "SENSITIVITY_FILES"]
 
@@ -12,21 +27,52 @@ __all__ = ["sensitivity_to_folder", "SENSITIVITY_FILES"]
 SENSITIVITY_FILES = ("sobol.csv", "oat.csv", "sensitivity.json", "sensitivity.png", "sensitivity.svg")
 
 
-def sensitivity_to_folder(out, *, n=256, seed=0, ranges=None, pulse_amplitudes=None, scale="log",
-                          oat=True, engine="batch", jobs=None, progress=None, criteria=None,
-                          **solver_options) -> dict:
+def sensitivity_to_folder(out: str | os.PathLike[str], *, n: int = 256, seed: int = 0,
+                          ranges: Mapping[str, tuple[float, float] | float] | None = None,
+                          pulse_amplitudes: ArrayLike | None = None, scale: str = "log",
+                          oat: bool = True, engine: str = "batch", jobs: int | None = None,
+                          progress: Callable[[int, int], object] | None = None,
+                          criteria: MapCriteria | None = None,
+                          client: "distributed.Client | None" = None, chunk: int | None = None,
+                          **solver_options: Any) -> dict[str, Any]:
     """Run :func:`~rapidmove.analysis.sensitivity.main_sequence_sensitivity` (and
     :func:`~rapidmove.analysis.sensitivity.one_at_a_time`) and write the folder ``out``.
 
     Parameters
     ----------
-    out : path
+    out : str or Path
         The folder (created if needed, only once everything has been written).
-    n, seed, ranges, pulse_amplitudes, scale, engine, jobs, progress, criteria, **solver_options
-        As for :func:`~rapidmove.analysis.sensitivity.main_sequence_sensitivity`.
+    n : int
+        Base sample size N, a power of 2: N (D + 2) samples, D the parameters varied.
+    seed : int
+        Seeds the Sobol' scrambling and the bootstrap.
+    ranges : mapping, optional
+        Parameter -> ``(low, high)`` (SI units), or a single value that fixes it; see
+        :func:`~rapidmove.analysis.sensitivity.resolve_ranges` (default half to double the
+        paper's values).
+    pulse_amplitudes : array-like, optional
+        X_p swept in every sample, m (at least 3; default 60 values from 0.005 to 0.3).
+    scale : {"log", "linear"}
+        Log-uniform (default) or uniform sampling of the ranges.
     oat : bool
         Also the one-at-a-time table, from the paper's baseline with the parameters fixed by
         ``ranges`` at their fixed values, each varied parameter halved and doubled.
+    engine : {"batch", "reference"}
+        The simulation engine (:func:`rapidmove.batch.run_movements`).
+    jobs : int, optional
+        Threads of the batch engine (default all cores; with ``client``, each worker's share
+        of its host's cores).
+    progress : callable, optional
+        ``progress(done, total)`` in movements, of the Sobol samples.
+    criteria : MapCriteria, optional
+        When a sample is fittable (default ``MapCriteria()``).
+    client : distributed.Client, optional
+        Simulate the movements on its cluster; the same files as without it.
+    chunk : int, optional
+        Movements per task with ``client``, whole samples (default
+        :data:`rapidmove.workflows.mapping.MAP_CHUNK`).
+    **solver_options
+        ``rtol``, ``horizon``: as for :func:`rapidmove.batch.run_movements`.
 
     Returns
     -------
@@ -47,14 +93,19 @@ def sensitivity_to_folder(out, *, n=256, seed=0, ranges=None, pulse_amplitudes=N
     from ..plots.sensitivity import plot_sensitivity
 
     out = Path(out)
+    simulate = None
+    if client is not None:
+        from .mapping import cluster_simulate_cells
+
+        simulate = cluster_simulate_cells(client, chunk)
     result = main_sequence_sensitivity(ranges=ranges, n=n, pulse_amplitudes=pulse_amplitudes, seed=seed,
                                        scale=scale, engine=engine, jobs=jobs, progress=progress,
-                                       criteria=criteria, **solver_options)
+                                       criteria=criteria, simulate=simulate, **solver_options)
     table = None
     if oat:
         table = one_at_a_time(baseline=result.fixed, parameters=tuple(result.ranges),
                               pulse_amplitudes=result.pulse_amplitudes, engine=engine, jobs=jobs,
-                              criteria=result.criteria, **solver_options)
+                              criteria=result.criteria, simulate=simulate, **solver_options)
     fig = plot_sensitivity(result)
     summary = result.to_dict()
     files = ["sobol.csv", *(["oat.csv"] if oat else []), "sensitivity.json", "sensitivity.png",

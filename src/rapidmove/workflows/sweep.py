@@ -5,10 +5,22 @@
 bounded memory, at any size up to :data:`~rapidmove.batch.grid.MAX_SWEEP_MOVEMENTS`. The grid
 is never built whole: each block's parameters are made from their row numbers
 (:class:`rapidmove.batch.grid.Grid`).
+
+Both take ``client=``, a ``distributed.Client``: the grid is then cut into chunks of
+``chunk`` movements, one Dask task each (:mod:`rapidmove.distributed`). Every chunk runs the
+same function as the run on one machine (``_Plan.table``) and the kernel is deterministic
+per movement, so the table is the same, row for row and bit for bit. :func:`sweep_to_file`
+writes each chunk as one Parquet part, into the folder ``out`` (a partitioned table with its
+``_manifest.json``; ``resume=True`` computes only the missing parts) or into a hidden folder
+beside a file ``out``, combined into it at the end.
 """
 
+import functools
+import os
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -20,7 +32,15 @@ from ..errors import ParameterError
 from ..model.columns import is_paper_model, model_parameters
 from ..model.parameters import LIMIT_NOTE, PARAMETERS
 
-__all__ = ["sweep", "sweep_to_file", "SweepSummary", "MAX_TABLE_MOVEMENTS", "STREAM_CHUNK"]
+if TYPE_CHECKING:
+    import distributed
+    import pandas as pd
+
+#: ``progress(done, total)``
+_Progress = Callable[[int, int], object]
+
+__all__ = ["sweep", "sweep_to_file", "SweepSummary", "MAX_TABLE_MOVEMENTS", "STREAM_CHUNK",
+           "DISTRIBUTED_CHUNK", "parts_folder"]
 
 #: Most movements of a table held in memory (10^7 rows of 16 columns: about 1.3 GB).
 MAX_TABLE_MOVEMENTS = 10**7
@@ -28,6 +48,13 @@ MAX_TABLE_MOVEMENTS = 10**7
 #: of table; preparing and writing a block takes ~0.08 s of CPU (kernel inputs 0.04 s, Parquet
 #: 0.03 s), ~3% of simulating it, and short enough not to hold up the progress updates.
 STREAM_CHUNK = 2**16
+#: Movements per chunk (one Dask task, one Parquet part) of a sweep on a cluster. A chunk's
+#: round trip costs ~17 ms of a worker's CPU (66 ms of wall time on a loaded 2-core machine;
+#: benchmarks/bench_cluster.py), and a chunk of 2^16 is ~3 s of one core (~20,000
+#: movements per CPU-second): 0.5-2% of overhead, below 5% from ~7,000-27,000 movements. A
+#: sweep of 10^9 is then ~15,000 tasks; large clusters want larger chunks (the scheduler's
+#: few ms per task; docs/guide/cluster.md).
+DISTRIBUTED_CHUNK = 2**16
 #: Movements a second of each engine assumed by the refusal messages (2 cores, the map's mix:
 #: 53,396 and 437 measured; benchmarks/RESULTS.md, "Engines and peers").
 _RATE = {"batch": 5e4, "reference": 440.0}
@@ -35,7 +62,17 @@ _RATE = {"batch": 5e4, "reference": 440.0}
 
 @dataclass(frozen=True)
 class SweepSummary:
-    """What :func:`sweep_to_file` wrote: the file, its rows, and how many terminated."""
+    """What :func:`sweep_to_file` wrote.
+
+    Attributes
+    ----------
+    path : Path
+        The table file, or the folder of a partitioned table.
+    movements : int
+        Its rows.
+    terminated : int
+        How many of them terminated.
+    """
 
     path: Path
     movements: int
@@ -114,8 +151,44 @@ def _options(damping_law, command, engine, jobs, solver_options):
                 **solver_options)
 
 
-def sweep(values: dict, *, family=None, damping_law="power", command="pulse-step", engine="batch",
-          jobs=None, progress=None, **solver_options):
+def _rows(plan, options, start, stop):
+    """Rows ``start`` .. ``stop - 1`` of the sweep: a chunk's task on a worker (picklable as a
+    ``functools.partial``) and the blocks of a run here are the same function."""
+    return plan.table(start, stop, **options)
+
+
+def _axis_json(axis):
+    if isinstance(axis, Linspace):
+        return {"start": axis.start, "stop": axis.stop, "num": axis.num}
+    return [float(x) for x in axis]
+
+
+def _job_parameters(plan, family, options):
+    """What defines the sweep's table (for the manifest and its hash): not ``jobs``, which
+    changes nothing in it, but the version, whose parts may have other columns."""
+    from .. import __version__
+
+    solver = {k: v for k, v in options.items()
+              if k not in ("jobs", "damping_law", "command", "engine")}
+    return {"job": "sweep", "rapidmove": __version__, "movements": plan.grid.size,
+            "family": family, "damping_law": options["damping_law"],
+            "command": options["command"], "engine": options["engine"],
+            "axes": {name: _axis_json(axis) for name, axis in plan.grid.axes.items()},
+            "solver": {k: (float(v) if isinstance(v, float) else v) for k, v in solver.items()}}
+
+
+def _cluster_jobs(client, jobs):
+    if jobs is not None or client is None:
+        return jobs
+    from ..distributed.cluster import worker_jobs
+
+    return worker_jobs(client)
+
+
+def sweep(values: Mapping[str, Any], *, family: str | None = None, damping_law: str = "power",
+          command: str = "pulse-step", engine: str = "batch", jobs: int | None = None,
+          progress: _Progress | None = None, client: "distributed.Client | None" = None,
+          chunk: int | None = None, **solver_options: Any) -> "pd.DataFrame":
     """Simulate every combination of the given parameter values; return the table in memory.
 
     Parameters
@@ -132,7 +205,14 @@ def sweep(values: dict, *, family=None, damping_law="power", command="pulse-step
         column; ``target-scaled`` sets X_p = r X_s in every combination (and a ``pulse_ratio``
         column).
     engine, jobs, progress, **solver_options
-        As for :func:`rapidmove.batch.run_movements`.
+        As for :func:`rapidmove.batch.run_movements`. With ``client``, ``jobs`` is the kernel's
+        threads in each task (default: each worker's cores shared out among its host's task
+        threads) and ``progress`` is called after each chunk.
+    client : distributed.Client, optional
+        Run the sweep on its cluster, ``chunk`` movements per task; the chunks' tables travel
+        to this process (for large sweeps :func:`sweep_to_file`, which keeps them on disk).
+    chunk : int, optional
+        Movements per task with ``client``, 1 to 2^24 (default :data:`DISTRIBUTED_CHUNK`).
 
     Returns
     -------
@@ -153,13 +233,42 @@ def sweep(values: dict, *, family=None, damping_law="power", command="pulse-step
     """
     plan = _Plan(values, family, command)
     plan.grid.check_size(MAX_TABLE_MOVEMENTS, " in memory (sweep_to_file streams larger grids)")
-    return plan.table(0, plan.grid.size, progress=progress,
-                      **_options(damping_law, command, engine, jobs, solver_options))
+    if client is None:
+        return plan.table(0, plan.grid.size, progress=progress,
+                          **_options(damping_law, command, engine, jobs, solver_options))
+    from ..distributed.chunks import ChunkPlan
+    from ..distributed.run import run_tables
+
+    chunk = check_int("chunk", DISTRIBUTED_CHUNK if chunk is None else chunk, low=1, high=2**24)
+    options = _options(damping_law, command, engine, _cluster_jobs(client, jobs), solver_options)
+    task = functools.partial(_rows, plan, options)
+    return run_tables(task, ChunkPlan(plan.grid.size, chunk), client=client, progress=progress)
 
 
-def sweep_to_file(values: dict, out, *, family=None, damping_law="power", command="pulse-step",
-                  engine="batch", jobs=None, progress=None, chunk=None, out_name="out",
-                  **solver_options) -> SweepSummary:
+def parts_folder(out: str | os.PathLike) -> Path:
+    """The hidden folder of the parts of the table file ``out`` (kept there for a resume until
+    they are combined into ``out``).
+
+    Parameters
+    ----------
+    out : str or Path
+        The table file of a sweep on a cluster (or resumable).
+
+    Returns
+    -------
+    Path
+        ``.NAME.parts`` beside ``out``.
+    """
+    out = Path(out)
+    return out.with_name(f".{out.name}.parts")
+
+
+def sweep_to_file(values: Mapping[str, Any], out: str | os.PathLike, *, family: str | None = None,
+                  damping_law: str = "power", command: str = "pulse-step", engine: str = "batch",
+                  jobs: int | None = None, progress: _Progress | None = None,
+                  chunk: int | None = None, out_name: str = "out",
+                  client: "distributed.Client | None" = None, resume: bool = False,
+                  **solver_options: Any) -> SweepSummary:
     """Simulate every combination of the given values, writing the table to ``out`` as it goes.
 
     The grid is simulated ``chunk`` movements at a time; each block is appended to the file
@@ -173,16 +282,32 @@ def sweep_to_file(values: dict, out, *, family=None, damping_law="power", comman
     values, family, damping_law, command, engine, jobs, **solver_options
         As for :func:`sweep`.
     out : str or Path
-        The table to write, ``.csv`` or ``.parquet``.
+        The table to write, ``.csv`` or ``.parquet``; or a folder (any other name): a
+        partitioned Parquet table, one ``part-<i>.parquet`` per chunk of rows in row order
+        and ``_manifest.json`` (:mod:`rapidmove.distributed.chunks`), read whole by
+        ``pandas.read_parquet(out)``.
     progress : callable, optional
         Called as ``progress(done, total)`` over the whole grid: with 0 before any work,
-        after each block is written and, on the batch engine, after every compiled call
+        after each block is written and, on the batch engine here, after every compiled call
         (sized to take :data:`rapidmove.batch.blocks.BLOCK_SECONDS`, so about 4 times a
         second).
     chunk : int, optional
-        Movements per block written, 1 to 2^24 (default :data:`STREAM_CHUNK`).
+        Movements per block written, 1 to 2^24 (default :data:`STREAM_CHUNK`; with ``client``
+        or a folder ``out``, movements per part, default :data:`DISTRIBUTED_CHUNK`).
     out_name : str, optional
         How messages name ``out`` (the CLI: ``--out``).
+    client : distributed.Client, optional
+        Compute the parts on its cluster (``out``'s folder must be visible to the workers:
+        the same machine, or a shared file system). A file ``out`` is combined from the
+        parts at the end, and the parts removed.
+    resume : bool, optional
+        Keep the parts of an earlier run of the same sweep (the manifest's hash of the
+        parameters must match, else a DataError) and compute only the missing ones.
+
+    Returns
+    -------
+    SweepSummary
+        The output, its movements and how many terminated.
 
     Raises
     ------
@@ -193,10 +318,20 @@ def sweep_to_file(values: dict, out, *, family=None, damping_law="power", comman
     OutputError
         Before any work: the table's estimated size (:func:`rapidmove.io.stream.estimated_size`)
         exceeds the free space of its folder; while writing: any file-system error.
+    DataError
+        ``resume`` with parts of another sweep.
+    ClusterError
+        The cluster failed the sweep (:class:`rapidmove.distributed.run.ClusterError`); the
+        finished parts are kept for ``resume``.
     """
     from ..io.stream import check_free_space, table_stream
+    from ..io.tables import TABLE_SUFFIXES
 
-    chunk = check_int("chunk", STREAM_CHUNK if chunk is None else chunk, low=1, high=2**24)
+    out = Path(out)
+    folder_out = out.suffix.lower() not in TABLE_SUFFIXES
+    parted = folder_out or client is not None or resume
+    default = DISTRIBUTED_CHUNK if parted else STREAM_CHUNK
+    chunk = check_int("chunk", default if chunk is None else chunk, low=1, high=2**24)
     plan = _Plan(values, family, command)
     grid = plan.grid
     if engine == "reference":
@@ -210,7 +345,14 @@ def sweep_to_file(values: dict, out, *, family=None, damping_law="power", comman
     total = grid.size
     columns = (len(model_parameters(damping_law, command)) + 8 + (plan.fam is not None)
                + plan.scaled + 2 * (not is_paper_model(damping_law, command)))
-    check_free_space(out_name, out, total, columns)
+    # a folder of parts: as much as a Parquet file (and a file from parts: that twice)
+    check_free_space(out_name, (out if out.is_dir() else out.parent) / "part.parquet"
+                     if folder_out else out,
+                     total * (1 + (parted and not folder_out)), columns)
+    if parted:
+        return _sweep_parts(plan, out, folder_out, chunk, family, client, resume, progress,
+                            out_name, _options(damping_law, command, engine,
+                                               _cluster_jobs(client, jobs), solver_options))
     options = _options(damping_law, command, engine, jobs, solver_options)
     terminated = 0
     if progress is not None:  # before the kernel loads from the cache (about a second)
@@ -226,4 +368,24 @@ def sweep_to_file(values: dict, out, *, family=None, damping_law="power", comman
             del table
             if progress is not None:  # the write took a while: say so before the next block
                 progress(stop, total)
-    return SweepSummary(Path(out), total, terminated)
+    return SweepSummary(out, total, terminated)
+
+
+def _sweep_parts(plan, out, folder_out, chunk, family, client, resume, progress, out_name, options):
+    """The sweep as Parquet parts (on ``client``'s cluster, or here), combined into a file
+    ``out`` at the end unless ``out`` is the folder."""
+    import shutil
+
+    from ..distributed.chunks import ChunkPlan
+    from ..distributed.run import combine_parts, run_parts
+
+    chunks = ChunkPlan(plan.grid.size, chunk)
+    folder = out if folder_out else parts_folder(out)
+    hint = "rerun with --resume (resume=True) to compute only the missing chunks"
+    summary = run_parts(functools.partial(_rows, plan, options), chunks, folder,
+                        parameters=_job_parameters(plan, family, options), client=client,
+                        resume=resume, progress=progress, name=out_name, resume_hint=hint)
+    if not folder_out:
+        combine_parts(folder, chunks, out)
+        shutil.rmtree(folder, ignore_errors=True)
+    return SweepSummary(out, summary.movements, summary.terminated)
