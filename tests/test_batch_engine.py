@@ -207,7 +207,15 @@ _CHILD = textwrap.dedent(
 )
 
 
-def test_compilation_is_cached_on_disk(tmp_path):
+@pytest.fixture(scope="module")
+def fresh_cache(tmp_path_factory):
+    """One empty numba cache folder for the compilation tests of this module: each kernel is
+    compiled once (a compilation takes tens of seconds), in the first child that needs it."""
+    return tmp_path_factory.mktemp("numba-cache")
+
+
+def test_compilation_is_cached_on_disk(fresh_cache):
+    tmp_path = fresh_cache
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path))
     runs = []
     for _ in range(2):
@@ -258,10 +266,13 @@ _LAWS_CHILD = textwrap.dedent(
 )
 
 
-def test_every_law_kernel_loaded_from_the_cache_runs_its_own_law(tmp_path):
+def test_every_law_kernel_loaded_from_the_cache_runs_its_own_law(fresh_cache):
     """Regression: two laws' drivers compiled in separate processes and then loaded from
     numba's disk cache into one process shared symbol names, and the second law ran the first
-    law's kernel. A fresh cache folder makes each child below compile its own law."""
+    law's kernel. In the module's fresh cache folder each law is compiled by a child of its
+    own (the power law's perhaps by the test above, also a separate process), and the last
+    child loads both."""
+    tmp_path = fresh_cache
     from rapidmove import Plant, PulseStep, simulate
 
     laws = ("power", "hill")

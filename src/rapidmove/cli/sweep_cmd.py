@@ -46,6 +46,9 @@ def check_out(raw):
     from . import UsageError
     from ._outdir import check_output_folder
 
+    if not str(raw).strip():
+        raise UsageError(f"--out: got {raw!r}; expected a file name ending in "
+                         f"{', '.join(TABLE_SUFFIXES)}, or a folder (its name ending in /)")
     path = Path(raw)
     if path.suffix.lower() in TABLE_SUFFIXES:
         return check_output_path("--out", raw, TABLE_SUFFIXES), False

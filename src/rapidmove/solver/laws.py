@@ -66,7 +66,10 @@ def w_mode_power(beta, q):
 @kernel_function
 def odd_power(q):
     """j if q = 1 / p is the odd integer 2j + 1 (to 1e-13 relative: the force's exponent is
-    then exact to ~1e-14 over the speeds of a movement), else -1."""
+    then exact to ~1e-14 over the speeds of a movement), else -1. Only up to q = 99: beyond,
+    the integer power costs more than the float power it replaces (and q may be inf)."""
+    if not (1.0 <= q <= 99.0):
+        return -1
     j = int(math.floor(0.5 * (q - 1.0) + 0.5))
     if j >= 0 and abs(q - (2.0 * j + 1.0)) <= 1e-13 * q:
         return j
