@@ -78,17 +78,3 @@ def simulate_checked(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, 
         tol = max(RTOL_FLOOR, _MARGIN * rtol / ratio)
     r = (r[0], r[1], r[2], r[3], r[4], r[5], r[6], steps, r[8], r[9], r[10], r[11])
     return r
-
-
-@kernel_function
-def simulate_kernel(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, max_steps,
-                    grid, grid_x, grid_v):
-    """Integrate one movement; return its metrics (``simulate_checked`` without the bounds).
-
-    Arguments as :func:`rapidmove.solver.kernel.integrate`. Returns ``(peak_velocity,
-    peak_time, termination_time, termination_position, reversals, status, stop_time, steps)``;
-    undefined values are NaN and -1.
-    """
-    r = simulate_checked(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, max_steps,
-                         grid, grid_x, grid_v)
-    return r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7]
