@@ -203,6 +203,7 @@ def reference():
 
 
 def pytest_terminal_summary(terminalreporter):
+    _latency_summary(terminalreporter)
     if not WORST_ERRORS:
         return
     units = {"peak_velocity": "(relative)", "termination_time": "s", "termination_position": "m"}
@@ -333,3 +334,34 @@ def stop_state(rerun, movement):
     assert traj.t[-1] == movement.stop_time
     assert sampled.stop_time == movement.stop_time
     return traj.x[-1], traj.v[-1]
+
+
+# ---------------------------------------------------------------------------------------------
+# The explorer (tests/test_explore_*.py): one server for the session, started on first use
+# ---------------------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="session")
+def explorer():
+    """``rapidmove explore --port 0`` in a subprocess (``.url``, ``.port``), stopped at the end."""
+    pytest.importorskip("bokeh")
+    from browser import ExplorerProcess
+
+    process = ExplorerProcess()
+    yield process
+    process.stop()
+
+
+def _latency_summary(terminalreporter):
+    import statistics
+
+    from browser import LATENCIES
+
+    if not LATENCIES:
+        return
+    terminalreporter.section("explorer update latencies in headless Chromium (key press to "
+                             "repainted plots)")
+    for kind, values in LATENCIES.items():
+        terminalreporter.write_line(
+            f"{kind:28s} median {statistics.median(values):5.0f} ms, max {max(values):5.0f} ms "
+            f"over {len(values)} moves")

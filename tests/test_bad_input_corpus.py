@@ -267,6 +267,12 @@ case("pms-too-few", ["plot-main-sequence", "{inputs}/two-rows.csv", "--out", "{w
 case("pms-max-reversals", ["plot-main-sequence", "{inputs}/movements.csv", "--max-reversals",
                            "x", "--out", "{work}/p.png"], "--max-reversals")
 
+# --- explore: the port, and no way to listen beyond this machine ---
+case("explore-port-range", ["explore", "--port", "70000"], "--port")
+case("explore-port-negative", ["explore", "--port", "-1"], "--port")
+case("explore-port-text", ["explore", "--port", "http"], "--port")
+case("explore-host", ["explore", "--host", "0.0.0.0"], "--host")
+
 # --- paths that look writable but are not (as root, os.access says yes under /proc and /sys) ---
 _LONG = "a" * 300
 for where, path in (("proc", "/proc/rapidmove-test"), ("sys", "/sys/rapidmove-test"),

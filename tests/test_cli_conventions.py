@@ -38,7 +38,8 @@ def test_every_example_is_a_valid_command_line(name, line):
     assert extra == [] and args.subcommand == name
 
 
-@pytest.mark.parametrize("name", [n for n in NAMES if n not in ("fit", "command")])
+# fit and command print their results; explore serves a page (its downloads are the browser's)
+@pytest.mark.parametrize("name", [n for n in NAMES if n not in ("fit", "command", "explore")])
 def test_commands_that_write_state_the_overwrite_policy_and_take_quiet(name):
     sub = subparsers()[name]
     assert "replaced FILE" in sub.epilog and "--quiet" in sub._option_string_actions

@@ -32,6 +32,8 @@ COMMANDS = [
      "fit plant models (power, hill, power-linear) and kinematic rivals to a recording's movements"),
     ("plot-main-sequence", "plot_main_sequence_cmd",
      "draw the paper's Fig. 1: main sequence of a movement table"),
+    ("explore", "explore_cmd",
+     "explore the model in the browser: sliders, the movement, the main sequence and the map"),
 ]
 
 

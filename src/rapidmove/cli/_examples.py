@@ -78,6 +78,11 @@ EXAMPLES = {
         ("a simulated table overlaid (own axes when its units differ)",
          "rapidmove plot-main-sequence movements.csv --model sweep.csv --out compare.svg"),
     ],
+    "explore": [
+        ("serve the explorer on a free port of 127.0.0.1 (printed when ready)",
+         "rapidmove explore"),
+        ("on a chosen port, and open it in the default browser", "rapidmove explore --port 8080 --open"),
+    ],
 }
 
 
