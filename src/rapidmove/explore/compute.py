@@ -39,6 +39,19 @@ DRAWN_PAST_TERMINATION = 1.2
 UNSETTLED_PERIODS = 6.0
 
 
+def _plant_values(state: ExplorerState) -> tuple[float, ...]:
+    """The state's plant parameters and threshold, in canonical order."""
+    from ..model.laws import law_parameters
+
+    return (*(state.values[n] for n in law_parameters(state.damping_law)),
+            state.values["threshold"])
+
+
+def _plant(state: ExplorerState) -> Any:
+    """The state's plant (whatever its command)."""
+    return model_from_values(state.values, damping_law=state.damping_law, command="pulse-step")[0]
+
+
 def _model(state: ExplorerState) -> tuple[Any, Any]:
     from ..model.commands import PiecewiseLinear
 
@@ -115,10 +128,7 @@ def _family_spec(state: ExplorerState) -> Any:
 
 def main_sequence_key(state: ExplorerState) -> tuple[Any, ...]:
     """What the main sequence depends on: equal keys, equal main sequences."""
-    from ..model.laws import law_parameters
-
-    return (state.damping_law, *(state.values[n] for n in law_parameters(state.damping_law)),
-            state.values["threshold"], _family_spec(state))
+    return (state.damping_law, *_plant_values(state), _family_spec(state))
 
 
 def compute_main_sequence(state: ExplorerState) -> MainSequence:
@@ -137,14 +147,11 @@ def compute_main_sequence(state: ExplorerState) -> MainSequence:
     MainSequence
     """
     from ..analysis.claims import ModelSpec, family_movements, ranked_forms
-    from ..model import Plant
     from ..model.columns import column_units
-    from ..model.laws import law_parameters
     from ..plots.style import scenario_text
 
     spec = _family_spec(state)
-    plant = Plant(**{n: state.values[n] for n in law_parameters(state.damping_law)},
-                  damping_law=state.damping_law)
+    plant = _plant(state)
     with batch_turn():
         table = family_movements(spec, {"current": ModelSpec("current", plant, "the page's plant")},
                                  threshold=state.values["threshold"], engine="batch", jobs=1)
@@ -184,15 +191,12 @@ class MapView:
 def map_key(state: ExplorerState) -> tuple[Any, ...]:
     """What the map depends on: the power law's groups (p, Pi), or another law's plant and
     threshold. Two states with one key have one map."""
-    from ..model.laws import law_parameters
     from ..model.scales import plant_scales
 
-    plant, _ = model_from_values(state.values, damping_law=state.damping_law, command="pulse-step")
     if state.damping_law == "power":
-        scales = plant_scales(plant, state.values["threshold"])
+        scales = plant_scales(_plant(state), state.values["threshold"])
         return ("power", round(scales.exponent, 12), float(f"{scales.pi:.12g}"))
-    return (state.damping_law, *(state.values[n] for n in law_parameters(state.damping_law)),
-            state.values["threshold"])
+    return (state.damping_law, *_plant_values(state))
 
 
 def map_point(state: ExplorerState) -> tuple[float, float]:
@@ -200,7 +204,7 @@ def map_point(state: ExplorerState) -> tuple[float, float]:
     else (d in s, X_s in m)."""
     from ..analysis.mapping import sticking_distance
 
-    plant, _ = model_from_values(state.values, damping_law=state.damping_law, command="pulse-step")
+    plant = _plant(state)
     d, xs = state.values["pulse_duration"], state.values["step_amplitude"]
     if state.damping_law == "power":
         omega = math.sqrt(plant.stiffness / plant.mass)
