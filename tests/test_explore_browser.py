@@ -247,15 +247,12 @@ def test_bad_values_show_an_error_and_the_page_stays_usable(chrome, explorer):
 
 def test_every_law_and_shape_from_the_page(chrome, explorer):
     open_page(chrome, explorer)
-    for law in ("hill", "power-linear"):
-        choose(chrome, "damping_law", law)
-        _wait(lambda law=law: f"damping_law={law}" in page_query(chrome), what=law)
-        _wait(lambda: assert_quiet(chrome), what="the redraw")
-        assert_shows(chrome, page_query(chrome))
-    choose(chrome, "damping_law", "power")
-    for shape in ("triphasic", "ramp"):
-        choose(chrome, "command", shape)
-        _wait(lambda shape=shape: f"command={shape}" in page_query(chrome), what=shape)
+    for name, value in (("damping_law", "hill"), ("damping_law", "power-linear"),
+                        ("damping_law", "power"), ("command", "triphasic"), ("command", "ramp")):
+        choose(chrome, name, value)
+        if value != "power":  # the default: the link drops it
+            _wait(lambda name=name, value=value: f"{name}={value}" in page_query(chrome),
+                  what=value)
         _wait(lambda: assert_quiet(chrome), what="the redraw")
         assert_shows(chrome, page_query(chrome))
     choose(chrome, "command", "piecewise")

@@ -312,17 +312,21 @@ class Explorer:
         except RapidmoveError as exc:
             self._fail(exc)
 
-    def _typed(self, name: str, attr: str, old: Any, new: Any) -> None:
+    def _apply(self, name: str, new: Any) -> bool:
+        """Set field ``name`` to ``new``: True if the state changed; a refusal is shown."""
         try:
             state = self.state.with_value(name, new)
         except RapidmoveError as exc:
             self._fail(exc)
-            return
+            return False
         if state == self.state:
-            return
+            return False
         self._set(state)
-        if name in self.sliders:
-            value = state.values[name]
+        return True
+
+    def _typed(self, name: str, attr: str, old: Any, new: Any) -> None:
+        if self._apply(name, new) and name in self.sliders:
+            value = self.state.values[name]
             slider = self.sliders[name]
             # widened to whole steps, so that the slider still reaches its round values
             step = slider.step
@@ -331,13 +335,7 @@ class Explorer:
             slider.value = value
 
     def _chosen(self, name: str, attr: str, old: Any, new: Any) -> None:
-        try:
-            state = self.state.with_value(name, new)
-        except RapidmoveError as exc:
-            self._fail(exc)
-            return
-        if state != self.state:
-            self._set(state)
+        self._apply(name, new)
 
     # --- redraws -------------------------------------------------------------------------
 
