@@ -103,8 +103,8 @@ def check_shape(name) -> str:
 
 
 def model_parameters(damping_law=DEFAULT_LAW, command=DEFAULT_SHAPE) -> tuple:
-    """The parameter columns of a movement, in canonical order (the paper's model: the eight of
-    DESIGN section 2)."""
+    """The parameter columns of a movement, in canonical order (the paper's model: m, b, k, p,
+    X_p, d, X_s and the threshold; every parameter is in ``docs/parameters.md``)."""
     used = set(law_parameters(check_law(damping_law))) | set(SHAPES[check_shape(command)].PARAMETERS)
     used.add("threshold")
     return tuple(name for name in PARAMETERS if name in used)

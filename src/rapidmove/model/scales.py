@@ -1,17 +1,10 @@
-"""The plant's own scales and the five dimensionless groups of a movement.
+"""The power-law plant's own scales and the five dimensionless groups of a movement.
 
-A movement has eight parameters (m, b, k, p, X_p, d, X_s, threshold) and three units (length,
-time, force), so five dimensionless groups determine it (DESIGN.md section 5 gives the scaling):
-
-* p, the viscosity exponent;
-* d omega, the pulse duration in units of 1/omega, omega = sqrt(k/m);
-* X_s / D* and X_p / D*, the command in units of the sticking distance
-  D* = f(threshold) / k = (b/k) threshold^p: a movement that sticks is within D* of X_s;
-* Pi = threshold^(1-p) sqrt(m k) / b, the threshold against the damping
-  (1 / (2 zeta) for a linear plant, p = 1; about 0.028 for the paper's plant).
-
-Two plants with the same p and Pi, under commands with the same d omega, X_s/D* and X_p/D*,
-move alike: positions scale by D*, times by 1/omega, speeds by D* omega.
+Five groups determine a movement of the paper's model: p, d omega (omega = sqrt(k/m)), X_s / D*,
+X_p / D* (D* = (b/k) threshold^p, the sticking distance) and
+Pi = threshold^(1-p) sqrt(m k) / b. Two plants with the same p and Pi, under commands with the
+same d omega, X_s / D* and X_p / D*, move alike: positions scale by D*, times by 1/omega, speeds
+by D* omega. The derivation, from the model's exact scaling relation, is in ``docs/scaling.md``.
 """
 
 import math
@@ -55,6 +48,9 @@ class PlantScales:
 
 def plant_scales(plant: Plant, threshold: float = 0.005) -> PlantScales:
     """The scales of ``plant`` at ``threshold`` (m/s).
+
+    They are the power law's: ``damping`` and ``exponent`` are read whatever the plant's law, so
+    they describe only a power-law plant (the groups of the other laws: ``docs/scaling.md``).
 
     Examples
     --------

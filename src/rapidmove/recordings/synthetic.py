@@ -6,7 +6,7 @@ of each movement is the simulator's own: onset = the command's onset, ``peak_vel
 ``duration`` = T_t, ``amplitude`` = X_t (signed along the movement's direction in 1-D, a
 distance in 2-D/3-D), ``reversals``.
 
-Eye-like movements come from the same model rescaled (``docs``: DESIGN section 5): positions
+Eye-like movements come from the same model rescaled (``docs/scaling.md``): positions
 times ``alpha``, times times ``beta`` is the movement of the plant (m beta^2, b alpha^(1-p)
 beta^p, k, p) (power law; Hill's law: c alpha, v_0 alpha / beta) under the command alpha X_p,
 beta d, alpha X_s, with threshold alpha / beta times the paper's; :func:`scaled_model` builds it.

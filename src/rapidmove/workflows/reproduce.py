@@ -26,7 +26,8 @@ if TYPE_CHECKING:
 
 __all__ = ["reproduce", "SCENARIO"]
 
-#: The paper does not give d or X_s for its Figs. 3-5; these reproduce them (DESIGN.md sec. 6).
+#: The paper does not give d or X_s for its Figs. 3-5; these reproduce them (why these values:
+#: ``docs/guide/paper.md``, "The numbers the paper does not give").
 SCENARIO: dict[str, Any] = {
     "plant": {"mass": 1.0, "damping": 4.0, "stiffness": 60.0, "exponent": 0.2},
     "typical": {"pulse_amplitude": 0.1, "pulse_duration": 0.1, "step_amplitude": 0.02},
