@@ -64,8 +64,8 @@ numpydoc_class_members_toctree = False
 numpydoc_xref_param_type = False
 
 #: The subpackages documented, each with its public names (its ``__all__``).
-SUBPACKAGES = ["model", "solver", "batch", "analysis", "recordings", "inference", "workflows", "plots",
-               "distributed", "explore"]
+SUBPACKAGES = ["laws", "model", "solver", "batch", "analysis", "recordings", "inference",
+               "workflows", "plots", "distributed", "explore"]
 #: Modules documented on their subpackage's page as well, with their own ``__all__``: every
 #: module of workflows and plots (their subpackages export little themselves), and the reader
 #: and writer of movement tables with their units (``table.attrs["units"]``).

@@ -150,7 +150,7 @@ def test_mirror_and_threads():
 
 
 def test_progress_between_chunks(monkeypatch):
-    from rapidmove.batch import compiled
+    from rapidmove.solver import compiled
 
     monkeypatch.setattr(compiled, "CHUNK", 7)
     calls = []
@@ -169,8 +169,8 @@ def test_batch_memory_grows_with_the_batch_only():
     """2e5 movements allocate the result arrays and nothing per movement or per step."""
     import tracemalloc
 
-    from rapidmove.batch.compiled import run_compiled
     from rapidmove.batch.inputs import kernel_inputs, movement_parameters
+    from rapidmove.solver.compiled import run_compiled
 
     rng = np.random.default_rng(11)
     n = 200_000
@@ -194,7 +194,7 @@ _CHILD = textwrap.dedent(
     import json, time
     import numpy as np
     t0 = time.perf_counter()
-    from rapidmove.batch.compiled import compiled_kernel, run_compiled
+    from rapidmove.solver.compiled import compiled_kernel, run_compiled
     from rapidmove.batch.inputs import kernel_inputs, movement_parameters
     cols = movement_parameters({"pulse_amplitude": np.array([0.1, 0.2]), "pulse_duration": 0.1,
                                 "step_amplitude": 0.02})

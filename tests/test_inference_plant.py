@@ -18,7 +18,7 @@ from rapidmove import Plant, PulseStep
 from rapidmove.errors import ParameterError
 from rapidmove.inference import PLANT_NAMES, fit_kinematic, fit_plant, kinematic_position
 from rapidmove.inference.plant_model import sample_pulse_step, scaled_plant
-from rapidmove.solver.laws import record
+from rapidmove.solver.inputs import plant_record
 from rapidmove.solver.sampling import sample_movement
 
 LAWS = ("power", "hill", "power-linear")
@@ -51,8 +51,7 @@ def test_fast_path_is_sample_movement(law):
                       damping_law=law)
         cmd = PulseStep(rng.uniform(0.03, 0.2), rng.uniform(0.0, 0.2), rng.uniform(0.0, 0.06))
         times = np.sort(rng.uniform(-0.1, 0.8, 60))
-        rec = record(1.0, plant.damping, plant.stiffness, plant.exponent, plant.linear_damping,
-                     plant.hill_force, plant.hill_speed)
+        rec = plant_record(plant)
         args = (rec, cmd.pulse_amplitude, cmd.pulse_duration, cmd.step_amplitude, times, law)
         x, v = sample_movement(cmd, plant, times, engine="batch")
         fx, fv = sample_pulse_step(*args, threshold=0.005)

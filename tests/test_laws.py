@@ -24,6 +24,7 @@ from reference import command_breakpoints
 
 from rapidmove import Plant, Status, simulate
 from rapidmove.batch import run_movements
+from rapidmove.laws import law_parameters
 from rapidmove.model import PulseStep, Ramp, Triphasic
 from rapidmove.model.columns import model_parameters
 
@@ -183,7 +184,7 @@ def test_engines_agree(law, shape, engine_frames):
                                    atol=1e-12, equal_nan=True, err_msg=name)
     # and the reference engine is simulate()
     for row in range(3):
-        plant = {k: float(v[row]) for k, v in params.items() if k in Plant.__dataclass_fields__}
+        plant = {k: float(v[row]) for k, v in params.items() if k in law_parameters(law)}
         cmd = {k: float(v[row]) for k, v in params.items() if k not in plant}
         movement = simulate_case(law, plant, shape, cmd)
         assert movement.status.value == ref["status"].iloc[row]
@@ -205,7 +206,7 @@ def test_batch_engine_against_scipy(law, shape, engine_frames, movement_referenc
     params, batch, _ = engine_frames[law, shape]
     covered = (law, shape) in _COVERED  # by test_agrees_with_reference already
     for row in range(1 if covered else 2):
-        plant = {k: float(v[row]) for k, v in params.items() if k in Plant.__dataclass_fields__}
+        plant = {k: float(v[row]) for k, v in params.items() if k in law_parameters(law)}
         cmd = {k: float(v[row]) for k, v in params.items() if k not in plant}
         ref = reference_of(movement_reference, law, plant, shape, cmd)
         r = batch.iloc[row]

@@ -112,9 +112,10 @@ def test_compiled_graze_is_the_plain_kernels():
     import numpy as np
 
     from rapidmove.batch import run_movements
-    from rapidmove.batch.compiled import compiled_kernel
     from rapidmove.batch.inputs import kernel_inputs, movement_parameters
-    from rapidmove.solver import DEFAULT_RTOL, registry
+    from rapidmove.solver import DEFAULT_RTOL
+    from rapidmove.solver.build import build
+    from rapidmove.solver.compiled import compiled_kernel
 
     movements = [m for m in bench.draw(N, 0) if m[:2] == ("power", "pulse-step")][:20]
     cols = movement_parameters(
@@ -128,7 +129,7 @@ def test_compiled_graze_is_the_plain_kernels():
     compiled_kernel("power")["run_chunk"](
         inp.prm, inp.seg_t, inp.seg_c, inp.seg_s, inp.n_seg, inp.threshold, DEFAULT_RTOL,
         2 * bench.HORIZON, 2_000_000, 0, n, *out)
-    plain = registry.build("power")["simulate_checked"]
+    plain = build("power")["simulate_checked"]
     empty = np.empty(0)
     for i in range(n):
         k = int(inp.n_seg[i])

@@ -271,13 +271,13 @@ def test_sample_movement_past_the_step_limit_is_nan_not_zero():
 
 def _checked(command, plant, rtol=1e-10, threshold=0.005):
     """``simulate_checked`` and ``integrate`` (plain Python) of one movement."""
-    from rapidmove.solver import registry
-    from rapidmove.solver.simulate import command_segments, plant_record
+    from rapidmove.solver.build import build
+    from rapidmove.solver.inputs import movement_inputs
 
-    funcs = registry.build(plant.damping_law)
+    funcs = build(plant.damping_law)
     empty = np.empty(0)
-    args = (plant_record(plant), *command_segments(command), threshold, rtol, 100.0, 2_000_000,
-            empty, empty, empty)
+    args = movement_inputs(plant, command, threshold).arguments(0, rtol, 100.0, 2_000_000, empty,
+                                                                empty, empty)
     return funcs["simulate_checked"](*args), funcs["integrate"], args
 
 

@@ -1,9 +1,9 @@
 """Which model, under which command family, produces which main sequence: the paper's claim tested.
 
 Five plants (the paper's one-fifth power law; linear viscosity with the paper's b; a critically
-damped linear plant, the null model; Hill's saturating law and the power law with a parallel
-linear damper, both at their defaults of :mod:`rapidmove.model.laws`), each under the three
-command families of
+damped linear plant, the null model; and every other damping law of :mod:`rapidmove.laws` at
+its defaults: Hill's saturating law and the power law with a parallel linear damper), each
+under the three command families of
 :mod:`rapidmove.analysis.families`, each family over a stated range. For every model x family the
 competing forms of :mod:`rapidmove.analysis.forms` are fitted to the terminated movements, and the
 table reports the AICc-best form, the R^2 of the paper's forms (also on the direct movements
@@ -17,9 +17,11 @@ from typing import Any
 
 import numpy as np
 
+from ..laws import DEFAULT_LAW, LAWS, LawDerived
 from ..model import Plant
 from .cells import MapCriteria, fit_cells, simulate_cells
 from .families import get_family
+from .mapping import plant_summary, plant_text
 
 __all__ = ["ModelSpec", "MODELS", "FamilySpec", "DEFAULT_FAMILIES", "family_movements",
            "ranked_forms", "claims_table"]
@@ -35,37 +37,35 @@ class ModelSpec:
 
     @property
     def damping_law(self) -> str:
-        """The plant's damping law (:mod:`rapidmove.model.laws`)."""
+        """The plant's damping law (:mod:`rapidmove.laws`)."""
         return self.plant.damping_law
 
     def to_dict(self, threshold=0.005) -> dict:
         """The model for a summary: description, law, its formula, the plant's parameters (SI)
         and the dead band D* = F_d(threshold)/k."""
-        from .mapping import plant_summary
-
         return {"description": self.description, **plant_summary(self.plant, threshold)}
 
 
-#: The paper's plant, two linear rivals (the same b with p = 1, and b = 2 sqrt(m k)), and the
-#: two other damping laws at their defaults.
-MODELS = {
-    m.name: m
-    for m in (
-        ModelSpec("power-law", Plant(), "the paper's plant: m = 1 kg, b = 4 N (s/m)^0.2, "
-                  "k = 60 N/m, p = 1/5"),
-        ModelSpec("linear-viscosity", Plant(exponent=1.0),
-                  "linear viscosity with the paper's b: b = 4 N s/m, p = 1 (zeta = 0.26)"),
-        ModelSpec("critically-damped", Plant(damping=2.0 * math.sqrt(60.0), exponent=1.0),
-                  "the null model: linear, critically damped, b = 2 sqrt(m k) = 15.5 N s/m"),
-        ModelSpec("hill", Plant(damping_law="hill"),
-                  "Hill's law at its defaults: F_d = c v/(|v| + v_0), c = 3.3 N, v_0 = 0.022 m/s, "
-                  "m = 1 kg, k = 60 N/m (the hyperbola nearest the paper's 4 v^0.2 N over "
-                  "0.005-0.4 m/s)"),
-        ModelSpec("power-linear", Plant(damping_law="power-linear"),
-                  "the paper's law plus a linear damper: F_d = b sign(v)|v|^p + b_1 v, m = 1 kg, "
-                  "b = 4 N (s/m)^0.2, k = 60 N/m, p = 1/5, b_1 = 1 N s/m"),
-    )
-}
+#: The paper's plant and two linear rivals (the same b with p = 1, and b = 2 sqrt(m k)).
+_PAPER_MODELS = (
+    ModelSpec("power-law", Plant(), "the paper's plant: m = 1 kg, b = 4 N (s/m)^0.2, "
+              "k = 60 N/m, p = 1/5"),
+    ModelSpec("linear-viscosity", Plant(exponent=1.0),
+              "linear viscosity with the paper's b: b = 4 N s/m, p = 1 (zeta = 0.26)"),
+    ModelSpec("critically-damped", Plant(damping=2.0 * math.sqrt(60.0), exponent=1.0),
+              "the null model: linear, critically damped, b = 2 sqrt(m k) = 15.5 N s/m"),
+)
+
+
+def _models() -> dict[str, ModelSpec]:
+    others = [ModelSpec(name, plant, f"{spec.summary}, at its defaults: {plant_text(plant)}")
+              for name, spec in LAWS.items() if name != DEFAULT_LAW
+              for plant in (Plant(damping_law=name),)]
+    return {m.name: m for m in (*_PAPER_MODELS, *others)}
+
+
+#: The paper's plant, two linear rivals, and every other damping law at its defaults.
+MODELS = LawDerived(_models)
 
 
 @dataclass(frozen=True)

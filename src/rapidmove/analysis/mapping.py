@@ -20,8 +20,9 @@ one power of v), so it refuses them.
 import numpy as np
 
 from ..errors import ParameterError
+from ..laws import DEFAULT_LAW, LAWS, check_law, law_parameters
 from ..model import Plant
-from ..model.laws import DEFAULT_LAW, LAWS, check_law, law_parameters
+from ..model.parameters import PARAMETERS, check_parameter
 from ..model.scales import plant_scales
 from .cells import MapCriteria, fit_cells, simulate_cells
 from .families import get_family
@@ -50,16 +51,6 @@ DEFAULT_DIMENSIONLESS_MAP = {
 R2_FLOORS = (0.90, 0.95, 0.98, 0.99)
 
 
-#: D* = F_d(threshold) / k of each law, in words.
-_DEAD_BAND = {
-    "power": "(b/k) threshold^p",
-    "hill": "c threshold / ((threshold + v_0) k)",
-    "power-linear": "(b threshold^p + b_1 threshold) / k",
-}
-#: Symbols and units of the plant parameters, for labels.
-_SYMBOLS = {"mass": ("m", "kg"), "damping": ("b", "N (s/m)^p"), "stiffness": ("k", "N/m"),
-            "exponent": ("p", ""), "linear_damping": ("b_1", "N s/m"), "hill_force": ("c", "N"),
-            "hill_speed": ("v_0", "m/s")}
 
 
 def resolve_plant(plant=None, damping_law=None) -> Plant:
@@ -109,21 +100,22 @@ def sticking_distance(plant: Plant, threshold: float = 0.005) -> float:
     """
     if plant.damping_law == "power":
         return plant_scales(plant, threshold).sticking_distance
-    from ..model.parameters import check_parameter
-
     threshold = check_parameter("threshold", threshold)
     return float(plant.damping_force(threshold)) / plant.stiffness
 
 
 def dead_band_rule(damping_law=DEFAULT_LAW) -> str:
     """The boundary X_s < D* of a map of this law, in words."""
-    return f"X_s < D* = F_d(threshold)/k = {_DEAD_BAND[check_law(damping_law)]}"
+    spec = LAWS[check_law(damping_law)]
+    return f"X_s < D* = F_d(threshold)/k = {spec.dead_band or 'F_d(threshold)/k'}"
 
 
 def plant_text(plant: Plant) -> str:
     """The plant in words for labels, e.g. ``hill law c v/(|v| + v_0): m = 1 kg, k = 60 N/m,
     c = 3.3 N, v_0 = 0.022 m/s``."""
-    values = ", ".join(f"{_SYMBOLS[n][0]} = {v:g}" + (f" {_SYMBOLS[n][1]}" if _SYMBOLS[n][1] else "")
+    specs = {n: PARAMETERS[n] for n in plant.parameters()}
+    values = ", ".join(f"{specs[n].symbol or n} = {v:g}"
+                       + (f" {specs[n].label_unit}" if specs[n].label_unit else "")
                        for n, v in plant.parameters().items())
     return f"{plant.damping_law} law {LAWS[plant.damping_law].formula}: {values}"
 

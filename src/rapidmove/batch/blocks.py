@@ -2,7 +2,7 @@
 movement accounted for.
 
 Each block of movements (sized to take about :data:`BLOCK_SECONDS`) is one call of the compiled
-parallel driver (``run_chunk`` of :func:`rapidmove.batch.compiled.compiled_kernel`) into
+parallel driver (``run_chunk`` of :func:`rapidmove.solver.compiled.compiled_kernel`) into
 result arrays whose status is first set to a sentinel. numba raises an exception of the kernel
 (a ``ZeroDivisionError`` where the plain kernel's NumPy floats give inf or nan, e.g. at some
 corners of the magnitude limits) only if it happened on the calling thread, as a
@@ -20,11 +20,10 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..model.parameters import LIMIT_NOTE
-from .inputs import KernelInputs
 
 __all__ = ["run_blocks", "arithmetic_error", "BLOCK"]
 
-#: Most movements per compiled call (fewer if :data:`rapidmove.batch.compiled.CHUNK` is
+#: Most movements per compiled call (fewer if :data:`rapidmove.solver.compiled.CHUNK` is
 #: smaller). On 2 threads, calls of 4096 took ~5% more CPU time than calls of 16384, 1024
 #: 3-12% more and 256 25-35% more (the threads wait for each call's slowest movement;
 #: benchmarks/RESULTS.md, "Streaming sweeps").
@@ -51,10 +50,10 @@ def arithmetic_error(exc, row=None):
 
 def run_blocks(inputs, *, rtol, horizon, max_steps, jobs, progress=None):
     """Raw result arrays (peak, t_peak, T_t, X_t, reversals, status, graze) for ``inputs``
-    (:class:`~rapidmove.batch.inputs.KernelInputs`), on ``jobs`` threads, in calls of
+    (:class:`~rapidmove.solver.inputs.KernelInputs`), on ``jobs`` threads, in calls of
     :data:`MIN_BLOCK` to :data:`BLOCK` movements sized to take :data:`BLOCK_SECONDS` each;
     ``progress(done, n)`` after every call."""
-    from . import compiled
+    from ..solver import compiled
 
     run_chunk = compiled.compiled_kernel(inputs.damping_law)["run_chunk"]
     largest = min(BLOCK, compiled.CHUNK)
@@ -103,7 +102,7 @@ def _run_reference_one(inputs, i, out, options):
     """Movement ``i`` through the reference kernel, into ``out``."""
     from .reference import run_reference
 
-    part = KernelInputs(inputs.damping_law, *(a[i:i + 1] for a in inputs[1:]))
+    part = inputs.row(i)
     rtol, horizon, max_steps = options
     try:
         raw = run_reference(part, rtol=rtol, horizon=horizon, max_steps=max_steps, jobs=1)

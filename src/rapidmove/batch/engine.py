@@ -115,7 +115,7 @@ def results_frame(cols: Mapping[str, np.ndarray], peak: np.ndarray, t_peak: np.n
                   status: np.ndarray, graze: np.ndarray, *, damping_law: str = DEFAULT_LAW,
                   command: str = "pulse-step") -> "pd.DataFrame":
     """Assemble the movement table from the parameter columns and the raw result arrays
-    (those of :func:`rapidmove.batch.compiled.run_compiled`)."""
+    (those of :func:`rapidmove.solver.compiled.run_compiled`)."""
     import pandas as pd
 
     from ..model.columns import COLUMNS

@@ -2,17 +2,18 @@
 inputs built from them."""
 
 from collections.abc import Mapping
-from typing import TYPE_CHECKING, NamedTuple
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from .._checks import check_real_array
 from ..errors import ParameterError
+from ..laws import DEFAULT_LAW, LAWS, check_law
 from ..model.columns import model_parameters
 from ..model.commands import SHAPES, segments_from_breakpoints
-from ..model.laws import DEFAULT_LAW
 from ..model.parameters import LIMIT_NOTE, PARAMETERS
+from ..solver.inputs import KernelInputs
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -20,32 +21,19 @@ if TYPE_CHECKING:
 __all__ = ["movement_parameters", "kernel_inputs", "KernelInputs"]
 
 
-class KernelInputs(NamedTuple):
-    """What the kernel needs for n movements of one damping law."""
-
-    damping_law: str
-    prm: np.ndarray  # (n, RECORD_SIZE) parameter records
-    seg_t: np.ndarray  # (n, K) segment start times, s
-    seg_c: np.ndarray  # (n, K) x_eq at the segment starts, m
-    seg_s: np.ndarray  # (n, K) slopes, m/s
-    n_seg: np.ndarray  # (n,) int64
-    threshold: np.ndarray  # (n,) m/s
-
-
 def kernel_inputs(cols, *, damping_law=DEFAULT_LAW, command="pulse-step") -> KernelInputs:
     """The kernel's inputs from checked parameter columns (:func:`movement_parameters`)."""
-    from ..solver.laws import record
-
     n = cols["threshold"].shape[0]
+    spec = LAWS[check_law(damping_law)]
 
     def col(name):
         return cols[name] if name in cols else np.full(n, PARAMETERS[name].default)
 
     # 1/p of a subnormal exponent is inf, as in the plain kernel's record: no warning
     with np.errstate(over="ignore", divide="ignore"):
-        prm = np.ascontiguousarray(np.column_stack(np.broadcast_arrays(*record(
-            col("mass"), col("damping"), col("stiffness"), col("exponent"),
-            col("linear_damping"), col("hill_force"), col("hill_speed")))), dtype=np.float64)
+        record = spec.record(**{name: col(name) for name in ("mass", "stiffness", *spec.parameters)})
+        prm = np.ascontiguousarray(np.column_stack(np.broadcast_arrays(
+            *(np.asarray(slot, dtype=np.float64) for slot in record))), dtype=np.float64)
     times, values = SHAPES[command].breakpoint_arrays(cols)
     seg_t, seg_c, seg_s, n_seg = segments_from_breakpoints(times, values)
     return KernelInputs(damping_law, prm, seg_t, seg_c, seg_s, n_seg,

@@ -15,9 +15,9 @@ import threading
 
 import numpy as np
 
-from ..solver.simulate import reference_kernel
+from ..solver.engines import ENGINES
+from ..solver.inputs import KernelInputs
 
-_EMPTY = np.empty(0)
 _CHUNK = 64
 
 
@@ -50,24 +50,23 @@ def _worker_init(parent_pid):
 def _run_chunk(task):
     if _parent_pid is not None and os.getppid() != _parent_pid:
         os._exit(1)  # orphaned (no prctl on this system): stop instead of working on
-    law, prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, max_steps = task
-    kernel = reference_kernel(law)
-    out = np.empty((prm.shape[0], 7))
-    for i in range(prm.shape[0]):
-        k = int(n_seg[i])
-        r = kernel(tuple(prm[i].tolist()), seg_t[i, :k], seg_c[i, :k], seg_s[i, :k], k,
-                   float(threshold[i]), rtol, horizon, max_steps, _EMPTY, _EMPTY, _EMPTY)
+    inputs, options = task
+    engine = ENGINES["reference"]
+    out = np.empty((inputs.n, 7))
+    for i in range(inputs.n):
+        r = engine.run(inputs, i, **options)
         out[i, :6] = r[:6]
-        out[i, 6] = r[11]  # the graze margin
+        out[i, 6] = r.graze
     return out
 
 
 def run_reference(inputs, *, rtol, horizon, max_steps, jobs, progress=None):
     """Raw result arrays (peak, t_peak, T_t, X_t, reversals, status, graze) for ``inputs``
-    (:class:`rapidmove.batch.inputs.KernelInputs`)."""
+    (:class:`rapidmove.solver.inputs.KernelInputs`)."""
     n = inputs.threshold.shape[0]
-    tasks = [(inputs.damping_law, *(a[i : i + _CHUNK] for a in inputs[1:]), rtol, horizon,
-              max_steps) for i in range(0, n, _CHUNK)]
+    options = {"rtol": rtol, "horizon": horizon, "max_steps": max_steps}
+    tasks = [(KernelInputs(inputs.damping_law, *(a[i : i + _CHUNK] for a in inputs[1:])), options)
+             for i in range(0, n, _CHUNK)]
     results = []
     done = 0
     if jobs > 1 and len(tasks) > 1:

@@ -29,7 +29,7 @@ COMMANDS = [
      "find the pulse-step command of a target amplitude (and peak velocity or duration)"),
     ("segment", "segment_cmd", "cut a recording (EyeLink .asc, CSV) into rapid movements"),
     ("fit-model", "fit_model_cmd",
-     "fit plant models (power, hill, power-linear) and kinematic rivals to a recording's movements"),
+     "fit plant models (every damping law) and kinematic rivals to a recording's movements"),
     ("plot-main-sequence", "plot_main_sequence_cmd",
      "draw the paper's Fig. 1: main sequence of a movement table"),
     ("explore", "explore_cmd",

@@ -3,6 +3,7 @@
 import argparse
 import math
 
+from ..laws import DEFAULT_LAW, LAWS, law_parameters
 from ..model.commands import SHAPES
 from ..model.parameters import PARAMETERS
 
@@ -40,8 +41,6 @@ def real(spec=None, *, low=None, low_open=False):
 
 
 def _where_used(name):
-    from ..model.laws import LAWS
-
     laws = [law for law, spec in LAWS.items() if name in spec.parameters]
     shapes = [shape for shape, cls in SHAPES.items() if name in cls.PARAMETERS]
     if laws and len(laws) < len(LAWS):
@@ -61,13 +60,17 @@ def default_text(name):
     return f"default {_TYPICAL[name]:g}"
 
 
+def damping_law_help() -> str:
+    """The help of ``--damping-law``: every law with its force, the default first."""
+    laws = [f"{name} {spec.formula}" + (" (the paper's, default)" if name == DEFAULT_LAW else "")
+            for name, spec in LAWS.items()]
+    return "damping force: " + ", ".join(laws)
+
+
 def add_damping_law_flag(group):
     """``--damping-law`` (dest ``damping_law``, default the paper's power law)."""
-    from ..model.laws import LAWS
-
-    group.add_argument("--damping-law", dest="damping_law", choices=tuple(LAWS), default="power",
-                       help="damping force: power b sign(v)|v|^p (the paper's, default), hill "
-                            "c v/(|v| + v_0), power-linear b sign(v)|v|^p + b_1 v")
+    group.add_argument("--damping-law", dest="damping_law", choices=tuple(LAWS), default=DEFAULT_LAW,
+                       help=damping_law_help())
 
 
 def where_used(name):
@@ -122,7 +125,6 @@ def model_values(args, *, piecewise=True):
     """
     from ..model.columns import model_parameters
     from ..model.commands import PiecewiseLinear
-    from ..model.laws import law_parameters
     from . import UsageError
 
     law = args.damping_law

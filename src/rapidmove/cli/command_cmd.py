@@ -9,18 +9,17 @@ import json
 import math
 import sys
 
-from ._args import real
+from ..laws import LAWS, law_parameters
+from ..model import Plant
+from ..model.parameters import PARAMETERS, plant_parameters
+from ._args import add_damping_law_flag, real
 
 #: The one-line help of the command (for the registry in ``rapidmove.cli``).
 HELP = "find the pulse-step command of a target amplitude (and peak velocity or duration)"
 
-#: Plant flags: every law's parameters and the threshold (a flag of another law is an error).
-_PLANT = ("mass", "damping", "stiffness", "exponent", "linear_damping", "hill_force", "hill_speed")
 
 
 def add_arguments(parser):
-    from ..model.laws import LAWS
-    from ..model.parameters import PARAMETERS
 
     targets = parser.add_argument_group("targets (SI units)")
     targets.add_argument("--amplitude", type=real(), required=True, metavar="M",
@@ -39,10 +38,9 @@ def add_arguments(parser):
                        type=real(PARAMETERS["step_amplitude"]), metavar="M",
                        help="X_s, m (default 0.02, signed like the amplitude)")
     plant = parser.add_argument_group("plant (SI units)")
-    plant.add_argument("--damping-law", dest="damping_law", choices=tuple(LAWS), default="power",
-                       help="damping force: power b sign(v)|v|^p (the paper's, default), hill "
-                            "c v/(|v| + v_0), power-linear b sign(v)|v|^p + b_1 v")
-    for name in (*_PLANT, "threshold"):
+    add_damping_law_flag(plant)
+    # every law's parameters and the threshold (a flag of another law is an error)
+    for name in (*plant_parameters(), "threshold"):
         spec = PARAMETERS[name]
         laws = [law for law, spec_ in LAWS.items() if name in spec_.parameters]
         where = f"; law {', '.join(laws)}" if laws else ""
@@ -54,13 +52,11 @@ def add_arguments(parser):
 
 
 def _plant(args):
-    from ..model import Plant
-    from ..model.laws import law_parameters
-    from ..model.parameters import PARAMETERS
     from . import UsageError
 
     names = law_parameters(args.damping_law)
-    wrong = [PARAMETERS[n].flag for n in _PLANT if getattr(args, n) is not None and n not in names]
+    wrong = [PARAMETERS[n].flag for n in plant_parameters()
+             if getattr(args, n) is not None and n not in names]
     if wrong:
         raise UsageError(f"{', '.join(wrong)}: not a parameter of damping law "
                          f"{args.damping_law!r}; its parameters are "
@@ -101,8 +97,6 @@ def run(args):
 
 
 def _plant_text(plant, threshold):
-    from ..model.parameters import PARAMETERS
-
     values = ", ".join(f"{n} = {v:g}" + (f" {PARAMETERS[n].unit}" if PARAMETERS[n].unit != "1" else "")
                        for n, v in plant.parameters().items())
     return f"plant:    {plant.damping_law} law, {values}; threshold {threshold:g} m/s"

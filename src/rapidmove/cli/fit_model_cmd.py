@@ -10,13 +10,15 @@ import sys
 import time
 
 from .._text import count
+from ..inference.compare import KINEMATIC_NAMES
+from ..laws import LAWS
 from ._args import add_cluster_flags
 from ._progress import add_progress_flags
 from ._recording_args import SEGMENT_FLAGS, add_reading_flags, add_segment_flags, read_items
 
 #: The one-line help of the command (for the registry in ``rapidmove.cli``).
-HELP = ("fit plant models (power, hill, power-linear) and kinematic rivals to the movements "
-        "of a recording")
+HELP = ("fit plant models (every damping law) and kinematic rivals to the movements of a "
+        "recording")
 
 
 def add_arguments(parser):
@@ -79,9 +81,9 @@ def run(args):
                          "for N processes)")
     if args.sample < 0:
         raise UsageError(f"--sample: got {args.sample}; expected a whole number >= 0")
-    if args.pooled and args.model in ("min-jerk", "delta-lognormal"):
-        raise UsageError(f"--pooled: needs a plant model; got --model {args.model} (use power, "
-                         "hill, power-linear or all)")
+    if args.pooled and args.model in KINEMATIC_NAMES:
+        raise UsageError(f"--pooled: needs a plant model; got --model {args.model} (use "
+                         f"{', '.join(LAWS)} or all)")
     given = [n for n in SEGMENT_FLAGS if getattr(args, n) is not None]
     if args.movements is not None and given:
         raise UsageError(f"--{given[0].replace('_', '-')}: only without --movements (the "

@@ -1,5 +1,7 @@
 """``rapidmove map``: where in command space the main-sequence relations hold."""
 
+from ..laws import law_parameters
+from ..model.parameters import plant_parameters
 from ._args import add_cluster_flags, add_engine_flags, add_solver_flags
 from ._progress import add_progress_flags
 
@@ -14,9 +16,12 @@ FAMILY_DEFAULTS = {
 }
 _UNITS = {"pulse_duration": "s", "step_amplitude": "m", "pulse_amplitude": "m", "pulse_ratio": "1"}
 _DIMENSIONLESS = ("d_omega", "xs_over_dstar", "xp_over_dstar")
-#: Plant and threshold flags, one value each; a law takes mass, stiffness, threshold and its own.
-_PLANT_FLAGS = ("mass", "damping", "stiffness", "exponent", "linear_damping", "hill_force",
-                "hill_speed", "threshold")
+
+
+def _plant_flags():
+    """Plant and threshold flags, one value each; a law takes mass, stiffness, threshold and its
+    own."""
+    return (*plant_parameters(), "threshold")
 
 
 def add_arguments(parser):
@@ -46,7 +51,7 @@ def add_arguments(parser):
     plant = parser.add_argument_group(
         "plant and threshold (SI units; one value each; only the damping law's own)")
     add_damping_law_flag(plant)
-    for name in _PLANT_FLAGS:
+    for name in _plant_flags():
         spec = PARAMETERS[name]
         plant.add_argument(spec.flag, dest=name, type=real(spec), default=None, metavar="VALUE",
                            help=f"{spec.help} [{spec.unit}] (default {spec.default:g}"
@@ -73,7 +78,6 @@ def run(args):
     from ..analysis.mapping import MapCriteria
     from ..distributed.cluster import open_client
     from ..model import Plant
-    from ..model.laws import law_parameters
     from ..model.parameters import PARAMETERS
     from . import UsageError
     from ._args import check_cluster_flags
@@ -85,11 +89,11 @@ def run(args):
     criteria = MapCriteria(args.min_movements, args.min_amplitude_ratio, args.min_r2)
     law = args.damping_law
     own = (*law_parameters(law), "threshold")
-    wrong = [n for n in _PLANT_FLAGS if getattr(args, n) is not None and n not in own]
+    wrong = [n for n in _plant_flags() if getattr(args, n) is not None and n not in own]
     if wrong:
         raise UsageError(f"{PARAMETERS[wrong[0]].flag}: not a parameter of --damping-law {law}; "
                          f"its parameters are "
-                         f"{', '.join(PARAMETERS[n].flag for n in _PLANT_FLAGS if n in own)}")
+                         f"{', '.join(PARAMETERS[n].flag for n in _plant_flags() if n in own)}")
     if args.dimensionless and law != "power":
         raise UsageError(f"--dimensionless: only with --damping-law power (its groups p, Pi and "
                          f"D* = (b/k) threshold^p); got --damping-law {law}")

@@ -3,6 +3,8 @@
 import json
 import sys
 
+from ..laws import DEFAULT_LAW
+from ..model.parameters import PARAMETERS
 from ._args import add_model_flags, add_parameter_flags, add_solver_flags, model_values, real
 
 
@@ -53,15 +55,15 @@ def run(args):
 
 
 def _plant_text(plant):
-    base = f"m = {plant.mass:g} kg, k = {plant.stiffness:g} N/m"
-    power = f"b = {plant.damping:g} N (s/m)^p, p = {plant.exponent:g}"
-    if plant.damping_law == "hill":
-        return (f"{base}, Hill's law c v/(|v| + v_0) with c = {plant.hill_force:g} N, "
-                f"v_0 = {plant.hill_speed:g} m/s")
-    if plant.damping_law == "power-linear":
-        return f"{base}, {power}, b_1 = {plant.linear_damping:g} N s/m (power-linear)"
-    return f"m = {plant.mass:g} kg, {power.split(', ')[0]}, k = {plant.stiffness:g} N/m, " \
-           f"p = {plant.exponent:g}"
+    """``m = 1 kg, b = 4 N (s/m)^p, k = 60 N/m, p = 0.2``: the law's parameters in table order
+    (then the law and its force, for a law other than the paper's)."""
+    values = []
+    for name, value in plant.parameters().items():
+        spec = PARAMETERS[name]
+        unit = f" {spec.label_unit}" if spec.label_unit else ""
+        values.append(f"{spec.symbol or name} = {value:g}{unit}")
+    law = "" if plant.damping_law == DEFAULT_LAW else f" ({plant.damping_law} law {plant.law.formula})"
+    return ", ".join(values) + law
 
 
 def _command_text(c):

@@ -17,7 +17,8 @@ from functools import partial
 from typing import Any
 
 from ..errors import RapidmoveError
-from ..model.parameters import PARAMETERS
+from ..laws import LAWS, LawDerived
+from ..model.parameters import PARAMETERS, plant_parameters
 from . import compute, downloads
 from .jobs import LatestJob
 from .state import (
@@ -44,20 +45,24 @@ __all__ = ["build_document", "SLIDERS"]
 
 log = logging.getLogger("rapidmove.explore")
 
-#: Slider range and step of each parameter (SI units). A value typed into its field may lie
-#: outside: the slider then widens to show it.
-SLIDERS = {
-    "mass": (0.1, 5.0, 0.01), "damping": (0.0, 20.0, 0.05), "stiffness": (5.0, 300.0, 0.5),
-    "exponent": (0.05, 1.0, 0.01), "linear_damping": (0.0, 10.0, 0.05),
-    "hill_force": (0.0, 20.0, 0.05), "hill_speed": (0.001, 0.2, 0.001),
-    "pulse_amplitude": (-0.3, 0.3, 0.001), "pulse_duration": (0.0, 0.5, 0.001),
-    "brake_amplitude": (-0.3, 0.3, 0.001), "brake_duration": (0.0, 0.3, 0.001),
-    "step_amplitude": (-0.1, 0.1, 0.001), "rise_time": (0.0, 0.5, 0.001),
-    "threshold": (0.0005, 0.05, 0.0005),
-}
+
+
+def _sliders() -> dict[str, tuple[float, float, float]]:
+    out = {}
+    for name, spec in PARAMETERS.items():
+        if spec.slider is not None:
+            out[name] = spec.slider
+        else:  # a parameter declared without one (a law of one's own): around its default
+            default = spec.default if spec.default else 1.0
+            out[name] = (max(spec.low or 0.0, 0.0), 5.0 * abs(default), abs(default) / 100.0)
+    return out
+
+
+#: Slider range and step of each parameter (SI units; the parameter table's, every law's). A
+#: value typed into its field may lie outside: the slider then widens to show it.
+SLIDERS = LawDerived(_sliders)
 #: ms between sending the movement and computing the main sequence (about two frames).
 SEQUENCE_DELAY_MS = 35
-_PLANT = ("mass", "damping", "stiffness", "exponent", "linear_damping", "hill_force", "hill_speed")
 
 #: One thread computes maps for every session: a map takes about a second and is cached.
 
@@ -67,7 +72,7 @@ def _redraws(old: ExplorerState, new: ExplorerState) -> set[str]:
     main sequence (its fixed parameters) and the map's marker, the family its main sequence,
     the map's colour the map."""
     parts: set[str] = set()
-    plant = (*_PLANT, "threshold")
+    plant = (*plant_parameters(), "threshold")
     if old.damping_law != new.damping_law or any(old.values[n] != new.values[n] for n in plant):
         parts |= {"movement", "sequence", "map"}
     if (old.command, old.breakpoints) != (new.command, new.breakpoints) or any(
@@ -154,9 +159,7 @@ class Explorer:
         self.forms = forms_table(2 * PLOT_WIDTH)
         self.law = Select(title="damping law", value=state.damping_law, name="damping_law",
                           css_classes=["rm-select-damping_law"],
-                          options=[("power", "power b sign(v)|v|^p (the paper's)"),
-                                   ("hill", "Hill c v/(|v| + v_0)"),
-                                   ("power-linear", "power + linear b_1 v")])
+                          options=[(name, spec.label) for name, spec in LAWS.items()])
         self.shape = Select(title="command shape", value=state.command, name="command",
                             css_classes=["rm-select-command"],
                             options=list(SHAPE_NAMES))
@@ -246,13 +249,14 @@ class Explorer:
             return [self._rows[n] for n in names]
 
         self._rows = {n: row(self.sliders[n], self.fields[n], name=f"row_{n}") for n in SLIDERS}
-        command_names = tuple(n for n in SLIDERS if n not in _PLANT and n != "threshold")
+        plant = plant_parameters()
+        command_names = tuple(n for n in SLIDERS if n not in plant and n != "threshold")
         controls = column(
             Div(text="<h2 style='margin:0'>rapidmove explore</h2><p style='margin:0'>the "
                      "one-fifth power law muscle model (Karniel &amp; Inbar 1999) and its rivals;"
                      " SI units throughout</p>"),
             self.ready, self.error,
-            Div(text="<b>plant</b>"), self.law, *rows(_PLANT),
+            Div(text="<b>plant</b>"), self.law, *rows(plant),
             Div(text="<b>command</b>"), self.shape, *rows(command_names), self.breakpoints,
             self._rows["threshold"],
             Div(text="<b>main sequence</b> (pulse-step family on the batch engine)"), self.family,

@@ -14,6 +14,7 @@ from collections.abc import Callable
 from typing import Any, TextIO
 
 from ..errors import ParameterError
+from ..laws import LAWS
 
 __all__ = ["warm_up", "make_server", "serve", "HOST"]
 
@@ -44,7 +45,7 @@ def warm_up(progress: Callable[[str], object] | None = None) -> float:
     state = ExplorerState()
     say("simulating the default movement")
     compute.compute_movement(state)
-    for law in ("power", "hill", "power-linear"):
+    for law in LAWS:
         say(f"compiling the batch engine for the {law} law (first run only; cached after)")
         compute.compute_main_sequence(state.with_value("damping_law", law))
     say("computing the default map")

@@ -7,7 +7,7 @@ of a fixed list.
 """
 
 import math
-from collections.abc import Iterable, Mapping
+from collections.abc import Collection, Iterable, Mapping
 from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 from typing import Any
@@ -17,9 +17,9 @@ from .._checks import check_choice, check_int, check_real
 from ..analysis.claims import DEFAULT_FAMILIES
 from ..analysis.families import FAMILIES, get_family
 from ..errors import ParameterError
+from ..laws import LAWS
 from ..model.columns import model_parameters
 from ..model.commands import SHAPES, PiecewiseLinear
-from ..model.laws import LAWS
 from ..model.parameters import PARAMETERS
 from ..workflows.reproduce import SCENARIO
 
@@ -67,7 +67,7 @@ class ExplorerState:
     Attributes
     ----------
     damping_law : str
-        One of :data:`rapidmove.model.laws.LAWS`.
+        One of :data:`rapidmove.laws.LAWS`.
     command : str
         A shape of :data:`rapidmove.model.commands.SHAPES`.
     values : mapping of str to float
@@ -212,8 +212,8 @@ _PULSE_STEP = frozenset(SHAPES["pulse-step"].PARAMETERS)
 #: The state's own fields that a query may set (besides the parameters).
 _FIELDS = ("damping_law", "command", "breakpoints", "family", "start", "stop", "count",
            "pulse_ratio", "map_column")
-_CHOICES: dict[str, tuple[str, ...]] = {
-    "damping_law": tuple(LAWS), "command": SHAPE_NAMES, "family": tuple(FAMILIES),
+_CHOICES: dict[str, Collection[str]] = {
+    "damping_law": LAWS.keys(), "command": SHAPE_NAMES, "family": tuple(FAMILIES),
     "map_column": MAP_COLUMNS,
 }
 

@@ -10,14 +10,16 @@ import math
 
 import numpy as np
 
+from ..laws import LAWS, LawNames
+
 __all__ = ["MODELS", "KINEMATIC_NAMES", "fit_window", "fit_row", "failed_row", "row_units",
            "compare_models", "pooled_rows", "row_trajectory"]
 
-#: The models of ``rapidmove fit-model --model``: the plant's damping laws and the kinematic
-#: rivals (by their short names).
-MODELS = ("power", "hill", "power-linear", "min-jerk", "delta-lognormal")
 #: Short names of the kinematic models -> their names in :mod:`.kinematic_models`.
 KINEMATIC_NAMES = {"min-jerk": "minimum-jerk", "delta-lognormal": "delta-lognormal"}
+#: The models of ``rapidmove fit-model --model``: every damping law's plant (power, hill,
+#: power-linear, ...) and the kinematic rivals (by their short names).
+MODELS = LawNames(lambda: (*LAWS, *KINEMATIC_NAMES))
 #: Units of the kinematic parameters (``u`` the unit of x).
 _KINEMATIC_UNITS = {"x0": "u", "amplitude": "u", "d1": "u", "d2": "u", "t0": "s",
                     "movement_time": "s", "mu1": "ln s", "mu2": "ln s", "sigma1": "1",

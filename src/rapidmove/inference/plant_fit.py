@@ -21,6 +21,7 @@ from numpy.typing import ArrayLike
 
 from .._checks import check_choice, check_int, check_real_array
 from ..errors import ParameterError
+from ..laws import LAWS
 from . import leastsq
 from ._samples import check_samples, movement_shape, named_vector, normalise
 from ._solve import Problem
@@ -43,15 +44,11 @@ __all__ = ["PlantFit", "fit_plant", "SCREEN_EVALUATIONS"]
 #: Evaluations of each start (command alone, then everything) before the best one is run to
 #: convergence.
 SCREEN_EVALUATIONS = 40
-#: Parameters that must be known to better than their own size to call a fit identifiable.
-_SCALE_NAMES = ("pulse_amplitude", "pulse_duration", "damping", "stiffness", "exponent",
-                "hill_force", "hill_speed")
+#: Parameters that must be known to better than their own size to call a fit identifiable:
+#: X_p, d and the plant's, but those that may vanish (a law's ``fit_zero``).
+_COMMAND_SCALES = ("pulse_amplitude", "pulse_duration")
 #: Parameters mirrored with the movement's direction.
 _SIGNED = ("pulse_amplitude", "step_amplitude")
-#: Other shapes of the default plant tried as starts: exponents, or Hill's speeds (m/s).
-_PLANT_SHAPES = {"power": [{}, {"exponent": 0.6}, {"exponent": 1.0}],
-                 "power-linear": [{}, {"exponent": 0.6}],
-                 "hill": [{}, {"hill_speed": 0.005}, {"hill_speed": 0.1}]}
 #: Pulse-step shapes tried as starts with a fixed plant: factors on the typical X_p and d.
 _COMMAND_SHAPES = ((1.0, 1.0), (1.6, 0.6), (0.7, 1.6))
 
@@ -331,7 +328,7 @@ def fit_plant(t: ArrayLike, x: ArrayLike, damping_law: str = "power", *, plant: 
             c0 = command0 * np.array([1.0, 1.0, fp, fd, 1.0])
             candidates.append(problem.solve(c0, max_nfev=screen))
     else:
-        for kw in _PLANT_SHAPES[law]:
+        for kw in LAWS[law].fit_shapes:  # other shapes of the default plant
             p0 = np.array(scaled_plant(law, alpha, beta, **kw))
             fixed = MovementModel(law, model.plant_of(np.r_[command0, p0]), model.threshold)
             held = Problem(fixed, u, y, lower[:5], upper[:5], problem.scales[:5])
@@ -368,7 +365,9 @@ def _result(problem: Problem, theta: np.ndarray, res: Any, frame: "Frame", t: Ar
     jac_real = jac * (direction / _signs(names, direction))
     residuals = direction * (y_fit - problem.y)
     st = leastsq.statistics(est, jac_real, residuals)
-    scales = [i for i, n in enumerate(names) if n in _SCALE_NAMES]
+    scale_names = (*_COMMAND_SCALES,
+                   *(n for n in PLANT_NAMES[model.law] if n not in LAWS[model.law].fit_zero))
+    scales = [i for i, n in enumerate(names) if n in scale_names]
     return PlantFit(
         model=model.law, names=names, units=tuple(PLANT_UNITS[n] for n in names),
         estimates=est, **leastsq.FitResult.statistics_fields(st),

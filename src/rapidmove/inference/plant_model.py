@@ -10,16 +10,12 @@ s = 0 before the onset, x_eq = X_p for 0 <= t - t_0 < d, then X_s (relative to x
 kinematics alone only the ratios to the mass are identifiable (the equation can be divided by
 m): the mass is fixed at 1 and the plant parameters are those ratios:
 
-===============  ======================  ======================  =================================
-law              parameter               meaning                 unit (u: the unit of x)
-===============  ======================  ======================  =================================
-all              ``stiffness``           kappa = k / m           1/s^2 (the same in every unit)
-power,           ``damping``             beta = b / m            u^(1-p) s^(p-2)
-power-linear     ``exponent``            p                       1
-power-linear     ``linear_damping``      b_1 / m                 1/s
-hill             ``hill_force``          c / m                   u/s^2
-hill             ``hill_speed``          v_0                     u/s
-===============  ======================  ======================  =================================
+The plant parameters of a fit are ``stiffness`` (kappa = k / m, 1/s^2, the same in every unit)
+and the law's own, those in newtons divided by the mass (for the power law ``damping``,
+beta = b / m in u^(1-p) s^(p-2), and ``exponent``, p; for Hill's ``hill_force``, c / m in
+u/s^2, and ``hill_speed``, v_0 in u/s; for the power-linear law also ``linear_damping``,
+b_1 / m in 1/s), with u the unit of x: :data:`PLANT_NAMES` and :data:`PLANT_UNITS` list them
+for every law (each law's module in :mod:`rapidmove.laws` gives its units).
 
 Positions stay in the recording's unit u (deg for eye data, m for hand data). The power law is
 not linear in the amplitude (unless p = 1), so beta depends on the unit: positions lambda
@@ -32,28 +28,34 @@ positive direction, times from the first sample) and maps the estimates back.
 """
 
 import functools
+import re
 from dataclasses import dataclass
 
 import numpy as np
 
+from ..laws import LAWS, LawDerived, law_parameters
+from ..model import Plant, PulseStep
+from ..model.parameters import PARAMETERS
+from ..solver.engines import ENGINES
+from ..solver.inputs import plant_record, pulse_step_inputs
+from ..solver.sampling import sample_movement
+from ..solver.simulate import DEFAULT_HORIZON
+
 __all__ = ["PLANT_LAWS", "COMMAND_NAMES", "PLANT_NAMES", "PLANT_UNITS", "MovementModel",
            "reference_shape", "scaled_plant"]
 
-#: The damping laws a plant fit can use.
-PLANT_LAWS = ("power", "hill", "power-linear")
+#: The damping laws a plant fit can use: every law (a live view of :data:`rapidmove.laws.LAWS`).
+PLANT_LAWS = LAWS.keys()
 #: The per-movement parameters: start position (u), onset time (s), the pulse-step (u, s, u).
 COMMAND_NAMES = ("x0", "t0", "pulse_amplitude", "pulse_duration", "step_amplitude")
-#: The plant parameters of each law (per unit mass, see the module's table).
-PLANT_NAMES = {
-    "power": ("damping", "stiffness", "exponent"),
-    "hill": ("stiffness", "hill_force", "hill_speed"),
-    "power-linear": ("damping", "stiffness", "exponent", "linear_damping"),
-}
+#: The plant parameters of each law (per unit mass, see the module's notes), in table order.
+PLANT_NAMES = LawDerived(lambda: {law: tuple(n for n in PARAMETERS if n in law_parameters(law)
+                                             and n != "mass") for law in LAWS})
 #: Units of the parameters, ``u`` standing for the unit of the positions.
-PLANT_UNITS = {"x0": "u", "t0": "s", "pulse_amplitude": "u", "pulse_duration": "s",
-               "step_amplitude": "u", "damping": "u^(1-p) s^(p-2)", "stiffness": "1/s^2",
-               "exponent": "1", "linear_damping": "1/s", "hill_force": "u/s^2",
-               "hill_speed": "u/s"}
+PLANT_UNITS = LawDerived(lambda: {"x0": "u", "t0": "s", "pulse_amplitude": "u",
+                                  "pulse_duration": "s", "step_amplitude": "u",
+                                  "stiffness": "1/s^2",
+                                  **{n: u for spec in LAWS.values() for n, u in spec.fit_units.items()}})
 #: Relative finite-difference steps: while optimising (forward differences) and for the
 #: final Jacobian (central). The solver's rtol of 1e-10 leaves errors of ~1e-9 in x that vary
 #: irregularly with the exponent: its forward step must be larger.
@@ -72,13 +74,18 @@ THRESHOLD_FRACTION = 0.02
 PLANT_FACTOR = 1e4
 #: The movement the initial guesses scale: the typical pulse-step on each law's default plant.
 _TYPICAL = (0.1, 0.1, 0.02)
-#: The speed (m/s) at which other shapes of a start keep the default plant's force.
-_TYPICAL_SPEED = 0.3
+
+
+def per_unit_mass(params):
+    """The parameters of a unit-mass plant that moves as ``params`` (SI, mass included) does:
+    those in newtons divided by the mass (the equation divided by m), the others as they are;
+    without ``mass``."""
+    m = params["mass"]
+    return {n: (v / m if re.search(r"\bN\b", PARAMETERS[n].unit) else v)
+            for n, v in params.items() if n != "mass"}
 
 
 def _plant(law, values):
-    from ..model import Plant
-
     return Plant(1.0, **dict(zip(PLANT_NAMES[law], values, strict=True)), damping_law=law)
 
 
@@ -86,9 +93,6 @@ def _plant(law, values):
 def reference_shape(law):
     """(amplitude, t05, t95) of the typical pulse-step (0.1 m, 0.1 s, 0.02 m) on the default
     plant of ``law``: its amplitude (m) and the times (s) it covers 5% and 95% of it."""
-    from ..model import Plant, PulseStep
-    from ..solver.sampling import sample_movement
-
     t = np.arange(0.0, 0.6, 1e-4)
     x = sample_movement(PulseStep(*_TYPICAL), Plant(damping_law=law), t, engine="batch")[0]
     rise = slice(0, int(np.argmax(x)) + 1)  # the typical movements are direct
@@ -96,21 +100,22 @@ def reference_shape(law):
     return a, float(np.interp(0.05 * a, x[rise], t[rise])), float(np.interp(0.95 * a, x[rise], t[rise]))
 
 
-def scaled_plant(law, alpha, beta, *, exponent=None, hill_speed=None):
+def scaled_plant(law, alpha, beta, **shape):
     """The default plant of ``law`` scaled so that its movements are ``alpha`` times larger
     and ``beta`` times slower, as ratios to a unit mass (a tuple of the law's
     :data:`PLANT_NAMES`).
 
-    ``exponent`` (power laws) or ``hill_speed`` (Hill's, m/s), if given, replace the default's
-    before scaling, the damping (or Hill's force) changed to keep the force at the typical
-    speed 0.3 m/s: other shapes of the same plant, as starts of a fit.
+    ``shape`` (e.g. ``exponent=0.6`` for the power laws, ``hill_speed=0.1`` m/s for Hill's), if
+    given, changes the default before scaling by the law's ``reshaped`` rule (the force kept at
+    a typical speed): other shapes of the same plant, as starts of a fit.
 
     Notes
     -----
     If x(t) solves m x'' + F(x') + k (x - x_eq) = 0, then y(s) = alpha x(s / beta) solves
-    y'' + F'(y') + k' (y - alpha x_eq) = 0 with F'(w) = (alpha / (m beta^2)) F(beta w / alpha)
-    and k' = k / (m beta^2): b' = b alpha^(1-p) beta^(p-2) / m, c' = c alpha / (m beta^2),
-    v_0' = v_0 alpha / beta, b_1' = b_1 / (m beta).
+    m beta^2 y'' + F'(y') + k (y - alpha x_eq) = 0 with F'(w) = alpha F(beta w / alpha): each
+    law's ``scaled`` rule (``docs/scaling.md``); divided by the new mass, e.g.
+    b' = b alpha^(1-p) beta^(p-2) / m, c' = c alpha / (m beta^2), v_0' = v_0 alpha / beta,
+    b_1' = b_1 / (m beta).
 
     Examples
     --------
@@ -119,38 +124,18 @@ def scaled_plant(law, alpha, beta, *, exponent=None, hill_speed=None):
     >>> [round(v, 6) for v in scaled_plant("power", 2.0, 0.5)]  # 2 x larger, 2 x faster
     [24.251465, 240.0, 0.2]
     """
-    from ..model import Plant
-
-    d = Plant(damping_law=law)
-    p = d.exponent if exponent is None else exponent
-    b = d.damping * _TYPICAL_SPEED ** (d.exponent - p)
-    v0 = d.hill_speed if hill_speed is None else hill_speed
-    c = d.hill_force * (_TYPICAL_SPEED + v0) / (_TYPICAL_SPEED + d.hill_speed)
-    m = d.mass
-    values = {"stiffness": d.stiffness / (m * beta**2), "exponent": p,
-              "damping": b * alpha ** (1 - p) * beta ** (p - 2) / m,
-              "linear_damping": d.linear_damping / (m * beta),
-              "hill_force": c * alpha / (m * beta**2), "hill_speed": v0 * alpha / beta}
+    spec = LAWS[law]
+    params = Plant(damping_law=law).parameters()
+    if shape:
+        params = spec.reshaped(params, shape)
+    values = per_unit_mass(spec.scaled(params, alpha, beta))
     return tuple(float(values[n]) for n in PLANT_NAMES[law])
-
-
-@functools.cache
-def _defaults():
-    from ..model import Plant
-
-    return Plant()
 
 
 def _record(law, values):
     """The kernel's record of a unit-mass plant of ``law`` with the law's :data:`PLANT_NAMES`
-    = ``values`` (the other fields at the defaults, unused by the law)."""
-    from ..solver.laws import record
-
-    p = {n: getattr(_defaults(), n) for n in ("damping", "stiffness", "exponent", "linear_damping",
-                                              "hill_force", "hill_speed")}
-    p.update(zip(PLANT_NAMES[law], values, strict=True))
-    return record(1.0, p["damping"], p["stiffness"], p["exponent"], p["linear_damping"],
-                  p["hill_force"], p["hill_speed"])
+    = ``values``."""
+    return LAWS[law].record(mass=1.0, **dict(zip(PLANT_NAMES[law], values, strict=True)))
 
 
 def sample_pulse_step(rec, pulse_amplitude, pulse_duration, step_amplitude, times, law, *,
@@ -161,7 +146,7 @@ def sample_pulse_step(rec, pulse_amplitude, pulse_duration, step_amplitude, time
     (same kernel, record, segments, horizon: identical results), without its checks and its
     Plant and Command objects, which cost more than the kernel's own ~0.3 ms for 100 samples.
     ``times`` (s from the onset) must be increasing; ``rec`` is the kernel's plant record
-    (:func:`rapidmove.solver.laws.record`).
+    (:meth:`rapidmove.laws.LawSpec.record`).
 
     ``threshold`` (unit of x per s) does not change the samples (beyond the solver's
     tolerance), but the kernel integrates on past the last sample until it proves the
@@ -171,23 +156,18 @@ def sample_pulse_step(rec, pulse_amplitude, pulse_duration, step_amplitude, time
     2,000,000 default steps, ~8 s, for a few exponents just above 1/n, e.g. p = 0.02000000098)
     the result is then NaN, which the optimiser treats as a failed step.
     """
-    from ..batch.compiled import compiled_kernel
-    from ..solver.simulate import DEFAULT_HORIZON
-
-    kernel = compiled_kernel(law)["sample_one"]  # disk-cached: no compilation per process
     grid = np.ascontiguousarray(times, dtype=float)
     failed = np.full(grid.size, np.nan), np.full(grid.size, np.nan)
-    if not (pulse_duration >= 0 and rec[2] > 0):  # no movement for a negative d or p
+    # no movement for a negative d, or a record out of range (p -> 0 makes 1/p infinite)
+    if not (pulse_duration >= 0 and np.all(np.isfinite(rec))):
         return failed
-    if pulse_duration > 0:
-        seg = (np.array([0.0, pulse_duration]), np.array([pulse_amplitude, step_amplitude]),
-               np.zeros(2), 2)
-    else:
-        seg = (np.zeros(1), np.array([float(step_amplitude)]), np.zeros(1), 1)
+    inputs = pulse_step_inputs(law, rec, pulse_amplitude, pulse_duration, step_amplitude,
+                               threshold)
     gx, gv = np.full(grid.size, np.nan), np.full(grid.size, np.nan)
-    steps = kernel(np.asarray(rec, dtype=float), *seg, threshold, rtol,
-                   max(DEFAULT_HORIZON, float(grid[-1])), MAX_STEPS, grid, gx, gv)
-    if steps >= MAX_STEPS:  # samples may be left unwritten
+    # the batch engine's entry point is disk-cached: no compilation per process
+    r = ENGINES["batch"].run(inputs, rtol=rtol, horizon=max(DEFAULT_HORIZON, float(grid[-1])),
+                             max_steps=MAX_STEPS, grid=grid, grid_x=gx, grid_v=gv)
+    if r.steps >= MAX_STEPS:  # samples may be left unwritten
         return failed
     return x0 + gx, gv
 
@@ -226,8 +206,6 @@ class MovementModel:
     @staticmethod
     def command_of(theta):
         """The PulseStep of ``theta`` (X_p, X_s relative to x_0)."""
-        from ..model import PulseStep
-
         return PulseStep(theta[2], theta[3], theta[4])
 
     def evaluate(self, u, theta):
@@ -238,8 +216,6 @@ class MovementModel:
 
     def plant_record(self, theta):
         """The kernel's parameter record of the plant of ``theta``."""
-        from ..solver.simulate import plant_record
-
         if self.plant is not None:
             return plant_record(self.plant)
         return _record(self.law, theta[5:])
@@ -286,7 +262,7 @@ class MovementModel:
                     lower.append(EXPONENT_BOUNDS[0])
                     upper.append(EXPONENT_BOUNDS[1])
                 else:
-                    lower.append(0.0 if name == "linear_damping" else g / PLANT_FACTOR)
+                    lower.append(0.0 if name in LAWS[self.law].fit_zero else g / PLANT_FACTOR)
                     upper.append(g * PLANT_FACTOR)
         return np.array(lower), np.array(upper)
 

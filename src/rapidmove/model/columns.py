@@ -9,8 +9,8 @@ table's columns with these units. A new column is one line of it.
 from collections.abc import Iterable
 from dataclasses import dataclass
 
+from ..laws import DEFAULT_LAW, LAWS, LawDerived, check_law, law_parameters
 from .commands import DEFAULT_SHAPE, SHAPES
-from .laws import DEFAULT_LAW, LAWS, check_law, law_parameters
 from .parameters import PARAMETERS
 
 __all__ = ["model_parameters", "check_shape", "is_paper_model", "Column", "COLUMNS", "STATUSES",
@@ -44,30 +44,36 @@ STATUSES = ("terminated", "below_threshold", "not_settled", "step_limit",
 #: The command families (:data:`rapidmove.analysis.families.FAMILIES`).
 _FAMILIES = ("pulse-amplitude", "pulse-duration", "target-scaled")
 
-#: name -> :class:`Column`, for every column a movement table can have, in table order.
-COLUMNS = {
-    "damping_law": Column("category", categories=tuple(LAWS)),
-    "command": Column("category", categories=tuple(SHAPES)),
-    "family": Column("category", categories=_FAMILIES),
-    **{name: Column("float64", spec.unit) for name, spec in PARAMETERS.items()},
-    "pulse_ratio": Column("float64", "1"),  # X_p / X_s of the target-scaled family
-    "peak_velocity": Column("float64", "m/s"),
-    "peak_time": Column("float64", "s"),
-    "termination_time": Column("float64", "s"),
-    "termination_position": Column("float64", "m"),
-    "amplitude": Column("float64", "m"),
-    "duration": Column("float64", "s"),
-    "reversals": Column("Int64", "1"),  # missing unless terminated
-    "terminated": Column("bool"),
-    "status": Column("category", categories=STATUSES),
-    "grazing": Column("bool"),  # a swing only grazed the threshold (Movement.grazing)
-    # measured movements only (rapidmove.segment; their lengths are in the recording's unit)
-    "segment": Column("int64", "1"),
-    "onset_time": Column("float64", "s"),
-    "time_to_peak": Column("float64", "s"),
-    "pso_end_time": Column("float64", "s"),
-    "artefact": Column("bool"),
-}
+
+def _columns() -> dict[str, Column]:
+    return {
+        "damping_law": Column("category", categories=tuple(LAWS)),
+        "command": Column("category", categories=tuple(SHAPES)),
+        "family": Column("category", categories=_FAMILIES),
+        **{name: Column("float64", spec.unit) for name, spec in PARAMETERS.items()},
+        "pulse_ratio": Column("float64", "1"),  # X_p / X_s of the target-scaled family
+        "peak_velocity": Column("float64", "m/s"),
+        "peak_time": Column("float64", "s"),
+        "termination_time": Column("float64", "s"),
+        "termination_position": Column("float64", "m"),
+        "amplitude": Column("float64", "m"),
+        "duration": Column("float64", "s"),
+        "reversals": Column("Int64", "1"),  # missing unless terminated
+        "terminated": Column("bool"),
+        "status": Column("category", categories=STATUSES),
+        "grazing": Column("bool"),  # a swing only grazed the threshold (Movement.grazing)
+        # measured movements only (rapidmove.segment; their lengths are in the recording's unit)
+        "segment": Column("int64", "1"),
+        "onset_time": Column("float64", "s"),
+        "time_to_peak": Column("float64", "s"),
+        "pso_end_time": Column("float64", "s"),
+        "artefact": Column("bool"),
+    }
+
+
+#: name -> :class:`Column`, for every column a movement table can have, in table order (the
+#: parameters of every registered damping law among them).
+COLUMNS = LawDerived(_columns)
 
 
 #: Units of the statistics columns of a map's cell table (:mod:`rapidmove.analysis.cells`,
@@ -103,8 +109,8 @@ def check_shape(name) -> str:
 
 
 def model_parameters(damping_law=DEFAULT_LAW, command=DEFAULT_SHAPE) -> tuple:
-    """The parameter columns of a movement, in canonical order (the paper's model: the eight of
-    DESIGN section 2)."""
+    """The parameter columns of a movement, in canonical order (the paper's model: mass, damping,
+    stiffness, exponent, pulse_amplitude, pulse_duration, step_amplitude, threshold)."""
     used = set(law_parameters(check_law(damping_law))) | set(SHAPES[check_shape(command)].PARAMETERS)
     used.add("threshold")
     return tuple(name for name in PARAMETERS if name in used)

@@ -2,7 +2,7 @@
 
 Python arguments, table columns and (with dashes) CLI flags all use these names. The table
 drives the dataclasses' checks, the batch engine's columns, the CLI flags and their help. Which
-parameters a movement has depends on its damping law (:mod:`.laws`) and command shape
+parameters a movement has depends on its damping law (:mod:`rapidmove.laws`) and command shape
 (:mod:`.commands`); the paper's model (power law, pulse-step) has the first eight.
 
 Magnitude limits
@@ -35,100 +35,69 @@ dimensional parameters (with p = 0.2 and 1) runs on the batch engine; the limits
 1e10 from there. ``tests/test_magnitudes.py`` checks both sides of each limit.
 """
 
-import math
-from dataclasses import dataclass
+from .._spec import HUGE, LIMIT_NOTE, TINY, ParameterSpec
+from ..laws import LawDerived, law_parameter_specs
 
-from .._checks import check_magnitude, check_real, range_text
-
-__all__ = ["ParameterSpec", "PARAMETERS", "PAPER_PARAMETERS", "check_parameter", "TINY", "HUGE"]
-
-#: Smallest magnitude of mass, stiffness and threshold (see the table above).
-TINY = 1e-20
-#: Largest magnitude of every dimensional parameter (see the table above).
-HUGE = 1e20
-#: Why the limits are what they are, in the messages.
-LIMIT_NOTE = "the solver's arithmetic over- or underflows beyond these magnitudes"
-
-
-@dataclass(frozen=True)
-class ParameterSpec:
-    name: str
-    unit: str
-    default: float | None
-    low: float | None = None
-    high: float | None = None
-    low_open: bool = False
-    high_open: bool = False
-    help: str = ""
-    #: Smallest non-zero magnitude (None: any) and largest magnitude (None: any finite).
-    tiny: float | None = None
-    huge: float | None = None
-
-    @property
-    def flag(self) -> str:
-        return "--" + self.name.replace("_", "-")
-
-    @property
-    def valid(self) -> str:
-        return range_text(self.low, self.high, low_open=self.low_open, high_open=self.high_open)
-
-    @property
-    def limits(self) -> str:
-        """Words for the range within the magnitude limits, e.g. ``'a number in [0, 1e+20]'``."""
-        if self.huge is None and self.tiny is None:
-            return self.valid
-        huge = self.huge if self.huge is not None else math.inf  # only tiny set: no upper limit
-        low = self.tiny if self.tiny is not None else (0.0 if self.low is not None else -huge)
-        return range_text(low, self.huge if self.high is None else self.high,
-                          low_open=self.low_open and self.tiny is None, high_open=self.high_open)
-
-    def check(self, value: object, name: str | None = None) -> float:
-        name = name or self.name
-        x = check_real(name, value, low=self.low, high=self.high,
-                       low_open=self.low_open, high_open=self.high_open)
-        return check_magnitude(name, x, tiny=self.tiny, huge=self.huge, valid=self.limits,
-                               note=LIMIT_NOTE)
-
+__all__ = ["ParameterSpec", "PARAMETERS", "PAPER_PARAMETERS", "check_parameter", "plant_parameters",
+           "TINY", "HUGE", "LIMIT_NOTE"]
 
 _SPECS = [
     ParameterSpec("mass", "kg", 1.0, low=0.0, low_open=True, help="m, the moving mass",
-                  tiny=TINY, huge=HUGE),
+                  tiny=TINY, huge=HUGE, symbol="m", slider=(0.1, 5.0, 0.01)),
     ParameterSpec("damping", "N (s/m)^p", 4.0, low=0.0, help="b, the viscosity coefficient",
-                  huge=HUGE),
+                  huge=HUGE, symbol="b", slider=(0.0, 20.0, 0.05)),
     ParameterSpec("stiffness", "N/m", 60.0, low=0.0, low_open=True, help="k, the stiffness",
-                  tiny=TINY, huge=HUGE),
+                  tiny=TINY, huge=HUGE, symbol="k", slider=(5.0, 300.0, 0.5)),
     ParameterSpec(
         "exponent", "1", 0.2, low=0.0, high=1.0, low_open=True,
-        help="p, the viscosity exponent (0.2: one-fifth power law; 1: linear)",
+        help="p, the viscosity exponent (0.2: one-fifth power law; 1: linear)", symbol="p",
+        slider=(0.05, 1.0, 0.01),
     ),
-    ParameterSpec("pulse_amplitude", "m", None, help="X_p, the command during the pulse", huge=HUGE),
+    ParameterSpec("pulse_amplitude", "m", None, help="X_p, the command during the pulse", huge=HUGE,
+                  symbol="X_p", slider=(-0.3, 0.3, 0.001)),
     ParameterSpec("pulse_duration", "s", None, low=0.0, help="d, the pulse duration (0: pure step)",
-                  huge=HUGE),
-    ParameterSpec("step_amplitude", "m", None, help="X_s, the command after the pulse", huge=HUGE),
-    ParameterSpec(
-        "threshold", "m/s", 0.005, low=0.0, low_open=True,
-        help="termination threshold on |v|", tiny=TINY, huge=HUGE,
-    ),
-    # damping laws other than the paper's (model/laws.py)
-    ParameterSpec("linear_damping", "N s/m", 1.0, low=0.0,
-                  help="b_1, the parallel linear damper of the power-linear law", huge=HUGE),
-    ParameterSpec("hill_force", "N", 3.3, low=0.0,
-                  help="c = F_0 + a, the force Hill's law loses at high speed", huge=HUGE),
-    ParameterSpec("hill_speed", "m/s", 0.022, low=0.0, low_open=True,
-                  help="v_0 = b_H, Hill's speed constant", tiny=TINY, huge=HUGE),
+                  huge=HUGE, symbol="d", slider=(0.0, 0.5, 0.001)),
+    ParameterSpec("step_amplitude", "m", None, help="X_s, the command after the pulse", huge=HUGE,
+                  symbol="X_s", slider=(-0.1, 0.1, 0.001)),
     # command shapes other than the paper's (model/commands.py)
     ParameterSpec("brake_amplitude", "m", None,
-                  help="X_b, the command during the antagonist (braking) pulse", huge=HUGE),
+                  help="X_b, the command during the antagonist (braking) pulse", huge=HUGE,
+                  symbol="X_b", slider=(-0.3, 0.3, 0.001)),
     ParameterSpec("brake_duration", "s", None, low=0.0,
-                  help="d_b, the braking pulse's duration", huge=HUGE),
+                  help="d_b, the braking pulse's duration", huge=HUGE, symbol="d_b",
+                  slider=(0.0, 0.3, 0.001)),
     ParameterSpec("rise_time", "s", None, low=0.0,
-                  help="T_r, the ramp's rise time (0: a step)", huge=HUGE),
+                  help="T_r, the ramp's rise time (0: a step)", huge=HUGE, symbol="T_r",
+                  slider=(0.0, 0.5, 0.001)),
+    ParameterSpec(
+        "threshold", "m/s", 0.005, low=0.0, low_open=True,
+        help="termination threshold on |v|", tiny=TINY, huge=HUGE, symbol="threshold",
+        slider=(0.0005, 0.05, 0.0005),
+    ),
 ]
-_ORDER = ("mass", "damping", "stiffness", "exponent", "linear_damping", "hill_force", "hill_speed",
-          "pulse_amplitude", "pulse_duration", "brake_amplitude", "brake_duration",
-          "step_amplitude", "rise_time", "threshold")
-#: name -> ParameterSpec, in the canonical column order: plant, command, threshold.
-PARAMETERS = {name: next(s for s in _SPECS if s.name == name) for name in _ORDER}
+#: The plant parameters of the paper's model; the damping laws' own follow them.
+_PLANT = ("mass", "damping", "stiffness", "exponent")
+_COMMAND = ("pulse_amplitude", "pulse_duration", "brake_amplitude", "brake_duration",
+            "step_amplitude", "rise_time")
+
+
+def _table() -> dict[str, ParameterSpec]:
+    specs = {s.name: s for s in (*_SPECS, *law_parameter_specs())}
+    laws = tuple(p.name for p in law_parameter_specs())
+    return {name: specs[name] for name in (*_PLANT, *laws, *_COMMAND, "threshold")}
+
+
+#: name -> ParameterSpec, in the canonical column order: plant (the paper's four, then each
+#: damping law's own, :mod:`rapidmove.laws`), command, threshold.
+PARAMETERS = LawDerived(_table)
+
+
+def plant_parameters() -> tuple[str, ...]:
+    """The plant parameters of every damping law, in column order (mass, damping, stiffness,
+    exponent, then the laws' own)."""
+    return (*_PLANT, *(p.name for p in law_parameter_specs()))
+
+
 #: The paper's eight (power law, pulse-step), in column order.
 PAPER_PARAMETERS = ("mass", "damping", "stiffness", "exponent", "pulse_amplitude",
                     "pulse_duration", "step_amplitude", "threshold")

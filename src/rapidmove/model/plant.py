@@ -1,21 +1,19 @@
 """The plant: a mass on a spring with a damping law (paper eq. 2 and its rivals)."""
 
-from dataclasses import dataclass, field, fields
-from typing import TYPE_CHECKING, cast
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
-from .laws import DEFAULT_LAW, LAWS, check_law, law_parameters
+from ..laws import DEFAULT_LAW, LAWS, LawSpec, check_law, law_parameter_specs, law_parameters
 from .parameters import PARAMETERS, check_parameter
 
 if TYPE_CHECKING:
     import numpy as np
     from numpy.typing import ArrayLike
 
-    from .laws import DampingLaw
-
 __all__ = ["Plant"]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class Plant:
     """A mass on a spring with a damping law (default: the paper's power-law viscosity).
 
@@ -30,14 +28,15 @@ class Plant:
     exponent : float, optional
         p, dimensionless; 0 < p <= 1. Default 0.2 (the one-fifth power law); 1 is linear
         viscosity. Laws ``power``, ``power-linear``.
-    damping_law : {"power", "hill", "power-linear"}, optional
-        The damping force F_d(v) (:mod:`rapidmove.model.laws`). Default ``"power"``.
-    linear_damping : float, optional
-        b_1 in N s/m, >= 0, the parallel linear damper of ``power-linear``. Default 1.
-    hill_force : float, optional
-        c = F_0 + a in N, >= 0, Hill's saturating force (law ``hill``). Default 3.3.
-    hill_speed : float, optional
-        v_0 = b_H in m/s, > 0, Hill's speed constant (law ``hill``). Default 0.022.
+    damping_law : str, optional
+        The damping force F_d(v), one of :data:`rapidmove.laws.LAWS` (``"power"``, ``"hill"``,
+        ``"power-linear"``, and any law registered since). Default ``"power"``.
+    **law_parameters : float, optional
+        The damping laws' own parameters by name, e.g. ``hill_force`` (c, N) and
+        ``hill_speed`` (v_0, m/s) of Hill's law, ``linear_damping`` (b_1, N s/m) of the
+        power-linear law: each law's module in :mod:`rapidmove.laws` declares its own, with
+        unit, default and range (``docs/parameters.md``). A plant holds a value for every
+        law's parameters (the defaults where not given); its law uses its own.
 
     Notes
     -----
@@ -45,11 +44,9 @@ class Plant:
 
     .. math:: m \\ddot x + F_d(\\dot x) + k (x - x_{eq}(t)) = 0,
 
-    with :math:`F_d(v) = b\\,\\mathrm{sign}(v)|v|^p` (``power``, paper eq. 2),
-    :math:`c v / (|v| + v_0)` (``hill``) or :math:`b\\,\\mathrm{sign}(v)|v|^p + b_1 v`
-    (``power-linear``). A law ignores the parameters it does not use. The power law's defaults
-    are the paper's values (Wu et al. 1990); Hill's are fitted to them
-    (:mod:`rapidmove.model.laws`).
+    with :math:`F_d(v) = b\\,\\mathrm{sign}(v)|v|^p` for the paper's ``power`` law (eq. 2)
+    and the law's own force otherwise (:mod:`rapidmove.laws`). A law ignores the parameters it
+    does not use. The power law's defaults are the paper's values (Wu et al. 1990).
 
     Examples
     --------
@@ -63,27 +60,52 @@ class Plant:
     rapidmove.errors.ParameterError: mass: got 0; expected a finite number > 0
     """
 
-    mass: float = 1.0
-    damping: float = 4.0
-    stiffness: float = 60.0
-    exponent: float = 0.2
-    damping_law: str = field(default=DEFAULT_LAW, kw_only=True)
-    # the table's defaults of these three are numbers (ParameterSpec.default may be None)
-    linear_damping: float = field(default=cast(float, PARAMETERS["linear_damping"].default),
-                                  kw_only=True)
-    hill_force: float = field(default=cast(float, PARAMETERS["hill_force"].default), kw_only=True)
-    hill_speed: float = field(default=cast(float, PARAMETERS["hill_speed"].default), kw_only=True)
+    mass: float
+    damping: float
+    stiffness: float
+    exponent: float
+    damping_law: str
+    #: The laws' own parameters, (name, value) in the table's order: every registered law's.
+    law_values: tuple[tuple[str, float], ...]
 
-    def __post_init__(self) -> None:
-        check_law(self.damping_law)
+    def __init__(self, mass: float = 1.0, damping: float = 4.0, stiffness: float = 60.0,
+                 exponent: float = 0.2, *, damping_law: str = DEFAULT_LAW,
+                 **law_parameters: float) -> None:
+        check_law(damping_law)
+        # dataclasses.replace() passes the stored field back
+        law_values: Any = law_parameters.pop("law_values", ())
+        own = [p.name for p in law_parameter_specs()]
+        unknown = [k for k in law_parameters if k not in own]
+        if unknown:
+            raise TypeError(f"Plant: got an unexpected parameter {unknown[0]!r}; expected mass, "
+                            f"damping, stiffness, exponent, damping_law or a law's parameter "
+                            f"({', '.join(own)})")
+        values = {p.name: p.default for p in law_parameter_specs()}
+        values.update(dict(law_values))
+        values.update(law_parameters)
         # frozen: store the checked floats through object.__setattr__
-        for f in fields(self):
-            if f.name in PARAMETERS:  # every field but the law's name is a table parameter
-                object.__setattr__(self, f.name, check_parameter(f.name, getattr(self, f.name)))
+        set_ = object.__setattr__
+        for name, value in (("mass", mass), ("damping", damping), ("stiffness", stiffness),
+                            ("exponent", exponent)):
+            set_(self, name, check_parameter(name, value))
+        set_(self, "damping_law", damping_law)
+        set_(self, "law_values", tuple((n, check_parameter(n, values[n])) for n in own))
+
+    def __getattr__(self, name: str) -> float:
+        # a law's own parameter (plant.hill_force); only called when normal lookup fails, and
+        # safe before __init__ has run (unpickling)
+        for key, value in self.__dict__.get("law_values", ()):
+            if key == name:
+                return value
+        raise AttributeError(f"'Plant' object has no attribute {name!r}")
+
+    def __repr__(self) -> str:
+        own = ", ".join(f"{n}={v!r}" for n, v in self.parameters().items())
+        return f"Plant({own}, damping_law={self.damping_law!r})"
 
     @property
-    def law(self) -> "DampingLaw":
-        """The :class:`~rapidmove.model.laws.DampingLaw`."""
+    def law(self) -> LawSpec:
+        """The :class:`~rapidmove.laws.LawSpec`."""
         return LAWS[self.damping_law]
 
     @property
@@ -95,11 +117,7 @@ class Plant:
     def undamped(self) -> bool:
         """True when the law's damping force is zero at every speed (the movement never
         settles unless it never reaches the threshold)."""
-        if self.damping_law == "hill":
-            return self.hill_force == 0.0
-        if self.damping_law == "power-linear":
-            return self.damping == 0.0 and self.linear_damping == 0.0
-        return self.damping == 0.0
+        return self.law.undamped(self.parameters())
 
     def parameters(self) -> dict[str, float]:
         """The parameters the law uses.
@@ -107,7 +125,8 @@ class Plant:
         Returns
         -------
         dict of str to float
-            Mass (kg), stiffness (N/m) and the law's own parameters, by column name.
+            Mass (kg), stiffness (N/m) and the law's own parameters, by column name, in the
+            parameter table's order.
         """
         names = [n for n in PARAMETERS if n in law_parameters(self.damping_law)]
         return {name: getattr(self, name) for name in names}
@@ -123,19 +142,12 @@ class Plant:
         Returns
         -------
         numpy.ndarray
-            F_d(v) in N, the shape of ``v``; odd in ``v``.
+            F_d(v) in N, the shape of ``v``; odd in ``v`` (the law's kernel ``force`` times the
+            mass).
 
         Examples
         --------
         >>> Plant(damping=4.0, exponent=1.0).damping_force([-0.5, 0.0, 0.5]).tolist()
         [-2.0, 0.0, 2.0]
         """
-        import numpy as np
-
-        v = np.asarray(v, dtype=float)
-        power = self.damping * np.sign(v) * np.abs(v) ** self.exponent
-        if self.damping_law == "power":
-            return power
-        if self.damping_law == "power-linear":
-            return power + self.linear_damping * v
-        return self.hill_force * v / (np.abs(v) + self.hill_speed)
+        return self.law.damping_force(v, self.parameters())

@@ -15,7 +15,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .style import BLUE, GREEN, GREY, ORANGE, PURPLE, VERMILLION
+from ..laws import LAWS, LawDerived
+from .style import GREY, PALETTE, PURPLE, VERMILLION
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -26,9 +27,19 @@ if TYPE_CHECKING:
 
 __all__ = ["plot_fit_samples", "plot_parameters", "MODEL_COLORS"]
 
-#: A colour per model (pooled fits dashed in their law's colour).
-MODEL_COLORS = {"power": BLUE, "hill": ORANGE, "power-linear": GREEN, "min-jerk": VERMILLION,
-                "delta-lognormal": PURPLE}
+#: The kinematic rivals' colours; the damping laws take the palette's others in their order.
+_KINEMATIC_COLORS = {"min-jerk": VERMILLION, "delta-lognormal": PURPLE}
+
+
+def _model_colors() -> dict[str, str]:
+    free = [c for c in PALETTE if c not in _KINEMATIC_COLORS.values() and c != GREY]
+    laws = {law: free[i % len(free)] for i, law in enumerate(LAWS)}
+    return {**laws, **_KINEMATIC_COLORS}
+
+
+#: A colour per model (pooled fits dashed in their law's colour): power blue, hill orange,
+#: power-linear green, min-jerk vermillion, delta-lognormal purple.
+MODEL_COLORS = LawDerived(_model_colors)
 #: Parameters left out of the parameter figure (the start and onset say nothing of the model).
 _NUISANCE = ("x0", "t0")
 

@@ -6,10 +6,14 @@ deficiencies; the plots name its colours explicitly rather than relying on matpl
 ``C0``..``C9`` cycle, so a user's own style settings cannot change what the legends refer to.
 """
 
+from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike
+
+from ..laws import LawDerived
+from ..model.parameters import PARAMETERS, plant_parameters
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -43,9 +47,9 @@ _SYMBOLS = {
     "brake_amplitude": ("$X_b$", "m"), "brake_duration": ("$d_b$", "s"),
     "rise_time": ("$T_r$", "s"),
 }
-_PLANT = {"mass": ("m", "kg"), "damping": ("b", "N (s/m)^p"), "stiffness": ("k", "N/m"),
-          "exponent": ("p", ""), "linear_damping": ("$b_1$", "N s/m"), "hill_force": ("c", "N"),
-          "hill_speed": ("$v_0$", "m/s"), "threshold": ("threshold", "m/s")}
+#: Symbol and unit of each plant parameter (every law's) and the threshold, for captions.
+_PLANT = LawDerived(lambda: {n: (PARAMETERS[n].tex, PARAMETERS[n].label_unit)
+                             for n in (*plant_parameters(), "threshold")})
 
 
 def range_text(values: ArrayLike) -> str:
@@ -80,7 +84,7 @@ def parameter_text(name: str, values: ArrayLike) -> str:
     return _one(name, values, _SYMBOLS)
 
 
-def _one(name: str, values: ArrayLike, symbols: dict[str, tuple[str, str]]) -> str:
+def _one(name: str, values: ArrayLike, symbols: Mapping[str, tuple[str, str]]) -> str:
     symbol, unit = symbols[name]
     unit = f" {unit}" if unit else ""
     values = np.unique(np.asarray(values, dtype=float))

@@ -6,13 +6,12 @@ of each movement is the simulator's own: onset = the command's onset, ``peak_vel
 ``duration`` = T_t, ``amplitude`` = X_t (signed along the movement's direction in 1-D, a
 distance in 2-D/3-D), ``reversals``.
 
-Eye-like movements come from the same model rescaled (``docs``: DESIGN section 5): positions
-times ``alpha``, times times ``beta`` is the movement of the plant (m beta^2, b alpha^(1-p)
-beta^p, k, p) (power law; Hill's law: c alpha, v_0 alpha / beta) under the command alpha X_p,
-beta d, alpha X_s, with threshold alpha / beta times the paper's; :func:`scaled_model` builds it.
+Eye-like movements come from the same model rescaled (``docs/scaling.md``): positions times
+``alpha``, times times ``beta`` is the movement of the plant of mass m beta^2 and the law's
+scaled parameters (power law: b alpha^(1-p) beta^p; each law's ``scaled`` rule in
+:mod:`rapidmove.laws`) under the command alpha X_p, beta d, alpha X_s, with threshold
+alpha / beta times the paper's; :func:`scaled_model` builds it.
 """
-
-from dataclasses import replace
 
 import numpy as np
 
@@ -24,15 +23,7 @@ __all__ = ["scaled_model", "chained_recording"]
 
 def scaled_model(command: PulseStep, plant: Plant, threshold: float, alpha: float, beta: float):
     """The pulse-step, plant and threshold whose movement is alpha x(t / beta)."""
-    if plant.damping_law == "power":
-        p = plant.exponent
-        new = replace(plant, mass=plant.mass * beta**2,
-                      damping=plant.damping * alpha ** (1 - p) * beta**p)
-    elif plant.damping_law == "hill":
-        new = replace(plant, mass=plant.mass * beta**2, hill_force=plant.hill_force * alpha,
-                      hill_speed=plant.hill_speed * alpha / beta)
-    else:
-        raise ValueError(f"plant: got damping_law {plant.damping_law!r}; expected power or hill")
+    new = Plant(**plant.law.scaled(plant.parameters(), alpha, beta), damping_law=plant.damping_law)
     cmd = PulseStep(command.pulse_amplitude * alpha, command.pulse_duration * beta,
                     command.step_amplitude * alpha)
     return cmd, new, threshold * alpha / beta

@@ -1,6 +1,6 @@
 """Step-size control, written once for every mode of the kernel (kernel code: floats only)."""
 
-from .registry import kernel_function
+from .._jit import kernel_function
 
 SAFETY = 0.9  # aim below the error limit so that the next step is rarely rejected
 MIN_FACTOR = 0.2  # most a step shrinks after an accepted or rejected step

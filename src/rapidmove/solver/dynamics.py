@@ -1,13 +1,14 @@
 """The right-hand side of the model and the invariant set of ``docs/termination.md`` (kernel
 code: floats only, compiled by numba for the batch engine)."""
 
-from .registry import force, kernel_function, stop_distance
+from .._jit import kernel_function
+from ..laws.roles import KAPPA, force, stop_distance
 
 
 @kernel_function(inline=True)
 def accel(x, v, c, prm):
     """Acceleration (m/s^2) at x, v with the command at c: -(f(v) + kappa (x - c))."""
-    return -(force(v, prm) + prm[1] * (x - c))
+    return -(force(v, prm) + prm[KAPPA] * (x - c))
 
 
 @kernel_function
@@ -17,7 +18,7 @@ def inside_invariant_set(x, v, c, prm, threshold):
     J = {v^2 + kappa D^2 <= thr^2} (the energy never grows); I = {|v| <= thr and
     |D| + [v D > 0] S(|v|) <= f(thr) / kappa} with the law's stopping-distance bound S.
     """
-    kappa = prm[1]
+    kappa = prm[KAPPA]
     d = x - c
     if v * v + kappa * d * d <= threshold * threshold:  # J: E <= m thr^2 / 2
         return True

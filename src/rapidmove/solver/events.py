@@ -2,8 +2,9 @@
 
 import math
 
+from .._jit import kernel_function
+from ..laws.roles import KAPPA, force_slope, w_terms
 from ._dop853 import dop853_step_w
-from .registry import force_slope, kernel_function, w_terms
 from .step import XW_FLOOR, time_step
 
 # What a located event is a root of.
@@ -20,7 +21,7 @@ def event_value(kind, v, a, sv, slope, threshold, prm):
         return v, a
     if kind == EV_THRESHOLD:
         return sv * v - threshold, sv * a
-    jerk = -(force_slope(v, prm) * a + prm[1] * (v - slope)) if v != 0.0 else 0.0
+    jerk = -(force_slope(v, prm) * a + prm[KAPPA] * (v - slope)) if v != 0.0 else 0.0
     return sv * a, sv * jerk
 
 
@@ -91,7 +92,7 @@ def locate_time_w(t, x, w, hh, target, c, prm, atol_t, atol_x, rtol):
             hi = sigma
         ws = w + sigma
         _vs, dvs, fs, _dfs = w_terms(ws, prm)
-        dtdw = dvs / -(fs + prm[1] * (x_s - c))
+        dtdw = dvs / -(fs + prm[KAPPA] * (x_s - c))
         new = sigma - f / dtdw if dtdw != 0.0 else 0.5 * (lo + hi)
         if not ((lo < new < hi) or (hi < new < lo)):
             new = 0.5 * (lo + hi)

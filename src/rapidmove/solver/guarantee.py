@@ -16,8 +16,9 @@ movements are flagged (``grazing``) instead.
 
 import math
 
+from .._jit import kernel_function
+from ..laws.roles import KAPPA
 from .kernel import TERMINATED, integrate
-from .registry import kernel_function
 
 #: Tolerances of the metrics per unit of rtol: V_m relative to itself; T_t in units of the
 #: natural time 1 / omega; X_t relative to the command's largest |x_eq|. At the default rtol
@@ -56,7 +57,7 @@ def simulate_checked(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, 
 
     Same arguments and returns as ``integrate``; ``steps`` counts both integrations.
     """
-    omega = math.sqrt(prm[1])
+    omega = math.sqrt(prm[KAPPA])
     scale_x = 0.0
     for k in range(n_seg):
         scale_x = max(scale_x, abs(seg_c[k]))

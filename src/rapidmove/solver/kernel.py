@@ -2,7 +2,7 @@
 
 Everything here works on floats, tuples and NumPy arrays only, so that the very same source runs
 as plain Python (the reference engine, :func:`rapidmove.simulate`) and compiled by numba (the
-batch engine); :mod:`.registry` builds it for one damping law. Do not use Python objects,
+batch engine); :mod:`.build` builds it for one damping law. Do not use Python objects,
 exceptions or keyword arguments in this module.
 
 Method (``docs/solver.md`` and ``docs/termination.md``):
@@ -33,6 +33,8 @@ Method (``docs/solver.md`` and ``docs/termination.md``):
 
 import math
 
+from .._jit import kernel_function
+from ..laws.roles import KAPPA, force_slope, w_mode, w_of_v, w_terms
 from .control import (
     ERROR_EXPONENT,
     MIN_FACTOR,
@@ -42,7 +44,6 @@ from .control import (
 )
 from .dynamics import accel, inside_invariant_set
 from .events import EV_ACCEL, EV_THRESHOLD, EV_VELOCITY, locate, locate_time_w
-from .registry import force_slope, kernel_function, w_mode, w_of_v, w_terms
 from .step import XW_FLOOR, time_step
 from .stiff import stiff_step
 from .wmode import (
@@ -212,7 +213,7 @@ def integrate(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, max_ste
               grid_x, grid_v):
     """Integrate one movement at ``rtol``; return its metrics and their error bounds.
 
-    ``prm`` is the damping law's parameter record (:func:`rapidmove.solver.laws.record`). The
+    ``prm`` is the damping law's parameter record (:meth:`rapidmove.laws.LawSpec.record`). The
     command is ``n_seg`` segments: from ``seg_t[k]`` (s, seg_t[0] = 0, increasing) x_eq is
     ``seg_c[k] + seg_s[k] * (t - seg_t[k])`` (m); the last segment is constant
     (``seg_s[n_seg - 1] = 0``) and lasts forever.
@@ -229,7 +230,7 @@ def integrate(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, max_ste
     for X_t. ``graze`` is the least relative distance |max |v| - thr| / thr of a local maximum
     of |v| before the entry into the invariant set (inf: none).
     """
-    kappa = prm[1]
+    kappa = prm[KAPPA]
     thr = threshold
     last = n_seg - 1
     scale_x, variation = command_bounds(seg_t, seg_c, seg_s, n_seg)

@@ -5,15 +5,14 @@ from numpy.typing import ArrayLike
 
 from .._checks import check_choice
 from ..model import Command, Plant
+from .engines import ENGINES
+from .inputs import movement_inputs
 from .simulate import (
     DEFAULT_HORIZON,
     DEFAULT_MAX_STEPS,
     DEFAULT_RTOL,
     DEFAULT_THRESHOLD,
     check_solver_options,
-    command_segments,
-    plant_record,
-    reference_kernel,
 )
 
 __all__ = ["sample_movement"]
@@ -61,7 +60,7 @@ def sample_movement(command: Command, plant: Plant | None = None, times: ArrayLi
         raise TypeError(f"command: expected a command, got {type(command).__name__}")
     if not isinstance(plant, Plant):
         raise TypeError(f"plant: expected a Plant, got {type(plant).__name__}")
-    check_choice("engine", engine, ("reference", "batch"))
+    check_choice("engine", engine, tuple(ENGINES))
     threshold, rtol, horizon, max_steps = check_solver_options(threshold, rtol, horizon, max_steps)
     times = np.asarray(times, dtype=float).ravel()
     if not np.all(np.isfinite(times)):
@@ -71,16 +70,9 @@ def sample_movement(command: Command, plant: Plant | None = None, times: ArrayLi
     # NaN-filled: a sample the kernel did not reach (step limit) stays NaN, never a silent 0.
     gx = np.full(grid.shape, np.nan)
     gv = np.full(grid.shape, np.nan)
-    record = plant_record(plant)
-    if engine == "batch":
-        from ..batch.compiled import compiled_kernel
-
-        kernel = compiled_kernel(plant.damping_law)["sample_one"]
-        record = np.array(record)
-    else:
-        kernel = reference_kernel(plant.damping_law)
-    kernel(record, *command_segments(command), threshold, rtol,
-           max(horizon, float(grid[-1]) if grid.size else 0.0), max_steps, grid, gx, gv)
+    ENGINES[engine].run(movement_inputs(plant, command, threshold), rtol=rtol,
+                        horizon=max(horizon, float(grid[-1]) if grid.size else 0.0),
+                        max_steps=max_steps, grid=grid, grid_x=gx, grid_v=gv)
     x = np.empty_like(gx)
     v = np.empty_like(gv)
     x[order] = gx

@@ -1,18 +1,13 @@
 """Simulate one movement with the reference engine (the kernel run as plain Python)."""
 
-import functools
-from collections.abc import Callable, Sequence
-from typing import Any
-
 import numpy as np
-from numpy.typing import ArrayLike
 
 from .._checks import check_int, check_real
 from ..model import Command, Plant
 from ..model.parameters import check_parameter
-from . import registry
+from .engines import ENGINES, KernelResult
 from .guarantee import GRAZE
-from .laws import record
+from .inputs import movement_inputs
 from .result import Movement, Status, Trajectory
 
 __all__ = ["simulate", "DEFAULT_RTOL", "DEFAULT_HORIZON", "DEFAULT_THRESHOLD"]
@@ -36,9 +31,6 @@ MAX_STEPS_LIMIT = 1_000_000_000
 #: default metric pass (DEFAULT_MAX_STEPS steps, ~30 s) and its arrays below 100 MB.
 MAX_TRAJECTORY_SAMPLES = 2_000_000
 
-_EMPTY = np.empty(0)
-
-
 def check_solver_options(threshold: object, rtol: object, horizon: object,
                          max_steps: object) -> tuple[float, float, float, int]:
     """Validate the options shared by both engines; return them as floats / int."""
@@ -61,27 +53,6 @@ def check_samples(sample_interval: float, until: float, *, flag: str = "sample_i
                    note=f"at most {MAX_TRAJECTORY_SAMPLES} trajectory samples up to t = {until:g} s"
                    + why + f"; this interval asks for {wanted:.4g} samples, "
                    f"{wanted * 48 / 2**30:.3g} GiB")
-
-
-@functools.cache
-def reference_kernel(damping_law: str) -> Callable[..., Any]:
-    """The kernel for ``damping_law`` as plain Python (the reference engine): the checked
-    integration of :mod:`rapidmove.solver.guarantee`, returning the metrics, their error
-    bounds and the graze margin."""
-    return registry.build(damping_law)["simulate_checked"]
-
-
-def plant_record(plant: Plant) -> ArrayLike:  # a tuple of floats (an array for the batch kernel)
-    """The kernel's parameter record of ``plant``."""
-    return record(plant.mass, plant.damping, plant.stiffness, plant.exponent,
-                  plant.linear_damping, plant.hill_force, plant.hill_speed)
-
-
-def command_segments(command: Command) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
-    """The kernel's command arguments ``(seg_t, seg_c, seg_s, n_seg)`` of ``command``."""
-    seg_t, seg_c, seg_s = command.segments()
-    return (np.ascontiguousarray(seg_t), np.ascontiguousarray(seg_c), np.ascontiguousarray(seg_s),
-            int(seg_t.size))
 
 
 def _sample_grid(movement: Movement, sample_interval: float, until: float) -> np.ndarray:
@@ -200,9 +171,9 @@ def simulate(
             check_samples(sample_interval, max(horizon, command.end_time, sample_interval),
                           why="; an undamped movement runs to its horizon")
 
-    args = (plant_record(plant), *command_segments(command), threshold, rtol, horizon, max_steps)
-    kernel = reference_kernel(plant.damping_law)
-    out = kernel(*args, _EMPTY, _EMPTY, _EMPTY)
+    inputs = movement_inputs(plant, command, threshold)
+    engine = ENGINES["reference"]
+    out = engine.run(inputs, rtol=rtol, horizon=horizon, max_steps=max_steps)
     movement = _movement(plant, command, threshold, out)
     if sample_interval is None:
         return movement
@@ -216,28 +187,28 @@ def simulate(
     gx = np.full(grid.shape, np.nan)
     gv = np.full(grid.shape, np.nan)
     # Same steps again, now sampling: the metrics of the second pass are identical.
-    kernel(*args, grid, gx, gv)
+    engine.run(inputs, rtol=rtol, horizon=horizon, max_steps=max_steps, grid=grid, grid_x=gx,
+               grid_v=gv)
     reached = np.isfinite(gx)
     grid, gx, gv = grid[reached], gx[reached], gv[reached]
     trajectory = Trajectory(grid, gx, gv, command.x_eq(grid))
     return _movement(plant, command, threshold, out, trajectory)
 
 
-def _movement(plant: Plant, command: Command, threshold: float, out: Sequence[Any],
+def _movement(plant: Plant, command: Command, threshold: float, out: KernelResult,
               trajectory: Trajectory | None = None) -> Movement:
-    peak, t_peak, t_t, x_t, reversals, code, stop_time, steps = out[:8]
     return Movement(
         plant=plant,
         command=command,
         threshold=threshold,
-        peak_velocity=float(peak),
-        peak_time=float(t_peak),
-        termination_time=float(t_t),
-        termination_position=float(x_t),
-        reversals=int(reversals) if reversals >= 0 else None,
-        status=Status.from_code(code),
-        stop_time=float(stop_time),
-        steps=int(steps),
-        grazing=bool(out[11] <= GRAZE),
+        peak_velocity=float(out.peak_velocity),
+        peak_time=float(out.peak_time),
+        termination_time=float(out.termination_time),
+        termination_position=float(out.termination_position),
+        reversals=int(out.reversals) if out.reversals >= 0 else None,
+        status=Status.from_code(out.status),
+        stop_time=float(out.stop_time),
+        steps=int(out.steps),
+        grazing=bool(out.graze <= GRAZE),
         trajectory=trajectory,
     )

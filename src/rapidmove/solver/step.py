@@ -9,8 +9,9 @@ the other side of v = 0 (or in NaN) is taken in (x, v) instead, whose reversal t
 then cuts. Both steps return the same (x1, v1, a1, err), err the same (x, v) error norm.
 """
 
+from .._jit import kernel_function
+from ..laws.roles import w_power
 from ._dop853 import dop853_step, dop853_step_xw
-from .registry import kernel_function, w_power
 
 #: Least |v| at the start of an (x, w) step, in units of the termination threshold.
 XW_FLOOR = 0.5

@@ -2,8 +2,9 @@
 
 import math
 
+from .._jit import kernel_function
+from ..laws.roles import KAPPA, w_of_force, w_of_v, w_terms
 from .dynamics import accel
-from .registry import kernel_function, w_of_force, w_of_v, w_terms
 
 
 @kernel_function
@@ -14,7 +15,7 @@ def implicit_euler(x, v, h, c1, prm):
     force over b), in which ``V(u) (1 + h^2 kappa) + h F(u) + h kappa (x - c1) - v = 0`` is
     smooth and strictly increasing, by Newton's method safeguarded with a bracket.
     """
-    kappa = prm[1]
+    kappa = prm[KAPPA]
     gain = 1.0 + h * h * kappa
     rest = h * kappa * (x - c1) - v
     # Bracket: at u = 0 the left side is `rest`; the root has the opposite sign of it.

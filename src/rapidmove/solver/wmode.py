@@ -5,10 +5,11 @@ power laws sign(v)|v|^p) through the neighbourhood of v = 0, where they are smoo
 (``docs/solver.md``). Also here: writing the samples of a step into the caller's grid.
 """
 
+from .._jit import kernel_function
+from ..laws.roles import KAPPA, w_of_force, w_terms
 from ._dop853 import dop853_step_w
 from .dynamics import accel
 from .events import locate_time_w
-from .registry import kernel_function, w_of_force, w_terms
 from .step import time_step
 from .stiff import stiff_step
 
@@ -21,7 +22,7 @@ _W_EXIT_MARGIN = 1.2
 @kernel_function
 def w_target_of(x, c, s_a, w_cap, prm):
     """Where a w-mode stretch ends: at w_cap, or before the damping could cancel the spring."""
-    return s_a * min(w_cap, w_of_force(prm[1] * abs(x - c) / _W_TARGET_MARGIN, prm))
+    return s_a * min(w_cap, w_of_force(prm[KAPPA] * abs(x - c) / _W_TARGET_MARGIN, prm))
 
 
 # Outcomes of a w-step attempt.
@@ -36,7 +37,7 @@ def w_attempt(t, x, w, hw, c, s_a, w_thr, w_target, prm, atol_t, atol_x, rtol):
     (the downward threshold crossing, the reversal, the upward crossing, the way out of
     w-mode). Returns ``(outcome, w_next, hh, t1, x1, err)``; ``W_LEAVE`` when the damping
     catches up with the spring there (back to steps in time)."""
-    kappa = prm[1]
+    kappa = prm[KAPPA]
     w_next = w + hw
     for e in (-s_a * w_thr, 0.0, s_a * w_thr, w_target):
         if s_a * (e - w) > 0.0 and s_a * (w_next - e) >= 0.0:

@@ -21,6 +21,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..errors import ParameterError
+from ..inference.compare import MODELS
+from ..inference.plant_model import PLANT_UNITS
+from ..laws import LawNames
 
 if TYPE_CHECKING:
     import distributed
@@ -38,7 +41,7 @@ __all__ = ["MODEL_CHOICES", "resolve_models", "ModelFits", "fit_models", "fit_mo
            "sample_windows"]
 
 #: What ``--model`` accepts: a model of :data:`rapidmove.inference.compare.MODELS`, or all.
-MODEL_CHOICES = ("power", "hill", "power-linear", "min-jerk", "delta-lognormal", "all")
+MODEL_CHOICES = LawNames(lambda: (*MODELS, "all"))
 #: Movements drawn in the figure of measured against fitted movements.
 DEFAULT_SAMPLE = 6
 
@@ -57,7 +60,6 @@ def resolve_models(model: str | Sequence[str]) -> tuple[str, ...]:
     tuple of str
         The models, each once, in the order given (``all`` expanded in place).
     """
-    from ..inference.compare import MODELS
 
     names = [model] if isinstance(model, str) else list(model)
     out: list[str] = []
@@ -231,7 +233,7 @@ def fit_models(recording: "Recording", movements: "pd.DataFrame | None" = None, 
     laws = [m for m in names if m in PLANT_LAWS]
     if pooled and not laws:
         raise ParameterError(f"pooled: got True with models {', '.join(names)}; expected a plant "
-                             "model (power, hill, power-linear) among them")
+                             f"model ({', '.join(PLANT_LAWS)}) among them")
     if movements is None:
         options = segment_options or SegmentOptions.for_unit(recording.position_unit)
         movements = segment(recording, options)
@@ -274,9 +276,10 @@ def fit_models(recording: "Recording", movements: "pd.DataFrame | None" = None, 
         "comparison": compare_models(table, names),
         "pooled": summary_pooled,
         "notes": [
-            "positions in the recording's unit; plant parameters per unit mass (m = 1): "
-            "damping b/m in unit^(1-p) s^(p-2), stiffness k/m in 1/s^2, hill_force c/m in "
-            "unit/s^2, hill_speed in unit/s, linear_damping b_1/m in 1/s",
+            "positions in the recording's unit u; plant parameters per unit mass (m = 1: "
+            "those in newtons divided by the mass): " + ", ".join(
+                f"{n} in {PLANT_UNITS[n]}" for n in dict.fromkeys(
+                    n for law in laws for n in PLANT_NAMES[law])),
             "AICc and RMS errors of every model on the same samples of each movement; "
             "velocity_rms against numpy.gradient of the samples",
         ],

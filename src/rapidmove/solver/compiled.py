@@ -1,15 +1,15 @@
 """The batch engine: the core kernel compiled by numba, movements in parallel threads.
 
-The kernel source is the reference engine's own: :func:`rapidmove.solver.registry.build` clones
-the registered kernel and damping-law functions into one namespace and compiles them, so there
-is one implementation and two ways of running it. A kernel is built per damping law, the first
+The kernel source is the reference engine's own: :func:`rapidmove.solver.build.build` clones
+the kernel and damping-law functions and compiles them, so there is one implementation and two
+ways of running it. A kernel is built per damping law, the first
 time that law is run. Nothing per step is stored; each movement writes its seven results into
 preallocated arrays, so memory grows with the batch only.
 
 Compilation (several seconds) is cached on disk by numba. Only the parallel driver is cached;
 the kernel functions it calls are linked into it. Numba keys a cached function on its own source
 file, not on the files of the functions it calls, so each law's driver is a closure over a hash
-of the registry's kernel sources and the law: editing them invalidates the cache instead of
+of the kernel's sources and the law: editing them invalidates the cache instead of
 silently reusing stale code.
 
 This module imports numba, so it is imported only when the batch engine runs.
@@ -24,7 +24,8 @@ from typing import Any
 import numba
 import numpy as np
 
-from ..solver import laws, registry
+from ..laws import RECORD_SIZE
+from . import build
 
 __all__ = ["run_compiled", "compiled_kernel", "CHUNK"]
 
@@ -35,8 +36,9 @@ CHUNK = 16384
 _lock = threading.Lock()
 _compiled: dict[str, dict[str, Any]] = {}  # law -> {name: dispatcher, "run_chunk": driver}
 
-# The driver unpacks the record into a tuple (kept in registers): one field per entry.
-assert laws.RECORD_SIZE == 7
+# The drivers unpack the record into a tuple (kept in registers): one field per slot.
+if RECORD_SIZE != 8:
+    raise RuntimeError("the drivers below unpack records of 8 slots")
 
 
 def _driver_template(source_hash):
@@ -52,7 +54,8 @@ def _driver_template(source_hash):
         grid = np.empty(0)
         for j in numba.prange(stop - start):
             i = start + j
-            rec = (prm[i, 0], prm[i, 1], prm[i, 2], prm[i, 3], prm[i, 4], prm[i, 5], prm[i, 6])
+            rec = (prm[i, 0], prm[i, 1], prm[i, 2], prm[i, 3], prm[i, 4], prm[i, 5], prm[i, 6],
+                   prm[i, 7])
             r = _simulate_kernel(  # noqa: F821  (bound in the driver's globals, per law)
                 rec, seg_t[i], seg_c[i], seg_s[i], n_seg[i], threshold[i], rtol, horizon,
                 max_steps, grid, grid, grid,
@@ -68,28 +71,29 @@ def _driver_template(source_hash):
     return run_chunk
 
 
-def _sampler_template(source_hash):
-    """One movement sampled at the times ``grid`` (for fits to samples); cached like the
-    driver, so that a new process does not compile the kernel again. Returns the steps taken
-    (samples past a step limit are left as the caller filled them)."""
+def _one_template(source_hash):
+    """One movement, sampled at the times ``grid`` if any (fits to samples, and
+    ``simulate``/``sample_movement`` on the batch engine); cached like the driver, so that a new
+    process does not compile the kernel again. Returns the kernel's twelve values (samples past
+    a step limit are left as the caller filled them)."""
 
-    def sample_one(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, max_steps, grid,
-                   grid_x, grid_v):
-        if len(source_hash) == 0:
-            return -1
-        rec = (prm[0], prm[1], prm[2], prm[3], prm[4], prm[5], prm[6])
+    def run_one(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, max_steps, grid,
+                grid_x, grid_v):
+        rec = (prm[0], prm[1], prm[2], prm[3], prm[4], prm[5], prm[6], prm[7])
         r = _simulate_kernel(  # noqa: F821  (bound in the globals, per law)
             rec, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, max_steps, grid, grid_x,
             grid_v,
         )
-        return r[7]
+        if len(source_hash) == 0:  # never: referencing the hash keys numba's cache with it
+            r = (r[0], r[1], r[2], r[3], r[4], -1, r[6], r[7], r[8], r[9], r[10], r[11])
+        return r
 
-    return sample_one
+    return run_one
 
 
 def _cached(template, source_hash, name, damping_law, kernel, **options):
     """``template``'s function with ``_simulate_kernel`` bound to ``kernel``, compiled with a
-    disk cache under a name of its own per law (see registry.build on symbol names)."""
+    disk cache under a name of its own per law (see build.build on symbol names)."""
     made = template(source_hash)
     g = {"np": np, "numba": numba, "len": len, "_simulate_kernel": kernel}
     f = types.FunctionType(made.__code__, g, name, None, made.__closure__)
@@ -107,19 +111,19 @@ def compiled_kernel(damping_law="power"):
         Name -> numba dispatcher for each kernel function (``simulate_checked`` takes the same
         arguments and returns the same tuple as the plain one), plus the cached entry points:
         ``run_chunk`` (a chunk of a batch, in parallel, into seven result arrays, the last each
-        movement's graze margin) and ``sample_one`` (one movement sampled at given times; the
-        record as an array).
+        movement's graze margin) and ``run_one`` (one movement, sampled at given times if any;
+        the record as an array; returns the kernel's twelve values).
     """
     with _lock:
         if damping_law not in _compiled:
-            funcs = registry.build(damping_law, compiled=True)
-            source_hash = registry.sources_hash(numba.__version__, damping_law,
-                                                Path(__file__).read_bytes())
+            funcs = build.build(damping_law, compiled=True)
+            source_hash = build.sources_hash(damping_law, numba.__version__,
+                                             Path(__file__).read_bytes())
             kernel = funcs["simulate_checked"]
             funcs["run_chunk"] = _cached(_driver_template, source_hash, "run_chunk", damping_law,
                                          kernel, parallel=True)
-            funcs["sample_one"] = _cached(_sampler_template, source_hash, "sample_one",
-                                          damping_law, kernel)
+            funcs["run_one"] = _cached(_one_template, source_hash, "run_one", damping_law,
+                                       kernel)
             _compiled[damping_law] = funcs
     return _compiled[damping_law]
 
@@ -129,7 +133,7 @@ def run_compiled(inputs, *, rtol, horizon, max_steps, jobs, progress=None):
 
     Parameters
     ----------
-    inputs : rapidmove.batch.inputs.KernelInputs
+    inputs : rapidmove.solver.inputs.KernelInputs
         The damping law, parameter records, command segments and thresholds of n movements.
     rtol : float
         Relative tolerance of each step.
