@@ -178,8 +178,13 @@ def test_mirror_and_shift():
     mirrored = fit_plant(t + 10.0, -x, "hill", profile=False)
     flip = np.array([-1, 1, -1, 1, -1, 1, 1, 1])
     shift = np.array([0, 10.0, 0, 0, 0, 0, 0, 0])
-    # the same problem but for the rounding of t + 10: the same optimum to the tolerances
-    np.testing.assert_allclose(mirrored.estimates, flip * fit.estimates + shift, rtol=2e-5)
+    # the same problem but for the rounding of t + 10: the same optimum to the optimiser's
+    # tolerance. It stops where the RSS changes by less than ftol = 1e-8 (relative), which
+    # leaves a parameter free by up to about sqrt(ftol n) of its standard error, 1e-3 here for
+    # n = 75 samples (seen: at most 4e-5 of it, though v_0 moves by 2e-5 of itself, more than
+    # a relative bound would allow)
+    gap = np.abs(mirrored.estimates - (flip * fit.estimates + shift)) / fit.standard_errors
+    assert gap.max() < 0.02, gap
     np.testing.assert_allclose(mirrored.standard_errors, fit.standard_errors, rtol=1e-4)
     np.testing.assert_allclose(mirrored.position(t + 10.0), -fit.position(t), atol=1e-9)
 

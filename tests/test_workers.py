@@ -89,7 +89,8 @@ def test_an_error_in_the_parent_stops_the_workers():
     cols = movement_parameters({"pulse_amplitude": np.full(64, 0.1), "pulse_duration": 0.1,
                                 "step_amplitude": 0.02})
     inputs = kernel_inputs(cols)
-    tasks = [(inputs.damping_law, *inputs[1:], 1e-10, 100.0, 2_000_000)] * 40  # ~0.5 s a task
+    options = {"rtol": 1e-10, "horizon": 100.0, "max_steps": 2_000_000}
+    tasks = [(inputs, options)] * 40  # ~0.5 s a task
     before = set(_children(os.getpid()))
     gen = _run_in_processes(tasks, 2)
     next(gen)
