@@ -7,8 +7,7 @@ import types
 
 import pytest
 
-from rapidmove.laws import LAWS, ROLES, LawSpec, register_law, unregister_law
-from rapidmove.laws import hill, power
+from rapidmove.laws import LAWS, ROLES, LawSpec, hill, power, register_law, unregister_law
 from rapidmove.model.parameters import ParameterSpec
 from rapidmove.solver.build import build, source_files
 

@@ -75,8 +75,18 @@ def register_law(spec: LawSpec, *, replace: bool = False) -> LawSpec:
 
 
 def unregister_law(name: str) -> LawSpec:
-    """Remove a damping law registered by :func:`register_law` (for a law tried out, as in a
-    test); the built-in ones stay. Returns its spec."""
+    """Remove a damping law registered by :func:`register_law` (a law tried out, as in a test).
+
+    Parameters
+    ----------
+    name : str
+        The law's name; rapidmove's own laws stay (an error).
+
+    Returns
+    -------
+    LawSpec
+        The law removed.
+    """
     spec = LAWS[check_law(name)]
     if spec.module.__name__.startswith(f"{__name__}."):
         raise ValueError(f"damping law {name!r} is one of rapidmove's own; it stays")
@@ -86,17 +96,50 @@ def unregister_law(name: str) -> LawSpec:
 
 
 def check_law(name: object) -> str:
-    """Return ``name`` if it is a damping law, else raise a ParameterError listing them."""
+    """Check that ``name`` is a registered damping law.
+
+    Parameters
+    ----------
+    name : object
+        The value given for ``damping_law``.
+
+    Returns
+    -------
+    str
+        ``name``; a ParameterError listing the laws if it is none of them.
+    """
     return check_choice("damping_law", name, tuple(LAWS))
 
 
 def law_parameters(name: str) -> tuple[str, ...]:
-    """The plant parameters of law ``name``: mass, stiffness and the law's own."""
+    """The plant parameters of a damping law.
+
+    Parameters
+    ----------
+    name : str
+        The law's name.
+
+    Returns
+    -------
+    tuple of str
+        ``mass``, ``stiffness`` and the law's own parameters, in its record's order.
+
+    Examples
+    --------
+    >>> law_parameters("hill")
+    ('mass', 'stiffness', 'hill_force', 'hill_speed')
+    """
     return ("mass", "stiffness", *LAWS[check_law(name)].parameters)
 
 
 def law_parameter_specs() -> tuple[ParameterSpec, ...]:
-    """The parameters the laws add to the parameter table, in the laws' order."""
+    """The parameters the laws add to the parameter table.
+
+    Returns
+    -------
+    tuple of ParameterSpec
+        Each law's ``new_parameters``, in the laws' order.
+    """
     return tuple(p for spec in LAWS.values() for p in spec.new_parameters)
 
 

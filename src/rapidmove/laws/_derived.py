@@ -10,7 +10,13 @@ _version = [0]
 
 
 def registry_version() -> int:
-    """A number that changes whenever a law is registered (for tables derived from the laws)."""
+    """A number that changes whenever a law is registered or removed.
+
+    Returns
+    -------
+    int
+        The registry's version: tables derived from the laws are made again when it changes.
+    """
     return _version[0]
 
 
@@ -20,9 +26,14 @@ def registry_changed() -> None:
 
 
 class LawDerived(Mapping[str, V], Generic[V]):
-    """A read-only mapping made by ``make()`` from the laws of :data:`rapidmove.laws.LAWS`,
-    made again after a law is registered (e.g. the parameter table, which lists every law's
-    parameters)."""
+    """A read-only mapping made from the registered laws, made again after a law is
+    registered (e.g. the parameter table, which lists every law's parameters).
+
+    Parameters
+    ----------
+    make : callable
+        ``make()`` returns the mapping from the laws of :data:`rapidmove.laws.LAWS` now.
+    """
 
     def __init__(self, make: Callable[[], Mapping[str, V]]) -> None:
         self._make = make
@@ -49,9 +60,15 @@ class LawDerived(Mapping[str, V], Generic[V]):
 
 
 class LawNames(Sequence[str]):
-    """A read-only sequence of names made by ``make()`` from the registered laws, made again
-    after a law is registered (e.g. the models ``fit-model`` accepts: every law, then the
-    kinematic rivals). Compares equal to the tuple of its names."""
+    """A read-only sequence of names made from the registered laws, made again after a law is
+    registered (e.g. the models ``fit-model`` accepts: every law, then the kinematic rivals).
+    Compares equal to the tuple of its names.
+
+    Parameters
+    ----------
+    make : callable
+        ``make()`` returns the names from the laws of :data:`rapidmove.laws.LAWS` now.
+    """
 
     def __init__(self, make: Callable[[], Sequence[str]]) -> None:
         self._table: LawDerived[None] = LawDerived(lambda: dict.fromkeys(make()))

@@ -97,9 +97,21 @@ class LawSpec:
         return {role: getattr(self.module, role) for role in ROLES}
 
     def record(self, mass: Any, stiffness: Any, **params: Any) -> tuple:
-        """The kernel's parameter record: :data:`~.roles.RECORD_SIZE` floats (or arrays of one
-        shape, for a batch), slot :data:`~.roles.KAPPA` = k / m, the law's slots after it, the
-        unused ones 0."""
+        """The kernel's parameter record of a plant of this law.
+
+        Parameters
+        ----------
+        mass, stiffness : float or numpy.ndarray
+            kg and N/m (arrays of one shape for a batch).
+        **params : float or numpy.ndarray
+            The law's own parameters (SI) by name; others are ignored.
+
+        Returns
+        -------
+        tuple
+            :data:`~.roles.RECORD_SIZE` floats (or arrays): slot :data:`~.roles.KAPPA` = k / m,
+            the law's slots after it, the unused ones 0.
+        """
         own = self.module.record(mass, stiffness, **{n: params[n] for n in self.parameters})
         if len(own) > RECORD_SIZE or KAPPA != 0:
             raise TypeError(f"damping law {self.name!r}: its record has {len(own)} slots; at most "
@@ -107,22 +119,61 @@ class LawSpec:
         return (*own, *(0.0,) * (RECORD_SIZE - len(own)))
 
     def scaled(self, params: Mapping[str, float], alpha: float, beta: float) -> dict[str, float]:
-        """The plant (mass, stiffness and the law's parameters, SI) whose movements are those of
-        ``params`` alpha times larger and beta times slower: y(s) = alpha x(s / beta) under the
-        command alpha x_eq(s / beta) (``docs/scaling.md``)."""
+        """The plant whose movements are those of ``params`` alpha times larger and beta times
+        slower: y(s) = alpha x(s / beta) under the command alpha x_eq(s / beta)
+        (``docs/scaling.md``).
+
+        Parameters
+        ----------
+        params : mapping of str to float
+            Mass, stiffness and the law's parameters (SI).
+        alpha, beta : float
+            Size and time factors, > 0.
+
+        Returns
+        -------
+        dict of str to float
+            Mass m beta^2, stiffness and the law's scaled parameters (its module's rule).
+        """
         out = dict(self.module.scaled(dict(params), alpha, beta))
         out["mass"] = params["mass"] * beta**2
         out["stiffness"] = params["stiffness"]
         return out
 
     def reshaped(self, params: Mapping[str, float], changes: Mapping[str, float]) -> dict[str, float]:
-        """``params`` with ``changes``, and the law's force kept where a typical movement needs
-        it (the module's rule), as another start of a fit."""
+        """Another shape of a plant of this law, as a start of a fit.
+
+        Parameters
+        ----------
+        params : mapping of str to float
+            Mass, stiffness and the law's parameters (SI).
+        changes : mapping of str to float
+            New values of some of the law's parameters (e.g. ``{"exponent": 0.6}``).
+
+        Returns
+        -------
+        dict of str to float
+            ``params`` with ``changes``, the force kept where a typical movement needs it (the
+            module's rule).
+        """
         return dict(self.module.reshaped(dict(params), dict(changes)))
 
     def damping_force(self, v: ArrayLike, params: Mapping[str, float]) -> np.ndarray:
-        """F_d(v) in N of the plant ``params`` (SI), the law's ``force`` role times the mass,
-        element by element; the shape of ``v``."""
+        """The damping force of a plant of this law.
+
+        Parameters
+        ----------
+        v : array_like of float
+            Speeds, m/s, any shape.
+        params : mapping of str to float
+            Mass, stiffness and the law's parameters (SI).
+
+        Returns
+        -------
+        numpy.ndarray
+            F_d(v) in N, the shape of ``v``: the law's ``force`` role times the mass, element
+            by element.
+        """
         rec = self.record(**params)
         v = np.asarray(v, dtype=float)
         f = self.module.force
@@ -130,9 +181,20 @@ class LawSpec:
         return params["mass"] * out
 
     def undamped(self, params: Mapping[str, float]) -> bool:
-        """True when the damping force is zero at every speed (read off at three speeds: the
-        forces here are odd and non-decreasing, and each is a sum of terms that vanish only
-        with their coefficients)."""
+        """Whether a plant of this law has no damping at all.
+
+        Parameters
+        ----------
+        params : mapping of str to float
+            Mass, stiffness and the law's parameters (SI).
+
+        Returns
+        -------
+        bool
+            True when the damping force is zero at every speed, read off at three speeds (the
+            forces are odd and non-decreasing, and each here is a sum of terms that vanish
+            only with their coefficients).
+        """
         rec = self.record(**params)
         return all(self.module.force(u, rec) == 0.0 for u in (1e-3, 1.0, 1e3)) and not math.isnan(
             self.module.force(1.0, rec))
