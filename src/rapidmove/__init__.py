@@ -6,17 +6,12 @@ any piecewise-linear command), measure its peak velocity, duration and amplitude
 many.
 """
 
-from importlib.metadata import PackageNotFoundError, version
 from typing import Any
 
+from ._version import __version__
 from .errors import DataError, ParameterError, RapidmoveError
 from .model import PiecewiseLinear, Plant, PulseStep, Ramp, Triphasic
 from .solver import Movement, Status, Trajectory, simulate
-
-try:
-    __version__ = version("rapidmove")
-except PackageNotFoundError:  # running from a source tree that was never installed
-    __version__ = "0+unknown"
 
 __all__ = [
     "__version__",

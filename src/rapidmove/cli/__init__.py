@@ -12,6 +12,8 @@ import signal
 import sys
 import threading
 
+from .._version import __version__
+
 __all__ = ["main"]
 
 # (command name, module under rapidmove.cli, one-line help). Each module has
@@ -102,15 +104,6 @@ class _Parser(argparse.ArgumentParser):
         return ""
 
 
-def _version():
-    from importlib.metadata import PackageNotFoundError, version
-
-    try:
-        return version("rapidmove")
-    except PackageNotFoundError:
-        return "0+unknown"
-
-
 class _HelpFormatter(argparse.RawDescriptionHelpFormatter):
     """Flags' help wrapped as usual; the description and the examples kept as written."""
 
@@ -129,7 +122,7 @@ def build_parser():
                "  rapidmove COMMAND --help      (each command's flags and examples)",
         formatter_class=_HelpFormatter,
     )
-    parser.add_argument("--version", action="version", version=f"rapidmove {_version()}")
+    parser.add_argument("--version", action="version", version=f"rapidmove {__version__}")
     sub = parser.add_subparsers(dest="subcommand", metavar="COMMAND", parser_class=_Parser)
     for name, module, help_text in COMMANDS:
         p = sub.add_parser(name, help=help_text, description=help_text, allow_abbrev=False,

@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .._checks import check_int, check_real_array
+from .._version import __version__
 from ..analysis.families import family_commands, get_family
 from ..batch import run_movements
 from ..batch.grid import MAX_REFERENCE_MOVEMENTS, MAX_SWEEP_MOVEMENTS, Grid, Linspace
@@ -166,8 +167,6 @@ def _axis_json(axis):
 def _job_parameters(plan, family, options):
     """What defines the sweep's table (for the manifest and its hash): not ``jobs``, which
     changes nothing in it, but the version, whose parts may have other columns."""
-    from .. import __version__
-
     solver = {k: v for k, v in options.items()
               if k not in ("jobs", "damping_law", "command", "engine")}
     return {"job": "sweep", "rapidmove": __version__, "movements": plan.grid.size,
