@@ -24,7 +24,7 @@ import numpy as np
 from .._checks import check_choice
 from ..errors import DataError, ParameterError
 from .eyelink_events import EyeLinkEvents
-from .recording import Recording
+from .recording import Recording, check_sampling
 
 __all__ = ["EyeLinkEvents", "read_eyelink", "read_eyelink_eyes", "EYE_CHOICES"]
 
@@ -238,7 +238,6 @@ def read_eyelink_eyes(path: str | os.PathLike[str]) -> dict[str, Recording]:
 def _read_eyes(path: str | os.PathLike[str]) -> tuple[dict[str, Recording], int | None]:
     """:func:`read_eyelink_eyes` and the line of the first binocular START/SAMPLES (or None)."""
     from ..io.inputs import check_input_file
-    from .readers import check_sampling
 
     path = Path(check_input_file(path, "EyeLink .asc"))  # a Path: what the checker returns, typed
     p = _parse(path, path.name)

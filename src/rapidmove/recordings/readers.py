@@ -19,7 +19,7 @@ from numpy.typing import ArrayLike
 from .._checks import check_choice
 from ..errors import DataError, ParameterError
 from ..io.inputs import check_input_file
-from .recording import Recording
+from .recording import Recording, check_sampling
 from .table_io import read_head, read_numbers, show
 
 __all__ = [
@@ -29,7 +29,6 @@ __all__ = [
     "read_recording",
     "RECORDING_SUFFIXES",
     "infer_time_unit",
-    "check_sampling",
 ]
 
 #: Time units a table may use, with their length in seconds.
@@ -206,16 +205,6 @@ def infer_time_unit(t: ArrayLike) -> str | None:
     low, high = INFERENCE_RATES
     fits = [u for u, seconds in TIME_UNITS.items() if low <= 1.0 / (step * seconds) <= high]
     return fits[0] if len(fits) == 1 else None
-
-
-def check_sampling(name: str, t: ArrayLike) -> None:
-    """A DataError unless the samples have at least two distinct finite times (no sampling
-    rate otherwise, and nothing to differentiate)."""
-    t = np.asarray(t, dtype=float)
-    dt = np.diff(t[np.isfinite(t)])
-    if not np.any(dt > 0):
-        raise DataError(f"{name}: {t.size} sample{'s' if t.size != 1 else ''} at fewer than two "
-                        "distinct times; a sampling rate needs at least two")
 
 
 def _is_number(text: str) -> bool:

@@ -9,14 +9,15 @@ from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._checks import check_real
-from ..errors import ParameterError
+from ..errors import DataError, ParameterError
 
 if TYPE_CHECKING:
     from .eyelink_events import EyeLinkEvents
 
-__all__ = ["Recording", "DEFAULT_GAP_FACTOR", "JITTER_ALLOWANCE"]
+__all__ = ["Recording", "DEFAULT_GAP_FACTOR", "JITTER_ALLOWANCE", "check_sampling"]
 
 #: A sample interval longer than this many nominal intervals is a gap (missing samples).
 DEFAULT_GAP_FACTOR = 1.5
@@ -280,3 +281,21 @@ class Recording:
                 f"{self.position_unit!r}, expected pixels ('px')"
             )
         return self.scaled(1.0 / ppd, "deg")
+
+
+def check_sampling(name: str, t: ArrayLike) -> None:
+    """A DataError unless the samples have at least two distinct finite times (no sampling
+    rate otherwise, and nothing to differentiate).
+
+    Parameters
+    ----------
+    name : str
+        The recording's file name, for the message.
+    t : array_like, shape (n,)
+        Sample times, s (NaN where a sample has no time).
+    """
+    t = np.asarray(t, dtype=float)
+    dt = np.diff(t[np.isfinite(t)])
+    if not np.any(dt > 0):
+        raise DataError(f"{name}: {t.size} sample{'s' if t.size != 1 else ''} at fewer than two "
+                        "distinct times; a sampling rate needs at least two")
