@@ -7,6 +7,8 @@ Each check returns the value as a float (or int) so that callers can write
 import math
 import numbers
 
+import numpy as np
+
 from .errors import ParameterError
 
 __all__ = ["check_real", "check_int", "check_choice", "check_real_array", "range_text", "shown"]
@@ -94,8 +96,6 @@ def check_real_array(name, value, *, low=None, high=None, low_open=False, high_o
     complex numbers, dates and other non-real dtypes are errors, not converted; so is a masked
     array with masked entries (a masked value is not a value: remove the row or fill it in).
     """
-    import numpy as np
-
     valid = range_text(low, high, low_open=low_open, high_open=high_open)
     if np.ma.isMaskedArray(value):
         mask = np.ma.getmaskarray(value)

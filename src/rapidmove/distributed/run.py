@@ -20,6 +20,8 @@ from typing import TYPE_CHECKING, Any
 
 from ..errors import RapidmoveError
 from ..io.atomic import output_error
+from ..io.stream import table_stream
+from ..io.tables import write_table
 from .chunks import ChunkPlan, check_resumable, missing_chunks, remove_foreign_parts, write_manifest
 
 if TYPE_CHECKING:
@@ -58,8 +60,6 @@ class PartsSummary:
 def write_part(task: Task, start: int, stop: int, path: str | os.PathLike[str]) -> tuple[int, int]:
     """Compute rows ``start`` .. ``stop - 1`` with ``task`` and write them to ``path`` (atomically);
     return ``(rows, terminated)``. Runs on a worker."""
-    from ..io.tables import write_table
-
     table = task(start, stop)
     write_table(table, path)
     return len(table), int(table["terminated"].sum()) if "terminated" in table else 0
@@ -289,8 +289,6 @@ def combine_parts(folder: str | os.PathLike[str], plan: ChunkPlan,
         The table file written.
     """
     import pandas as pd
-
-    from ..io.stream import table_stream
 
     folder = Path(folder)
     with table_stream(out) as write:

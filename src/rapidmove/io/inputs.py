@@ -1,6 +1,7 @@
 """Input files: a readable regular file, or one line saying what the path is instead."""
 
 import os
+import stat
 from pathlib import Path
 
 from ..errors import DataError
@@ -23,8 +24,6 @@ def check_input_file(path: str | bytes | os.PathLike, what: str = "recording") -
     -------
     pathlib.Path
     """
-    import stat
-
     if path is None or not isinstance(path, (str, bytes, os.PathLike)):
         raise TypeError(f"path: expected the {what} file's path (str or os.PathLike), got "
                         f"{type(path).__name__}")

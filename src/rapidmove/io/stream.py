@@ -20,6 +20,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ..errors import OutputError
+from .staging import staged_outputs
+from .tables import arrow_table, conform_dtypes, table_units, units_path, units_text, write_csv_rows
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -70,8 +72,6 @@ class _Blocks:
         self.units = None
 
     def prepare(self, frame):
-        from .tables import conform_dtypes, table_units
-
         if self.columns is None:
             self.columns = list(frame.columns)
             self.units = table_units(frame)
@@ -89,8 +89,6 @@ class _ParquetBlocks(_Blocks):
 
     def write(self, frame):
         import pyarrow.parquet as pq
-
-        from .tables import arrow_table
 
         frame = self.prepare(frame)
         # the first block fixes the schema (documented dtypes: a later block cannot change
@@ -115,14 +113,10 @@ class _ParquetBlocks(_Blocks):
 
 class _CsvBlocks(_Blocks):
     def write(self, frame):  # the file reopened per block: blocks are large, opens cheap
-        from .tables import write_csv_rows
-
         first = self.columns is None
         write_csv_rows(self.prepare(frame), self.tmp, header=first, append=not first)
 
     def close(self):
-        from .tables import units_path, units_text
-
         if self.columns is None:  # no block: no columns even for a header
             raise OutputError(f"{self.tmp}: no rows were written")
         units_path(self.tmp).write_text(units_text(self.units), encoding="utf-8")
@@ -154,8 +148,6 @@ def table_stream(path: str | os.PathLike) -> Iterator[Callable[["pd.DataFrame"],
     >>> open(os.path.join(os.path.dirname(out), "t.units.json")).read().split()
     ['{', '"amplitude":', '"m"', '}']
     """
-    from .staging import staged_outputs
-
     path = Path(path)
     with staged_outputs() as stage:
         tmp = stage.file(path)

@@ -26,10 +26,13 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
+
 from ..errors import DataError, ParameterError
 from ..model.columns import COLUMNS, column_units
 from .atomic import atomic_output
 from .inputs import check_input_file
+from .staging import staged_outputs
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -124,7 +127,6 @@ _FLAGS = {"true": True, "false": False}
 
 def _refuse(where, series, bad, expected, first_line):
     """The DataError for the first value of ``series`` where ``bad``: its row (or CSV line)."""
-    import numpy as np
     import pandas as pd
 
     i = int(np.flatnonzero(bad)[0])
@@ -137,7 +139,6 @@ def _refuse(where, series, bad, expected, first_line):
 
 
 def _convert(series, column, dtype, where, first_line):
-    import numpy as np
     import pandas as pd
 
     if column.dtype == "category":
@@ -289,8 +290,6 @@ def write_table(frame: "pd.DataFrame", path: str | os.PathLike, *,
     >>> read_table(out).attrs["units"]
     {'pulse_amplitude': 'm', 'peak_velocity': 'm/s'}
     """
-    from .staging import staged_outputs
-
     path = Path(path)
     units = table_units(frame, units)
     data = conform_dtypes(frame, "frame")

@@ -9,9 +9,11 @@ table's columns with these units. A new column is one line of it.
 from collections.abc import Iterable
 from dataclasses import dataclass
 
-from .commands import DEFAULT_SHAPE, SHAPES
+from .._checks import check_choice
+from .commands import DEFAULT_SHAPE, SHAPES, Command
 from .laws import DEFAULT_LAW, LAWS, check_law, law_parameters
 from .parameters import PARAMETERS
+from .plant import Plant
 
 __all__ = ["model_parameters", "check_shape", "is_paper_model", "Column", "COLUMNS", "STATUSES",
            "CELL_UNITS", "column_units"]
@@ -97,8 +99,6 @@ def column_units(columns: Iterable[str]) -> dict[str, str]:
 
 def check_shape(name) -> str:
     """Return ``name`` if it is a command shape with table columns, else a ParameterError."""
-    from .._checks import check_choice
-
     return check_choice("command", name, tuple(s for s in SHAPES if SHAPES[s].PARAMETERS))
 
 
@@ -121,9 +121,6 @@ def model_from_values(values, *, damping_law=DEFAULT_LAW, command=DEFAULT_SHAPE)
     ``command`` is a shape name or a :class:`~rapidmove.model.commands.Command` (used as it is).
     Returns ``(plant, command)``.
     """
-    from .commands import Command
-    from .plant import Plant
-
     plant = Plant(**{n: values[n] for n in law_parameters(check_law(damping_law))},
                   damping_law=damping_law)
     if not isinstance(command, Command):

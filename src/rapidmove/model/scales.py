@@ -17,6 +17,7 @@ move alike: positions scale by D*, times by 1/omega, speeds by D* omega.
 import math
 from dataclasses import dataclass
 
+from .._checks import check_real
 from .parameters import check_parameter
 from .plant import Plant
 
@@ -78,8 +79,6 @@ def plant_from_groups(exponent: float, pi: float, *, mass: float = 1.0, stiffnes
     >>> plant_from_groups(1.0, 0.5).damping == 2 * 60**0.5  # critically damped: zeta = 1
     True
     """
-    from .._checks import check_real
-
     pi = check_real("pi", pi, low=0, low_open=True)
     exponent = check_parameter("exponent", exponent)
     threshold = check_parameter("threshold", threshold)
