@@ -19,6 +19,7 @@ from ..errors import ParameterError
 from ..model.laws import DEFAULT_LAW, check_law, law_parameters
 from ..model.parameters import PARAMETERS
 from .families import family_commands, get_family
+from .forms import PAPER_FORMS, compare_forms
 
 __all__ = ["MapCriteria", "simulate_cells", "fit_cells", "masked_lines", "ROWS"]
 
@@ -217,8 +218,6 @@ def fit_cells(movements, *, criteria=None, rows="direct", forms=False):
 
 
 def _compare_forms_in_cells(out, amp, vel, dur, keep):
-    from .forms import PAPER_FORMS, compare_forms
-
     n = len(out)
     result = {"linear_delta_aicc": np.full(n, np.nan), "log_delta_aicc": np.full(n, np.nan),
               "linear_best_form": np.full(n, None, dtype=object),

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._checks import check_choice, check_real
-from ..errors import ParameterError
+from ..errors import DataError, ParameterError
 
 __all__ = ["CommandFamily", "FAMILIES", "get_family", "family_commands", "instance_columns"]
 
@@ -168,8 +168,6 @@ def instance_columns(table, family):
     DataError
         The table lacks a parameter column the family needs.
     """
-    from ..errors import DataError
-
     fam = get_family(family)
     if fam.name == "target-scaled" and "pulse_ratio" not in table.columns:
         for name in ("pulse_amplitude", "step_amplitude"):

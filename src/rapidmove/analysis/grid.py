@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 
+from ..batch.grid import parse_axis
 from ..errors import ParameterError
 
 __all__ = ["parse_values", "cartesian_grid"]
@@ -28,8 +29,6 @@ def parse_values(name, text):
     >>> parse_values("mass", "1,2").tolist()
     [1.0, 2.0]
     """
-    from ..batch.grid import parse_axis
-
     # The range is checked at its two ends and built only once it is known to be within the
     # limit (a per-value check of 10^7 points took tens of seconds).
     return np.asarray(parse_axis(name, text, max_points=MAX_RANGE_POINTS), dtype=float)

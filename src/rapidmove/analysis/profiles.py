@@ -14,6 +14,9 @@ shape of a profile |v(t)| over the movement, onset t_0 to termination t_1:
 import numpy as np
 
 from ..errors import DataError
+from ..model.columns import model_from_values
+from ..model.laws import DEFAULT_LAW
+from ..solver.sampling import sample_movement
 
 __all__ = ["speed_profile_shape", "movement_profile_shape", "profile_shapes"]
 
@@ -99,10 +102,6 @@ def profile_shapes(table, *, samples=256, engine="batch", **solver_options):
         terminated), with its index.
     """
     import pandas as pd
-
-    from ..model.columns import model_from_values
-    from ..model.laws import DEFAULT_LAW
-    from ..solver.sampling import sample_movement
 
     ratio = np.full(len(table), np.nan)
     skew = np.full(len(table), np.nan)

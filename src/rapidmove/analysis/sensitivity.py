@@ -40,6 +40,7 @@ from .._checks import check_choice, check_int, check_real
 from ..errors import ParameterError
 from ..model.parameters import PARAMETERS
 from .cells import MapCriteria, fit_cells, simulate_cells
+from .grid import parse_values
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -90,8 +91,6 @@ def span_text(low, high):
 
 
 def _default_pulse_amplitudes():
-    from .grid import parse_values
-
     return parse_values("pulse_amplitude", DEFAULT_PULSE_AMPLITUDES)
 
 

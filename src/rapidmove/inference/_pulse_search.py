@@ -13,6 +13,7 @@ import numpy as np
 
 from .._checks import shown
 from ..model import PulseStep
+from ..solver import simulate
 
 __all__ = ["Forward", "Miss", "solve_pulse", "direct", "overshoot_text", "unstarted_text",
            "dead_band_note", "ACCEPT", "JUMP_WIDTH"]
@@ -37,8 +38,6 @@ class Forward:
         self.cache = {}
 
     def __call__(self, xp, d):
-        from ..solver import simulate
-
         key = (float(xp), float(d))
         if key not in self.cache:
             cmd = PulseStep(self.sign * key[0], key[1], self.sign * self.step)

@@ -10,6 +10,14 @@ import math
 
 import numpy as np
 
+from ..errors import ParameterError
+from ..model import Plant, PulseStep
+from ..solver.sampling import sample_movement
+from .kinematic import fit_kinematic
+from .kinematic_models import KINEMATIC_MODELS, kinematic_position, kinematic_velocity
+from .plant_fit import fit_plant
+from .plant_model import PLANT_NAMES, PLANT_UNITS, THRESHOLD_FRACTION
+
 __all__ = ["MODELS", "KINEMATIC_NAMES", "fit_window", "fit_row", "failed_row", "row_units",
            "compare_models", "pooled_rows", "row_trajectory"]
 
@@ -33,10 +41,6 @@ def fit_window(window, models, *, profile=True):
     return its rows (dicts). A fit that raises is a row with ``converged`` False and the
     error in ``message``. ``profile``: the profile-likelihood interval of the power law's
     exponent (the power-linear law's is left out: it costs 3 times its fit)."""
-    from ..errors import ParameterError
-    from .kinematic import fit_kinematic
-    from .plant_fit import fit_plant
-
     rows = []
     for model in models:
         try:
@@ -111,8 +115,6 @@ def pooled_rows(windows, pooled):
 
 def row_units(columns, unit):
     """Units of the table's columns, ``unit`` the positions' (``u`` replaced by it)."""
-    from .plant_model import PLANT_UNITS
-
     u = unit or "unit"
     base = {"onset_time": "s", "movement_amplitude": u, "movement_peak_velocity": f"{u}/s",
             "movement_duration": "s", "rss": f"{u}^2", "position_rms": u,
@@ -197,17 +199,12 @@ def compare_models(table, models):
 def row_trajectory(row, t):
     """Positions (unit of x) and velocities (unit/s) at times ``t`` (s) of the model of one
     table row (per-movement or pooled), from its parameter columns; shape (n,) each."""
-    from .kinematic_models import KINEMATIC_MODELS, kinematic_position, kinematic_velocity
-    from .plant_model import PLANT_NAMES, THRESHOLD_FRACTION
-
     model = str(row["model"])
     t = np.asarray(t, dtype=float)
     if model in KINEMATIC_NAMES:
         name = KINEMATIC_NAMES[model]
         p = [float(row[n]) for n in KINEMATIC_MODELS[name]]
         return kinematic_position(name, t, p), kinematic_velocity(name, t, p)
-    from ..model import Plant, PulseStep
-    from ..solver.sampling import sample_movement
 
     law = model.removeprefix("pooled-")
     plant = Plant(1.0, **{n: float(row[n]) for n in PLANT_NAMES[law]}, damping_law=law)

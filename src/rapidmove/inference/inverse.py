@@ -30,6 +30,7 @@ from .._checks import check_real, check_real_array, shown
 from ..errors import ParameterError
 from ..model import Plant, PulseStep
 from ..model.parameters import check_parameter
+from ..solver import simulate
 from ._pulse_search import (
     ACCEPT,
     Forward,
@@ -373,8 +374,6 @@ def inverse_command(amplitude: float, *, peak_velocity: float | None = None,
     >>> inverse_command(0.03, pulse_duration=0.1).command.pulse_amplitude  # doctest: +ELLIPSIS
     0.09854...
     """
-    from ..solver import simulate
-
     if peak_velocity is not None and duration is not None:
         raise ParameterError(f"duration: got {shown(duration)} with peak_velocity "
                              f"{shown(peak_velocity)}; expected one second target, not both")

@@ -18,6 +18,7 @@ from numpy.typing import ArrayLike
 
 from .._checks import check_choice, check_int
 from ..errors import ParameterError
+from ..model import Plant
 from . import leastsq
 from ._samples import check_samples, movement_shape, normalise
 from .plant_fit import _to_normalised, _to_samples, fit_plant
@@ -28,6 +29,7 @@ from .plant_model import (
     PLANT_UNITS,
     THRESHOLD_FRACTION,
     MovementModel,
+    reference_shape,
     scaled_plant,
 )
 
@@ -134,8 +136,6 @@ class PooledFit:
     @property
     def plant(self) -> "Plant":
         """The fitted Plant (m = 1)."""
-        from ..model import Plant
-
         return Plant(1.0, **self.plant_params, damping_law=self.model)
 
     def to_dict(self) -> dict[str, Any]:
@@ -212,8 +212,6 @@ class _Movement:
 
 def _plant_start(law: str, plant: "Plant | Mapping[str, float] | ArrayLike | None",
                  movements: Sequence[tuple[ArrayLike, ArrayLike]]) -> np.ndarray | None:
-    from ..model import Plant
-
     if plant is None:
         return None
     if isinstance(plant, Plant):
@@ -299,8 +297,6 @@ def fit_pooled(samples: Sequence[tuple[ArrayLike, ArrayLike]], damping_law: str 
     q = len(PLANT_NAMES[law])
     start = _plant_start(law, plant, samples)
     if start is None:  # scaled to the median movement
-        from .plant_model import reference_shape
-
         shapes = []
         for t, x in samples:
             t, x = check_samples(t, x, _NC + q + 2, law)
@@ -387,8 +383,6 @@ def fit_pooled(samples: Sequence[tuple[ArrayLike, ArrayLike]], damping_law: str 
 
 
 def _held_plant(law: str, values: np.ndarray) -> "Plant":
-    from ..model import Plant
-
     return Plant(1.0, **dict(zip(PLANT_NAMES[law], values, strict=True)), damping_law=law)
 
 

@@ -18,6 +18,9 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..io.atomic import atomic_output
+from ..io.staging import staged_outputs
+
 if TYPE_CHECKING:
     import pandas as pd
 
@@ -101,9 +104,6 @@ def write_bids_events(table: "pd.DataFrame", first_sample_times: float | Sequenc
     pathlib.Path
         ``path``.
     """
-    from ..io.atomic import atomic_output
-    from ..io.staging import staged_outputs
-
     path = Path(path)
     events, side = bids_events(table, first_sample_times)
     with staged_outputs() as stage:

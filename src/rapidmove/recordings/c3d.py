@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import DataError, ParameterError
+from ..io.inputs import check_input_file
 from .recording import Recording
 
 __all__ = ["read_c3d", "c3d_markers"]
@@ -38,8 +39,6 @@ def _labels(c3d: Any) -> list[str]:
 
 def c3d_markers(path: str | os.PathLike[str]) -> list[str]:
     """The marker labels of a C3D file, in file order."""
-    from ..io.inputs import check_input_file
-
     return _labels(_load(check_input_file(path, "C3D")))
 
 
@@ -66,8 +65,6 @@ def read_c3d(path: str | os.PathLike[str], *, marker: str | None = None) -> Reco
     ParameterError
         ezc3d is not installed.
     """
-    from ..io.inputs import check_input_file
-
     path = Path(check_input_file(path, "C3D"))  # a Path: what the checker returns, typed
     c3d = _load(path)
     labels = _labels(c3d)

@@ -16,6 +16,7 @@ pass (:func:`read_eyelink_eyes`); :func:`read_eyelink` returns one of them, or t
 """
 
 import os
+from dataclasses import replace
 from pathlib import Path
 from typing import Any, NoReturn
 
@@ -23,6 +24,7 @@ import numpy as np
 
 from .._checks import check_choice
 from ..errors import DataError, ParameterError
+from ..io.inputs import check_input_file
 from .eyelink_events import EyeLinkEvents
 from .recording import Recording, check_sampling
 
@@ -237,8 +239,6 @@ def read_eyelink_eyes(path: str | os.PathLike[str]) -> dict[str, Recording]:
 
 def _read_eyes(path: str | os.PathLike[str]) -> tuple[dict[str, Recording], int | None]:
     """:func:`read_eyelink_eyes` and the line of the first binocular START/SAMPLES (or None)."""
-    from ..io.inputs import check_input_file
-
     path = Path(check_input_file(path, "EyeLink .asc"))  # a Path: what the checker returns, typed
     p = _parse(path, path.name)
     check_sampling(p.name, p.t)
@@ -296,8 +296,6 @@ def read_eyelink(path: str | os.PathLike[str], *, eye: str | None = None) -> Rec
             raise DataError(f"{name}: line {line}: binocular recording; choose eye='left', "
                             "eye='right' or eye='mean' (--eye left|right|mean|both)")
         if eye == "mean":
-            from dataclasses import replace
-
             pos = (eyes["left"].position + eyes["right"].position) / 2.0
             return replace(eyes["left"], position=pos, valid=np.all(np.isfinite(pos), axis=1))
         return eyes[eye]

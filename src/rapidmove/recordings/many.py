@@ -11,7 +11,13 @@ import os
 from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any
 
-from ..errors import DataError
+import numpy as np
+
+from ..errors import DataError, ParameterError
+from .eyelink import read_eyelink_eyes
+from .geometry import to_degrees
+from .readers import read_recording
+from .segment import segment
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -53,13 +59,7 @@ def read_eyes(path: str | os.PathLike[str], *, eye: str | None = None,
     list of (str or None, Recording)
         ``[(eye label or None, recording), ...]``.
     """
-    from .eyelink import read_eyelink_eyes
-    from .geometry import to_degrees
-    from .readers import read_recording
-
     if geometry is not None and pixels_per_degree is not None:
-        from ..errors import ParameterError
-
         raise ParameterError("pixels_per_degree: give it or the screen geometry, not both")
     items = _read(path, eye, pixels_per_degree, table_options, read_eyelink_eyes, read_recording)
     if geometry is not None:
@@ -73,16 +73,12 @@ def _read(path: str | os.PathLike[str], eye: str | None, pixels_per_degree: floa
     if eye == "both" and str(path).lower().endswith(".asc"):
         given = [k for k, v in table_options.items() if v is not None]
         if given:
-            from ..errors import ParameterError
-
             raise ParameterError(f"{', '.join(given)}: not used for EyeLink files")
         recs = read_eyelink_eyes(path)
         if pixels_per_degree is not None:
             recs = {k: r.in_degrees(pixels_per_degree) for k, r in recs.items()}
         return list(recs.items())
     if eye == "both":
-        from ..errors import ParameterError
-
         raise ParameterError(f"eye: got 'both' for {path}; only EyeLink .asc files have eyes")
     rec = read_recording(path, pixels_per_degree=pixels_per_degree, eye=eye, **table_options)
     return [(eye, rec)]
@@ -101,8 +97,6 @@ def end_of_data_terminates(table: "pd.DataFrame", recording: "Recording",
     statuses are unchanged. ``table`` is the one :func:`~rapidmove.recordings.segment.segment`
     made of ``recording`` with ``options``; a new table is returned.
     """
-    import numpy as np
-
     table = table.copy()
     gap = (table["status"] == "gap").to_numpy(bool)
     if not gap.any():
@@ -153,8 +147,6 @@ def segment_many(items: "Sequence[tuple[dict[str, Any], Recording]]", options: "
         order, the extra columns inserted after ``segment``; ``attrs`` of the first table.
     """
     import pandas as pd
-
-    from .segment import segment
 
     units = {rec.position_unit for _extra, rec in items}
     if len(units) > 1:

@@ -19,6 +19,8 @@ from numpy.typing import ArrayLike
 from .._checks import check_choice
 from ..errors import DataError, ParameterError
 from ..io.inputs import check_input_file
+from .c3d import read_c3d
+from .eyelink import read_eyelink
 from .recording import Recording, check_sampling
 from .table_io import read_head, read_numbers, show
 
@@ -297,16 +299,12 @@ def read_recording(path: str | os.PathLike[str], *, pixels_per_degree: float | N
     [0.0, 0.001, 0.002, 0.003]
     >>> folder.cleanup()
     """
-    from .eyelink import read_eyelink
-
     path = Path(check_input_file(path))  # a Path: what the checker returns, typed
     suffix = path.suffix.lower()
     if marker is not None and suffix != ".c3d":
         raise ParameterError(f"marker: got {marker!r}; only C3D files have markers, not "
                              f"{path.name}")
     if suffix == ".c3d":
-        from .c3d import read_c3d
-
         given = [k for k, v in {**table_options, "eye": eye}.items() if v is not None]
         if given:
             raise ParameterError(f"{', '.join(given)}: not used for C3D files")

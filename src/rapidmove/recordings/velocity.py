@@ -34,6 +34,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .._checks import check_choice, check_int, check_real
+from .lowpass import lowpass_derivative
 from .recording import DEFAULT_GAP_FACTOR, Recording
 
 __all__ = [
@@ -153,8 +154,6 @@ def differentiate(recording: Recording, *, window: float = EYE_WINDOW,
     deriv = check_int("deriv", deriv, low=0, high=2)
     check_choice("method", method, METHODS)
     if method == "lowpass":
-        from .lowpass import lowpass_derivative
-
         if cutoff is not None:
             cutoff = check_real("cutoff", cutoff, low=0, low_open=True)
         out = np.full(recording.position.shape, np.nan)
