@@ -7,6 +7,7 @@ settings, so a number on the page is the number the command line prints for the 
 Nothing here knows about the page.
 """
 
+import contextlib
 import math
 import threading
 from dataclasses import dataclass
@@ -15,8 +16,25 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..analysis.claims import FamilySpec, ModelSpec, family_movements, ranked_forms
+from ..analysis.families import get_family
+from ..analysis.fits import usable_rows
+from ..analysis.grid import parse_values
+from ..analysis.mapping import (
+    DEFAULT_DIMENSIONLESS_MAP,
+    DEFAULT_MAP,
+    dimensionless_map,
+    main_sequence_map,
+    plant_text,
+    sticking_distance,
+)
 from ..errors import ParameterError
-from ..model.columns import model_from_values
+from ..model import Plant
+from ..model.columns import column_units, model_from_values
+from ..model.commands import PiecewiseLinear
+from ..model.laws import law_parameters
+from ..model.scales import plant_from_groups, plant_scales
+from ..plots.style import range_text, scenario_text
 from ..solver import Movement, simulate
 from .state import ExplorerState
 
@@ -41,8 +59,6 @@ UNSETTLED_PERIODS = 6.0
 
 def _plant_values(state: ExplorerState) -> tuple[float, ...]:
     """The state's plant parameters and threshold, in canonical order."""
-    from ..model.laws import law_parameters
-
     return (*(state.values[n] for n in law_parameters(state.damping_law)),
             state.values["threshold"])
 
@@ -53,8 +69,6 @@ def _plant(state: ExplorerState) -> Any:
 
 
 def _model(state: ExplorerState) -> tuple[Any, Any]:
-    from ..model.commands import PiecewiseLinear
-
     command = (PiecewiseLinear.from_text(state.breakpoints) if state.command == "piecewise"
                else state.command)
     return model_from_values(state.model_values(), damping_law=state.damping_law,
@@ -110,15 +124,10 @@ class MainSequence:
     @property
     def fitted(self) -> int:
         """Movements the fits use (terminated, non-zero amplitude)."""
-        from ..analysis.fits import usable_rows
-
         return int(usable_rows(self.table).sum())
 
 
 def _family_spec(state: ExplorerState) -> Any:
-    from ..analysis.claims import FamilySpec
-    from ..analysis.families import get_family
-
     fam = get_family(state.family)
     values = {"pulse_ratio": state.pulse_ratio, **state.values}
     fixed = tuple((name, float(values[name])) for name in fam.fixed)
@@ -146,10 +155,6 @@ def compute_main_sequence(state: ExplorerState) -> MainSequence:
     -------
     MainSequence
     """
-    from ..analysis.claims import ModelSpec, family_movements, ranked_forms
-    from ..model.columns import column_units
-    from ..plots.style import scenario_text
-
     spec = _family_spec(state)
     plant = _plant(state)
     with batch_turn():
@@ -191,8 +196,6 @@ class MapView:
 def map_key(state: ExplorerState) -> tuple[Any, ...]:
     """What the map depends on: the power law's groups (p, Pi), or another law's plant and
     threshold. Two states with one key have one map."""
-    from ..model.scales import plant_scales
-
     if state.damping_law == "power":
         scales = plant_scales(_plant(state), state.values["threshold"])
         return ("power", round(scales.exponent, 12), float(f"{scales.pi:.12g}"))
@@ -202,8 +205,6 @@ def map_key(state: ExplorerState) -> tuple[Any, ...]:
 def map_point(state: ExplorerState) -> tuple[float, float]:
     """The current pulse-step command on the map's axes: (d omega, X_s / D*) for the power law,
     else (d in s, X_s in m)."""
-    from ..analysis.mapping import sticking_distance
-
     plant = _plant(state)
     d, xs = state.values["pulse_duration"], state.values["step_amplitude"]
     if state.damping_law == "power":
@@ -238,17 +239,6 @@ def _map_cached(law: str, plant_values: tuple[tuple[str, float], ...], threshold
 
 
 def _map_of(law: str, plant_values: tuple[tuple[str, float], ...], threshold: float) -> MapView:
-    from ..analysis.grid import parse_values
-    from ..analysis.mapping import (
-        DEFAULT_DIMENSIONLESS_MAP,
-        DEFAULT_MAP,
-        dimensionless_map,
-        main_sequence_map,
-        plant_text,
-    )
-    from ..model import Plant
-    from ..plots.style import range_text
-
     plant = Plant(**dict(plant_values), damping_law=law)
     if law == "power":
         axes = {k: parse_values(k, v) for k, v in DEFAULT_DIMENSIONLESS_MAP.items()}
@@ -258,7 +248,6 @@ def _map_of(law: str, plant_values: tuple[tuple[str, float], ...], threshold: fl
                        "step amplitude X_s / D* (dimensionless)", 1.0,
                        f"power law p = {scales.exponent:g}, \u03a0 = {scales.pi:.3g} (any plant "
                        f"with these); X_p / D* {range_text(axes['xp_over_dstar'])} in each cell")
-    from ..analysis.mapping import sticking_distance
 
     axes = {k: parse_values(k, v) for k, v in DEFAULT_MAP.items()}
     cells, _ = main_sequence_map(axes["pulse_duration"], axes["step_amplitude"],
@@ -271,12 +260,8 @@ def _map_of(law: str, plant_values: tuple[tuple[str, float], ...], threshold: fl
 
 
 def _map(key: tuple[Any, ...], state: ExplorerState) -> MapView:
-    from ..model.laws import law_parameters
-
     names = law_parameters(state.damping_law)
     if state.damping_law == "power":  # one map per (p, Pi): the paper's m and k carry it
-        from ..model.scales import plant_from_groups
-
         if not math.isfinite(key[2]):
             raise ParameterError("damping: got 0.0; the dimensionless map needs b > 0 (its group "
                                  "Pi = threshold^(1-p) sqrt(m k) / b is infinite)")
@@ -296,8 +281,6 @@ def batch_turn() -> Any:
     threading layer (or before any parallel kernel has run, when the layer is not known yet);
     no lock under OpenMP or TBB, which take concurrent calls (then the event loop never waits
     for a map being computed)."""
-    import contextlib
-
     try:
         from numba import threading_layer
 

@@ -11,6 +11,11 @@ import zipfile
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from ..io.tables import write_table
+from ..plots import plot_movement
+from ..plots.main_sequence import plot_main_sequence
+from ..plots.map import plot_map
+
 if TYPE_CHECKING:
     from ..solver import Movement
     from .compute import MainSequence, MapView
@@ -38,8 +43,6 @@ def trajectory_csv(movement: "Movement") -> bytes:
 
 
 def _written(table: "object", name: str) -> dict[str, bytes]:
-    from ..io.tables import write_table
-
     with tempfile.TemporaryDirectory() as folder:
         write_table(table, Path(folder) / name)
         return {p.name: p.read_bytes() for p in sorted(Path(folder).iterdir())}
@@ -67,22 +70,16 @@ def _svg(fig: "object") -> bytes:
 
 def movement_svg(movement: "Movement") -> bytes:
     """Paper Fig. 3 of the movement (:func:`rapidmove.plots.plot_movement`)."""
-    from ..plots import plot_movement
-
     return _svg(plot_movement(movement).figure)
 
 
 def main_sequence_svg(result: "MainSequence") -> bytes:
     """Paper Fig. 1 layout of the main sequence (:func:`rapidmove.plots.plot_main_sequence`)."""
-    from ..plots.main_sequence import plot_main_sequence
-
     return _svg(plot_main_sequence(result.table, label="simulated", title=result.scenario))
 
 
 def map_svg(view: "MapView", column: str) -> bytes:
     """The map's heat map of ``column`` (:func:`rapidmove.plots.map.plot_map`)."""
-    from ..plots.map import plot_map
-
     ax = plot_map(view.cells, column, x=view.x, y=view.y, xlabel=view.x_label,
                   ylabel=view.y_label, title=view.title, boundary=view.boundary)
     return _svg(ax.figure)

@@ -11,7 +11,9 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..analysis.fits import usable_rows
 from ..analysis.forms import FORMS, PAPER_FORMS
+from ..plots.map import LEVELS
 from ..plots.style import BLUE, GREEN, GREY, ORANGE, PALETTE, VERMILLION
 
 if TYPE_CHECKING:
@@ -221,8 +223,6 @@ class MainSequenceView:
 
     def update(self, result: "MainSequence") -> None:
         """Draw the movements the fits use and each form that fitted."""
-        from ..analysis.fits import usable_rows
-
         self.figures["peak_velocity"].title.text = result.scenario.replace("$", "")
         self.figures["duration"].title.text = (
             f"main sequence: {result.fitted} of {len(result.table)} movements fitted")
@@ -262,8 +262,6 @@ class MapPlot:
             Range1d,
             Span,
         )
-
-        from ..plots.map import LEVELS
 
         self.levels = LEVELS
         self.cells = ColumnDataSource({"x": [], "y": [], "w": [], "h": [], "band": [], "r2": []},

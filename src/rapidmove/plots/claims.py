@@ -7,6 +7,12 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .._text import count
+from ..analysis.families import get_family
+from ..analysis.fits import usable_rows
+from ..analysis.forms import PAPER_FORMS
+from ..analysis.profiles import movement_profile_shape
+from ..errors import ParameterError
+from ..model import PulseStep
 from .legend import place_legend
 from .style import BLUE, ORANGE, VERMILLION, scenario_text
 
@@ -62,10 +68,6 @@ def plot_family_grid(movements: "pd.DataFrame",
     """
     from matplotlib.figure import Figure
     from matplotlib.ticker import MaxNLocator
-
-    from ..analysis.families import get_family
-    from ..analysis.fits import usable_rows
-    from ..analysis.forms import PAPER_FORMS
 
     models = list(dict.fromkeys(movements["model"])) if models is None else list(models)
     families = list(dict.fromkeys(movements["family"])) if families is None else list(families)
@@ -138,10 +140,6 @@ def plot_profiles(movements: "Sequence[Movement]", *, labels: Sequence[str] | No
         One panel per movement, side by side.
     """
     from matplotlib.figure import Figure
-
-    from ..analysis.profiles import movement_profile_shape
-    from ..errors import ParameterError
-    from ..model import PulseStep
 
     movements = list(movements)
     if not all(mv.trajectory is not None and isinstance(mv.command, PulseStep) for mv in movements):

@@ -4,8 +4,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..analysis.mapping import plant_text
 from ..model import Command, PulseStep, Ramp, Triphasic
 from ..solver import Movement
+from .legend import place_legend
 from .save import new_axes
 from .style import BLUE, GREEN, GREY, ORANGE, command_text
 
@@ -32,9 +34,6 @@ def plot_movement(movement: Movement, ax: "Axes | None" = None) -> "Axes":
         the plant; the legend (below the axes of a new figure, else where it covers no data)
         names the termination threshold and the termination point, in s and m.
     """
-    from ..analysis.mapping import plant_text
-    from .legend import place_legend
-
     tr = movement.trajectory
     if tr is None:
         raise ValueError("movement: has no trajectory; simulate it with sample_interval=...")

@@ -3,7 +3,9 @@
 import os
 from typing import TYPE_CHECKING, TypeVar
 
+from ..errors import ParameterError
 from ..io.atomic import atomic_output
+from .style import SAVE_RC
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -79,9 +81,6 @@ def save_figure(fig: "Figure | SubFigure", path: _PathT, *, dpi: float = 150) ->
     >>> folder.cleanup()
     """
     import matplotlib
-
-    from ..errors import ParameterError
-    from .style import SAVE_RC
 
     root = fig.get_figure(root=True)  # the Figure itself, or the one a SubFigure is in
     assert root is not None

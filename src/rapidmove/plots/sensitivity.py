@@ -1,10 +1,13 @@
 """Bar charts of the Sobol indices of the main sequence: S1 and ST per output and parameter."""
 
+import textwrap
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..analysis.sensitivity import SYMBOLS, span_text
+from ..model.parameters import PARAMETERS
 from .style import BLUE, ORANGE
 
 if TYPE_CHECKING:
@@ -28,9 +31,6 @@ _LABELS = {"m": "$m$", "b": "$b$", "k": "$k$", "p": "$p$", "thr": "thr", "d": "$
 
 
 def _title(result: "SensitivityResult") -> str:
-    from ..analysis.sensitivity import SYMBOLS, span_text
-    from ..model.parameters import PARAMETERS
-
     def unit(name: str) -> str:
         return "" if PARAMETERS[name].unit == "1" else " " + PARAMETERS[name].unit
 
@@ -76,8 +76,6 @@ def plot_sensitivity(result: "SensitivityResult | pd.DataFrame", fig: "Figure | 
     """
     from matplotlib.figure import Figure
 
-    from ..analysis.sensitivity import SYMBOLS
-
     table: pd.DataFrame  # SensitivityResult.indices, or the table itself
     if hasattr(result, "indices"):
         table = result.indices
@@ -121,7 +119,5 @@ def plot_sensitivity(result: "SensitivityResult | pd.DataFrame", fig: "Figure | 
                       loc="center" if target is not axes[0] else "upper right", fontsize="small",
                       title=f"error bars: {conf:.0%} CI" if conf else "error bars: CI")
     if title:
-        import textwrap
-
         fig.suptitle("\n".join(textwrap.wrap(title, 140)), fontsize="small")
     return fig

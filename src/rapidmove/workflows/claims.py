@@ -6,9 +6,21 @@ from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from ..analysis.claims import MODELS, claims_table
+from ..analysis.grid import parse_values
+from ..analysis.mapping import DEFAULT_DIMENSIONLESS_MAP, dimensionless_map, map_summary
+from ..analysis.profiles import movement_profile_shape
+from ..errors import ParameterError
 from ..io.jsonio import write_json
 from ..io.staging import output_folder
 from ..io.tables import write_table
+from ..model import PulseStep
+from ..model.laws import LAWS
+from ..plots.claims import plot_family_grid, plot_profiles
+from ..plots.map import plot_map
+from ..plots.save import save_figure
+from ..plots.style import range_text
+from ..solver import simulate
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -23,8 +35,6 @@ TYPICAL_COMMAND = {"pulse_amplitude": 0.1, "pulse_duration": 0.1, "step_amplitud
 
 
 def _save(fig: "Figure", folder: Path, stem: str) -> None:
-    from ..plots.save import save_figure
-
     for suffix in (".png", ".svg"):
         save_figure(fig, folder / f"{stem}{suffix}")
 
@@ -59,13 +69,6 @@ def claims_to_folder(out: str | os.PathLike[str], *, models: "Mapping[str, Model
         ``profiles``.
     """
     import pandas as pd
-
-    from ..analysis.claims import MODELS, claims_table
-    from ..analysis.profiles import movement_profile_shape
-    from ..model import PulseStep
-    from ..model.laws import LAWS
-    from ..plots.claims import plot_family_grid, plot_profiles
-    from ..solver import simulate
 
     out = Path(out)
     models = MODELS if models is None else models
@@ -136,14 +139,6 @@ def dimensionless_maps_to_folder(
     dict
         Per model: its scales (p, Pi, omega, D*) and the map summary.
     """
-    from ..analysis.claims import MODELS
-    from ..analysis.grid import parse_values
-    from ..analysis.mapping import DEFAULT_DIMENSIONLESS_MAP, dimensionless_map, map_summary
-    from ..errors import ParameterError
-    from ..plots.map import plot_map
-    from ..plots.save import save_figure
-    from ..plots.style import range_text as _range
-
     out = Path(out)
     if models is None:
         models = {k: m for k, m in MODELS.items() if m.plant.damping_law == "power"}
@@ -169,7 +164,7 @@ def dimensionless_maps_to_folder(
                               title=f"{model.name}: p = {scales.exponent:g}, "
                                     f"$\\Pi$ = {scales.pi:.3g} (any plant with these)",
                               boundary=1.0, swept="$X_p / D^*$ = "
-                              + _range(values["xp_over_dstar"]))
+                              + range_text(values["xp_over_dstar"]))
                 for suffix in (".png", ".svg"):
                     save_figure(ax.figure, folder / f"{model.name}-{kind}{suffix}")
             result["models"][model.name] = {"description": model.description,

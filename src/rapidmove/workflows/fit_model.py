@@ -11,8 +11,11 @@ samples (:mod:`rapidmove.inference.windows`), so that AICc and RMS errors compar
 ``pooled`` also one plant per law for the whole recording (:func:`fit_pooled`).
 """
 
+import ctypes
 import math
 import os
+import signal
+import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -20,7 +23,18 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..distributed.run import run_items
 from ..errors import ParameterError
+from ..inference import PLANT_LAWS, PLANT_NAMES, fit_plant, fit_pooled, movement_windows
+from ..inference.compare import MODELS, compare_models, fit_window, pooled_rows, row_units
+from ..inference.leastsq import aicc
+from ..io.jsonio import write_json
+from ..io.staging import output_folder
+from ..model import Plant
+from ..plots.fit_model import plot_fit_samples, plot_parameters
+from ..plots.save import save_figure
+from ..recordings import SegmentOptions, segment
+from ..recordings.tables import write_movement_table
 
 if TYPE_CHECKING:
     import distributed
@@ -57,8 +71,6 @@ def resolve_models(model: str | Sequence[str]) -> tuple[str, ...]:
     tuple of str
         The models, each once, in the order given (``all`` expanded in place).
     """
-    from ..inference.compare import MODELS
-
     names = [model] if isinstance(model, str) else list(model)
     out: list[str] = []
     for name in names:
@@ -97,15 +109,10 @@ class ModelFits:
 def _worker_init(parent_pid: int) -> None:
     """In each worker: the default SIGTERM (the parent's handler is inherited by fork), no
     Ctrl-C (the parent handles it), and death with the parent (Linux)."""
-    import signal
-    import sys
-
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     if sys.platform.startswith("linux"):
         try:
-            import ctypes
-
             ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM, 0, 0, 0)  # PDEATHSIG
         except (OSError, AttributeError):  # pragma: no cover - no prctl
             pass
@@ -114,17 +121,12 @@ def _worker_init(parent_pid: int) -> None:
 
 
 def _fit_chunk(args: tuple[Any, ...]) -> list[list[dict[str, Any]]]:
-    from ..inference.compare import fit_window
-
     windows, models, profile = args
     return [fit_window(w, models, profile=profile) for w in windows]
 
 
 def _start_chunk(args: tuple[Any, ...]) -> list[Any]:
     """The commands of some windows with the pooled fit's start plant held."""
-    from ..inference import PLANT_NAMES, fit_plant
-    from ..model import Plant
-
     windows, law, start = args
     plant = Plant(1.0, **dict(zip(PLANT_NAMES[law], start, strict=True)), damping_law=law)
     return [fit_plant(w.t, w.x, plant=plant, profile=False).estimates for w in windows]
@@ -137,8 +139,6 @@ def _map(func: Callable[[tuple[Any, ...]], list[Any]], items: Sequence[Any],
     process, in ``jobs`` worker processes (each compiles or loads the kernels once; the
     results do not depend on ``jobs``), or on ``client``'s cluster, an item a task."""
     if client is not None:
-        from ..distributed.run import run_items
-
         # an item a task: a movement's fits take 0.6 s of CPU (the power law alone, no
         # profile) to 13 s (every model, profile), a task's round trip ~17 ms
         # (docs/guide/cluster.md); small tasks keep the workers evenly loaded
@@ -223,10 +223,6 @@ def fit_models(recording: "Recording", movements: "pd.DataFrame | None" = None, 
     """
     import pandas as pd
 
-    from ..inference import PLANT_LAWS, PLANT_NAMES, fit_pooled, movement_windows
-    from ..inference.compare import compare_models, pooled_rows, row_units
-    from ..recordings import SegmentOptions, segment
-
     names = resolve_models(models)
     laws = [m for m in names if m in PLANT_LAWS]
     if pooled and not laws:
@@ -292,8 +288,6 @@ def _pooled_summary(fit: "PooledFit", single: "pd.DataFrame",
     n = int(single["n"].sum())
     k = int(single["k"].sum())
     if n == fit.n and n > k + 1:
-        from ..inference.leastsq import aicc
-
         out["versus_plant_per_movement"] = {
             "aicc_pooled": fit.aicc, "aicc_per_movement": aicc(rss, n, k),
             "k_pooled": fit.k, "k_per_movement": k, "rss_pooled": fit.rss,
@@ -358,12 +352,6 @@ def fit_model_to_folder(out: str | os.PathLike[str], recording: "Recording",
     ModelFits
         What :func:`fit_models` found.
     """
-    from ..io.jsonio import write_json
-    from ..io.staging import output_folder
-    from ..plots.fit_model import plot_fit_samples, plot_parameters
-    from ..plots.save import save_figure
-    from ..recordings.tables import write_movement_table
-
     result = fit_models(recording, movements, **options)
     unit = recording.position_unit
     picked = sample_windows(result.windows, sample)

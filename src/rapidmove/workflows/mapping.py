@@ -14,10 +14,28 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .._checks import check_int
+from ..analysis.cells import fit_cells, simulate_cells
 from ..analysis.families import get_family
-from ..analysis.mapping import MapCriteria, family_map, map_summary
+from ..analysis.grid import cartesian_grid
+from ..analysis.mapping import (
+    MapCriteria,
+    family_map,
+    map_summary,
+    plant_summary,
+    plant_text,
+    resolve_plant,
+    sticking_distance,
+)
+from ..distributed.chunks import ChunkPlan
+from ..distributed.run import run_tables
 from ..io.jsonio import write_json
+from ..io.staging import output_folder
 from ..io.tables import write_table
+from ..plots.map import plot_map
+from ..plots.save import save_figure
+from ..plots.style import parameter_text
+from .sweep import _cluster_jobs
 
 if TYPE_CHECKING:
     import distributed
@@ -42,8 +60,6 @@ AXIS_LABELS = {
 def _cell_rows(family, cells, n_cells, values, damping_law, options, start, stop):
     """The movements of cells ``start`` .. ``stop - 1`` (a task on a worker), numbered as in
     the whole map."""
-    from ..analysis.cells import simulate_cells
-
     part = {name: a[start:stop] if np.ndim(a) and len(a) == n_cells else a
             for name, a in cells.items()}
     movements = simulate_cells(family, part, values, damping_law=damping_law, **options)
@@ -69,12 +85,6 @@ def cluster_simulate_cells(client: "distributed.Client",
         A function of ``simulate_cells``'s arguments that returns its table (the same rows, in
         cell order), the cells simulated on the cluster and gathered here.
     """
-    from .._checks import check_int
-    from ..analysis.families import get_family
-    from ..distributed.chunks import ChunkPlan
-    from ..distributed.run import run_tables
-    from .sweep import _cluster_jobs
-
     chunk = check_int("chunk", MAP_CHUNK if chunk is None else chunk, low=1, high=2**24)
 
     def simulate(family, cells, values, *, damping_law="power", progress=None, **options):
@@ -97,9 +107,6 @@ def _family_map_on(client, chunk, fam, axes, values, *, criteria, plant, thresho
                    rows="direct", forms=False, **options):
     """:func:`rapidmove.analysis.mapping.family_map`'s cells, the movements simulated on
     ``client``'s cluster."""
-    from ..analysis.cells import fit_cells
-    from ..analysis.grid import cartesian_grid
-
     grid = cartesian_grid(axes)
     cells = dict(grid, **plant.parameters(), threshold=threshold)
     movements = cluster_simulate_cells(client, chunk)(fam, cells, values,
@@ -163,12 +170,6 @@ def family_map_to_folder(out: str | os.PathLike, family: str, axes: dict,
     ``xs_over_dstar`` (X_s over D* = F_d(threshold)/k), and the dead band's boundary X_s = D*
     is drawn when it is the y axis.
     """
-    from ..analysis.mapping import plant_summary, plant_text, resolve_plant, sticking_distance
-    from ..io.staging import output_folder
-    from ..plots.map import plot_map
-    from ..plots.save import save_figure
-    from ..plots.style import parameter_text
-
     fam = get_family(family)
     out = Path(out)
     criteria = criteria or MapCriteria()

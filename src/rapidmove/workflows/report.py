@@ -4,6 +4,8 @@ import os
 from collections.abc import Mapping, Sequence
 from typing import Any, TypeVar
 
+from ..io.atomic import atomic_output
+
 __all__ = ["write_report"]
 
 _PathT = TypeVar("_PathT", str, os.PathLike[str])
@@ -158,8 +160,6 @@ def write_report(path: _PathT, r: Mapping[str, Any]) -> _PathT:
     str or os.PathLike
         ``path``, as given.
     """
-    from ..io.atomic import atomic_output
-
     with atomic_output(path) as tmp:
         tmp.write_text(report_text(r))
     return path

@@ -9,14 +9,21 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..analysis.fits import fit_main_sequence
+from ..analysis.forms import fit_forms
 from ..analysis.grid import parse_values
 from ..analysis.mapping import DEFAULT_MAP
 from ..io.jsonio import write_json
 from ..io.staging import output_folder
 from ..io.tables import write_table
 from ..model import Plant, PulseStep
+from ..plots import plot_command, plot_movement
+from ..plots.relations import plot_duration, plot_peak_velocity
+from ..plots.save import save_figure
 from ..solver import simulate
+from .claims import claims_to_folder, dimensionless_maps_to_folder
 from .mapping import map_to_folder
+from .report import write_report
+from .sensitivity import sensitivity_to_folder
 from .sweep import sweep
 
 if TYPE_CHECKING:
@@ -45,9 +52,6 @@ def _values(spec: float | tuple[float, float, int]) -> np.ndarray:
 
 
 def _figures(folder: Path, prefix: str, table: "pd.DataFrame", fits: Mapping[str, Any]) -> None:
-    from ..plots.relations import plot_duration, plot_peak_velocity
-    from ..plots.save import save_figure
-
     for name, draw, key in (("figure4", plot_peak_velocity, "linear"),
                             ("figure5", plot_duration, "logarithmic")):
         ax = draw(table, fits[key], label="simulated movements")
@@ -129,12 +133,6 @@ def _reproduce(out: Path, t0: float, *, engine: str, jobs: int | None,
                sensitivity_n: int, families: "Mapping[str, FamilySpec] | None",
                progress: Callable[[int, int], object] | None) -> dict[str, Any]:
     """The body of :func:`reproduce`, writing into the (temporary) folder ``out``."""
-    from ..analysis.forms import fit_forms
-    from ..plots import plot_command, plot_movement, save_figure
-    from .claims import claims_to_folder, dimensionless_maps_to_folder
-    from .report import write_report
-    from .sensitivity import sensitivity_to_folder
-
     plant = Plant(**SCENARIO["plant"])
     typical = PulseStep(**SCENARIO["typical"])
     for name, ax in (("figure2", plot_command(typical)),):

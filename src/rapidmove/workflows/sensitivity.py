@@ -15,8 +15,13 @@ from typing import TYPE_CHECKING, Any
 from numpy.typing import ArrayLike
 
 from ..analysis.cells import MapCriteria
+from ..analysis.sensitivity import OUTPUTS, main_sequence_sensitivity, one_at_a_time
 from ..io.jsonio import write_json
+from ..io.staging import output_folder
 from ..io.tables import write_table
+from ..plots.save import save_figure
+from ..plots.sensitivity import plot_sensitivity
+from .mapping import cluster_simulate_cells
 
 if TYPE_CHECKING:
     import distributed
@@ -87,16 +92,9 @@ def sensitivity_to_folder(out: str | os.PathLike[str], *, n: int = 256, seed: in
     ``oat.csv``, ``sensitivity.json``, ``sensitivity.png`` and ``.svg``. Files of an earlier run
     that this one does not write (``oat.csv`` with ``oat=False``) are left as they are.
     """
-    from ..analysis.sensitivity import OUTPUTS, main_sequence_sensitivity, one_at_a_time
-    from ..io.staging import output_folder
-    from ..plots.save import save_figure
-    from ..plots.sensitivity import plot_sensitivity
-
     out = Path(out)
     simulate = None
     if client is not None:
-        from .mapping import cluster_simulate_cells
-
         simulate = cluster_simulate_cells(client, chunk)
     result = main_sequence_sensitivity(ranges=ranges, n=n, pulse_amplitudes=pulse_amplitudes, seed=seed,
                                        scale=scale, engine=engine, jobs=jobs, progress=progress,

@@ -8,6 +8,7 @@ from ..io.atomic import atomic_output
 from ..io.staging import staged_outputs
 from ..model import Command
 from ..model.columns import model_from_values
+from ..plots import plot_movement, save_figure
 from ..solver import Movement, simulate
 
 __all__ = ["simulate_to_files", "movement_from_columns"]
@@ -92,8 +93,6 @@ def simulate_to_files(params: Mapping[str, Any], *, rtol: float, horizon: float,
             with atomic_output(stage.file(trajectory)) as tmp:
                 movement.trajectory.to_frame().to_csv(tmp, index=False, float_format="%.12g")
         if plot is not None:
-            from ..plots import plot_movement, save_figure
-
             ax = plot_movement(movement)
             save_figure(ax.figure, stage.file(plot))
     return movement

@@ -17,6 +17,7 @@ beside a file ``out``, combined into it at the end.
 
 import functools
 import os
+import shutil
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -29,7 +30,12 @@ from .._version import __version__
 from ..analysis.families import family_commands, get_family
 from ..batch import run_movements
 from ..batch.grid import MAX_REFERENCE_MOVEMENTS, MAX_SWEEP_MOVEMENTS, Grid, Linspace
+from ..distributed.chunks import ChunkPlan
+from ..distributed.cluster import worker_jobs
+from ..distributed.run import combine_parts, run_parts, run_tables
 from ..errors import ParameterError
+from ..io.stream import check_free_space, table_stream
+from ..io.tables import TABLE_SUFFIXES
 from ..model.columns import is_paper_model, model_parameters
 from ..model.parameters import LIMIT_NOTE, PARAMETERS
 
@@ -179,7 +185,6 @@ def _job_parameters(plan, family, options):
 def _cluster_jobs(client, jobs):
     if jobs is not None or client is None:
         return jobs
-    from ..distributed.cluster import worker_jobs
 
     return worker_jobs(client)
 
@@ -235,8 +240,6 @@ def sweep(values: Mapping[str, Any], *, family: str | None = None, damping_law: 
     if client is None:
         return plan.table(0, plan.grid.size, progress=progress,
                           **_options(damping_law, command, engine, jobs, solver_options))
-    from ..distributed.chunks import ChunkPlan
-    from ..distributed.run import run_tables
 
     chunk = check_int("chunk", DISTRIBUTED_CHUNK if chunk is None else chunk, low=1, high=2**24)
     options = _options(damping_law, command, engine, _cluster_jobs(client, jobs), solver_options)
@@ -323,9 +326,6 @@ def sweep_to_file(values: Mapping[str, Any], out: str | os.PathLike, *, family: 
         The cluster failed the sweep (:class:`rapidmove.distributed.run.ClusterError`); the
         finished parts are kept for ``resume``.
     """
-    from ..io.stream import check_free_space, table_stream
-    from ..io.tables import TABLE_SUFFIXES
-
     out = Path(out)
     folder_out = out.suffix.lower() not in TABLE_SUFFIXES
     parted = folder_out or client is not None or resume
@@ -373,11 +373,6 @@ def sweep_to_file(values: Mapping[str, Any], out: str | os.PathLike, *, family: 
 def _sweep_parts(plan, out, folder_out, chunk, family, client, resume, progress, out_name, options):
     """The sweep as Parquet parts (on ``client``'s cluster, or here), combined into a file
     ``out`` at the end unless ``out`` is the folder."""
-    import shutil
-
-    from ..distributed.chunks import ChunkPlan
-    from ..distributed.run import combine_parts, run_parts
-
     chunks = ChunkPlan(plan.grid.size, chunk)
     folder = out if folder_out else parts_folder(out)
     hint = "rerun with --resume (resume=True) to compute only the missing chunks"
