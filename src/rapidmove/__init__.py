@@ -6,6 +6,7 @@ any piecewise-linear command), measure its peak velocity, duration and amplitude
 many.
 """
 
+import importlib
 from typing import Any
 
 from ._version import __version__
@@ -27,7 +28,8 @@ __all__ = [
     "RapidmoveError",
     "ParameterError",
     "DataError",
-    # loaded on first use (they import pandas, scipy or numba):
+    # loaded on first use (their modules add to the import time, and pandas, scipy or numba
+    # to the first call):
     "sample_movement",
     "run_movements",
     "read_recording",
@@ -40,8 +42,8 @@ __all__ = [
     "read_table",
 ]
 
-#: Public names whose modules import heavy dependencies: imported when first used, so that
-#: ``import rapidmove`` stays fast.
+#: Public names whose modules a bare ``import rapidmove`` does not need: imported when first
+#: used, so that it stays fast.
 _LAZY = {
     "sample_movement": "rapidmove.solver.sampling",
     "run_movements": "rapidmove.batch.engine",
@@ -58,8 +60,6 @@ _LAZY = {
 
 def __getattr__(name: str) -> Any:
     if name in _LAZY:
-        import importlib
-
         value = getattr(importlib.import_module(_LAZY[name]), name)
         globals()[name] = value
         return value

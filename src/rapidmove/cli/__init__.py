@@ -1,11 +1,12 @@
 """The ``rapidmove`` command line: a thin layer, each command calling one library function.
 
-Heavy modules (numpy, scipy, matplotlib, numba) are imported by the commands when they run, so
-``rapidmove --help`` stays fast.
+Heavy third-party modules (scipy, pandas, matplotlib, numba) are imported by the commands
+when they run, so ``rapidmove --help`` stays fast.
 """
 
 import argparse
 import contextlib
+import difflib
 import importlib
 import re
 import signal
@@ -13,6 +14,9 @@ import sys
 import threading
 
 from .._version import __version__
+from ..errors import ParameterError
+from ._examples import epilog
+from ._outputs import OUTPUT_FLAGS, report, snapshot
 
 __all__ = ["main"]
 
@@ -93,8 +97,6 @@ class _Parser(argparse.ArgumentParser):
 
     def _suggestion(self, words):
         """'; did you mean --pulse-amplitude?' for the first unknown flag close to a real one."""
-        import difflib
-
         flags = [f for f in self._option_string_actions if f.startswith("--")]
         for word in words:
             if word.startswith("--"):
@@ -109,9 +111,6 @@ class _HelpFormatter(argparse.RawDescriptionHelpFormatter):
 
 
 def build_parser():
-    from ._examples import epilog
-    from ._outputs import OUTPUT_FLAGS
-
     parser = _Parser(
         prog="rapidmove",
         allow_abbrev=False,
@@ -164,8 +163,6 @@ def _run(argv):
             return 2
         if extra:  # name the command whose flags were wrong, and point to its own help
             parser._subparser(args.subcommand).error(f"unrecognized arguments: {' '.join(extra)}")
-        from ._outputs import report, snapshot
-
         module = importlib.import_module(f"{__name__}.{args._module}")
         before = snapshot(args)
         status = int(module.run(args) or 0)
@@ -176,8 +173,6 @@ def _run(argv):
         print(f"error: {exc}", file=sys.stderr)
         return 2
     except ValueError as exc:  # ParameterError, DataError, OutputError and friends
-        from ..errors import ParameterError
-
         message = _as_flags(str(exc)) if isinstance(exc, ParameterError) else str(exc)
         lines = [line for line in message.splitlines() if line.strip()]
         print(f"error: {lines[0] if lines else type(exc).__name__}", file=sys.stderr)

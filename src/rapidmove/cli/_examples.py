@@ -1,6 +1,10 @@
 """Examples shown at the end of each command's ``--help`` (each is a valid command line; the
 tests parse every one)."""
 
+import textwrap
+
+from ._outputs import POLICY
+
 __all__ = ["EXAMPLES", "epilog"]
 
 EXAMPLES = {
@@ -88,13 +92,9 @@ EXAMPLES = {
 
 def epilog(name, *, writes=True):
     """The text after the flags in ``rapidmove NAME --help``: examples, then the output policy."""
-    from ._outputs import POLICY
-
     lines = ["examples:"]
     for what, line in EXAMPLES.get(name, ()):
         lines += [f"  # {what}", f"  {line}"]
     if writes:
-        import textwrap
-
         lines += ["", *textwrap.wrap(POLICY, 92)]
     return "\n".join(lines)

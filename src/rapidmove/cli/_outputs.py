@@ -22,6 +22,10 @@ import re
 import sys
 from pathlib import Path
 
+from .._text import count
+from ..distributed.chunks import MANIFEST, read_manifest
+from ..errors import RapidmoveError
+
 __all__ = ["OUTPUT_FLAGS", "POLICY", "snapshot", "report"]
 
 #: Argument names (dests) that name outputs, in the order they are reported.
@@ -89,10 +93,6 @@ _PART = re.compile(r"^part-\d+\.parquet$")
 def _partitioned(folder, changed, existed):
     """``changed`` (the files of ``folder`` the run wrote) with the parts and manifest of a
     partitioned table in ``folder`` folded into one line: ``(lines, rest)``."""
-    from .._text import count
-    from ..distributed.chunks import MANIFEST, read_manifest
-    from ..errors import RapidmoveError
-
     parts = [p for p in changed if p.parent == folder and _PART.match(p.name)]
     try:
         if not parts or read_manifest(folder) is None:

@@ -5,6 +5,9 @@ and cut it into movements the same way (:func:`rapidmove.recordings.read_eyes`,
 :meth:`rapidmove.recordings.SegmentOptions.for_unit`).
 """
 
+from ..recordings import SegmentOptions
+from ..recordings.geometry import ScreenGeometry
+from ..recordings.many import read_eyes
 from ._args import real
 
 __all__ = ["add_reading_flags", "add_segment_flags", "read_items", "segment_options",
@@ -91,16 +94,12 @@ def add_segment_flags(parser, title="segmentation (defaults by position unit: de
 
 def segment_options(args, position_unit):
     """The SegmentOptions of the flags, defaults by ``position_unit``."""
-    from ..recordings import SegmentOptions
-
     return SegmentOptions.for_unit(position_unit, **{n: getattr(args, n) for n in SEGMENT_FLAGS})
 
 
 def read_items(args, files):
     """``[(extra columns, Recording), ...]`` of the files: one per file, or per eye with
     ``--eye both``; ``trial`` numbers the files when there are several."""
-    from ..recordings.many import read_eyes
-
     table_options = _table_options(args, files)
     geometry = _geometry(args)
     items = []
@@ -139,8 +138,6 @@ def _pair(flag, text):
 
 def _geometry(args):
     """The screen geometry of --screen-distance/--screen-size/--screen-pixels, or None."""
-    from ..recordings.geometry import ScreenGeometry
-
     given = [f for f, v in (("--screen-distance", args.screen_distance),
                             ("--screen-size", args.screen_size),
                             ("--screen-pixels", args.screen_pixels)) if v is not None]

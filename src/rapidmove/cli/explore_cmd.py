@@ -2,6 +2,9 @@
 
 import argparse
 
+from ..explore import serve
+from . import UsageError
+
 
 def add_arguments(parser):
     parser.add_argument("--port", type=_port, default=0,
@@ -21,13 +24,10 @@ def _port(text):
 
 
 def run(args):
-    from . import UsageError
-
     try:
         import bokeh  # noqa: F401
     except ImportError:
         raise UsageError("explore: needs Bokeh, which is not installed "
                          "(pip install \"rapidmove[explore]\")") from None
-    from ..explore import serve
 
     return serve(args.port, open_browser=args.open)

@@ -1,5 +1,10 @@
 """``rapidmove figure pulse-step``: the paper's Fig. 2, for any command."""
 
+from ..io.atomic import check_output_path
+from ..model.columns import model_from_values
+from ..plots import plot_command, save_figure
+from ..plots.save import FIGURE_SUFFIXES
+from . import UsageError
 from ._args import COMMAND_PARAMETERS, add_command_flag, add_parameter_flags, model_values
 
 
@@ -15,12 +20,6 @@ def add_arguments(parser):
 
 
 def run(args):
-    from ..io.atomic import check_output_path
-    from ..model.columns import model_from_values
-    from ..plots import plot_command, save_figure
-    from ..plots.save import FIGURE_SUFFIXES
-    from . import UsageError
-
     out = check_output_path("--out", args.out, FIGURE_SUFFIXES)
     if args.name == "pulse-step" and args.command != "pulse-step":
         raise UsageError(f"--command: figure pulse-step draws the pulse-step; for "

@@ -9,6 +9,13 @@ import json
 import sys
 
 from .._text import count
+from ..analysis.families import instance_columns
+from ..analysis.fits import fit_main_sequence
+from ..analysis.forms import FORMS, RELATIONS, fit_forms, parameter_units
+from ..analysis.groups import fit_groups
+from ..errors import ParameterError
+from ..io.tables import read_table
+from ..recordings.tables import read_movement_table
 
 
 def add_arguments(parser):
@@ -33,10 +40,6 @@ def add_arguments(parser):
 def run(args):
     if args.forms is None and args.by is None and args.family is None:
         return _run_paper(args)
-    from ..analysis.forms import FORMS, RELATIONS, fit_forms, parameter_units
-    from ..analysis.groups import fit_groups
-    from ..errors import ParameterError
-    from ..recordings.tables import read_movement_table
 
     table = read_movement_table(args.table)
     units = dict(table.attrs.get("units", {}))
@@ -46,8 +49,6 @@ def run(args):
         if not all(by):
             raise ParameterError(f"by: got {args.by!r}; expected column names separated by commas")
     if args.family is not None:
-        from ..analysis.families import instance_columns
-
         table, columns = instance_columns(table, args.family)
         table.attrs["units"] = units
         by = [c for c in columns if c not in (by or [])] + (by or []) or None
@@ -88,8 +89,6 @@ def _num(x, spec=".4g"):
 
 
 def _write_forms(out, fits, units):
-    from ..analysis.forms import RELATIONS, parameter_units
-
     for relation in RELATIONS:
         ranked = fits[relation]
         if not ranked:
@@ -156,9 +155,6 @@ def _row_key(row, by):
 
 
 def _run_paper(args):
-    from ..analysis.fits import fit_main_sequence
-    from ..io.tables import read_table
-
     fits = fit_main_sequence(read_table(args.table), max_reversals=args.max_reversals)
     if args.format == "json":
         json.dump(fits, sys.stdout)

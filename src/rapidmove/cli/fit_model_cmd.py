@@ -10,9 +10,15 @@ import sys
 import time
 
 from .._text import count
-from ._args import add_cluster_flags
-from ._progress import add_progress_flags
-from ._recording_args import SEGMENT_FLAGS, add_reading_flags, add_segment_flags, read_items
+from ..distributed.cluster import open_client
+from ..inference.compare import MODELS
+from ..recordings.tables import read_movement_table
+from ..workflows.fit_model import DEFAULT_SAMPLE, MODEL_CHOICES, fit_model_to_folder
+from . import UsageError
+from ._args import add_cluster_flags, check_cluster_flags
+from ._outdir import check_jobs, check_output_folder
+from ._progress import add_progress_flags, progress_bar
+from ._recording_args import SEGMENT_FLAGS, add_reading_flags, add_segment_flags, read_items, segment_options
 
 #: The one-line help of the command (for the registry in ``rapidmove.cli``).
 HELP = ("fit plant models (power, hill, power-linear) and kinematic rivals to the movements "
@@ -20,8 +26,6 @@ HELP = ("fit plant models (power, hill, power-linear) and kinematic rivals to th
 
 
 def add_arguments(parser):
-    from ..workflows.fit_model import DEFAULT_SAMPLE, MODEL_CHOICES
-
     parser.add_argument("file", metavar="RECORDING",
                         help="recording: EyeLink .asc, or a .csv/.tsv table with a header row")
     parser.add_argument("--movements", metavar="TABLE",
@@ -63,14 +67,6 @@ def _g(value, spec=".4g"):
 
 
 def run(args):
-    from ..distributed.cluster import open_client
-    from ..inference.compare import MODELS
-    from . import UsageError
-    from ._args import check_cluster_flags
-    from ._outdir import check_jobs, check_output_folder
-    from ._progress import progress_bar
-    from ._recording_args import segment_options
-
     check_jobs(args.jobs)  # every flag is checked before anything is written or fitted
     check_cluster_flags(args)
     if args.jobs is not None and (args.cluster or args.scheduler):
@@ -90,8 +86,6 @@ def run(args):
     rec = _read(args)
     movements = options = None
     if args.movements is not None:
-        from ..recordings.tables import read_movement_table
-
         movements = read_movement_table(args.movements)
         unit = movements.attrs.get("units", {}).get("amplitude")
         if unit and rec.position_unit and unit != rec.position_unit:
@@ -99,7 +93,6 @@ def run(args):
                              f"recording's unit {rec.position_unit!r}")
     else:
         options = segment_options(args, rec.position_unit)
-    from ..workflows.fit_model import fit_model_to_folder
 
     progress = progress_bar(args, "movements", min_total=1)
     pooled_progress = progress_bar(args, "pooled starts", min_total=1)

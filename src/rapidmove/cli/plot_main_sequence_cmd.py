@@ -7,6 +7,12 @@ the same, otherwise on its own pair of axes (top and right edges, in red).
 
 import sys
 
+from ..errors import ParameterError
+from ..io.atomic import check_output_path
+from ..plots.main_sequence import plot_main_sequence
+from ..plots.save import FIGURE_SUFFIXES, save_figure
+from ..recordings.tables import read_movement_table
+
 
 def add_arguments(parser):
     parser.add_argument("table", metavar="TABLE",
@@ -34,11 +40,6 @@ def _units_for(table, unit):
 
 
 def run(args):
-    from ..io.atomic import check_output_path
-    from ..plots.main_sequence import plot_main_sequence
-    from ..plots.save import FIGURE_SUFFIXES, save_figure
-    from ..recordings.tables import read_movement_table
-
     out = check_output_path("--out", args.out, FIGURE_SUFFIXES)
     if args.max_reversals is not None and args.max_reversals < 0:
         raise ValueError(f"--max-reversals: got {args.max_reversals}; expected a whole number >= 0")
@@ -63,8 +64,6 @@ def run(args):
 def _check_title(title, flag="--title"):
     """A ParameterError for a text matplotlib cannot typeset (unbalanced $...$ mathtext)."""
     from matplotlib.mathtext import MathTextParser
-
-    from ..errors import ParameterError
 
     parts = title.replace("\\$", "").split("$")
     if len(parts) % 2 == 0:  # an odd number of dollars: matplotlib draws the text as it is

@@ -1,7 +1,9 @@
 """``rapidmove reproduce``: the paper end to end, into one folder."""
 
+from ..workflows.reproduce import reproduce
 from ._args import add_engine_flags
-from ._progress import add_progress_flags
+from ._outdir import check_jobs, check_output_folder
+from ._progress import add_progress_flags, progress_bar
 
 
 def add_arguments(parser):
@@ -12,10 +14,6 @@ def add_arguments(parser):
 
 
 def run(args):
-    from ..workflows.reproduce import reproduce
-    from ._outdir import check_jobs, check_output_folder
-    from ._progress import progress_bar
-
     check_jobs(args.jobs)  # every flag is checked before anything is written
     out = check_output_folder("--out", args.out)
     result = reproduce(out, engine=args.engine, jobs=args.jobs,

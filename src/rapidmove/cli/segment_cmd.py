@@ -8,6 +8,12 @@ import sys
 from pathlib import Path
 
 from .._text import count
+from ..io.atomic import check_output_path
+from ..io.staging import staged_outputs
+from ..io.tables import TABLE_SUFFIXES
+from ..recordings.bids import write_bids_events
+from ..recordings.many import segment_many, tracker_saccades
+from ..recordings.tables import units_path, write_movement_table
 from ._recording_args import add_reading_flags, add_segment_flags, read_items, segment_options
 
 
@@ -46,10 +52,6 @@ def run(args):
 def _outputs(args, files):
     """The output paths, checked before anything is read: writable, of a known type, and none
     overwriting another or an input."""
-    from ..io.atomic import check_output_path
-    from ..io.tables import TABLE_SUFFIXES
-    from ..recordings.tables import units_path
-
     out = check_output_path("--out", args.out, TABLE_SUFFIXES)
     tracker = (check_output_path("--tracker-saccades", args.tracker_saccades, TABLE_SUFFIXES)
                if args.tracker_saccades else None)
@@ -82,11 +84,6 @@ def _outputs(args, files):
 
 
 def _segment_and_write(args, items, options, out, tracker, bids):
-    from ..io.staging import staged_outputs
-    from ..recordings.bids import write_bids_events
-    from ..recordings.many import segment_many, tracker_saccades
-    from ..recordings.tables import write_movement_table
-
     table = segment_many(items, options, end_of_data=args.end_of_data_terminates)
     saccades = tracker_saccades(items, eye=args.eye) if tracker is not None else None
     with staged_outputs() as stage:  # the tables and their sidecars appear together, or none

@@ -1,24 +1,35 @@
 """``rapidmove sensitivity``: Sobol and one-at-a-time sensitivity of the main-sequence fits."""
 
+import json
+import math
+import re
+
 from .._text import count
-from ._args import add_cluster_flags, add_engine_flags, add_solver_flags
-from ._progress import add_progress_flags
+from ..analysis.grid import parse_values
+from ..analysis.sensitivity import (
+    DEFAULT_PULSE_AMPLITUDES,
+    DEFAULT_RANGES,
+    OUTPUT_UNITS,
+    SENSITIVITY_PARAMETERS,
+    SYMBOLS,
+    resolve_ranges,
+    span_text,
+)
+from ..distributed.cluster import open_client
+from ..errors import ParameterError
+from ..model.parameters import PARAMETERS
+from ..workflows.sensitivity import sensitivity_to_folder
+from ._args import add_cluster_flags, add_engine_flags, add_solver_flags, check_cluster_flags
+from ._outdir import check_jobs, check_output_folder
+from ._progress import add_progress_flags, progress_bar
 
 
 def add_arguments(parser):
-    import re
-
     # A negative range (--step-amplitude -0.04:-0.01) is a value, not a flag: widen the parser's
     # pattern of negative numbers (cli/__init__ widens argparse's own the same way) to ranges.
     number = r"(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?"
     pattern = parser._negative_number_matcher.pattern
     parser._negative_number_matcher = re.compile(rf"{pattern}|^-{number}:-?{number}$", re.IGNORECASE)
-    from ..analysis.sensitivity import (
-        DEFAULT_PULSE_AMPLITUDES,
-        DEFAULT_RANGES,
-        SENSITIVITY_PARAMETERS,
-    )
-    from ..model.parameters import PARAMETERS
 
     parser.add_argument("--out", required=True, metavar="DIR", help="output folder")
     parser.add_argument("--n", type=int, default=256, metavar="N",
@@ -53,10 +64,6 @@ def add_arguments(parser):
 
 def parse_range(name, text):
     """``'LOW:HIGH'`` -> (low, high); ``'VALUE'`` -> value (fixes the parameter)."""
-    import math
-
-    from ..errors import ParameterError
-
     flag = "--" + name.replace("_", "-")
     parts = str(text).strip().split(":")
     try:
@@ -69,15 +76,11 @@ def parse_range(name, text):
 
 
 def _unit(name):
-    from ..model.parameters import PARAMETERS
-
     unit = PARAMETERS[name].unit
     return "" if unit == "1" else " " + unit
 
 
 def _text(summary, out):
-    from ..analysis.sensitivity import OUTPUT_UNITS, SYMBOLS, span_text
-
     amps = summary["pulse_amplitudes_m"]
     lines = [
         f"main-sequence sensitivity: N = {summary['n']}, {count(summary['n_samples'], 'sample')}, "
@@ -109,17 +112,6 @@ def _text(summary, out):
 
 
 def run(args):
-    import json
-
-    from ..analysis.grid import parse_values
-    from ..analysis.sensitivity import SENSITIVITY_PARAMETERS, resolve_ranges
-    from ..distributed.cluster import open_client
-    from ..errors import ParameterError
-    from ..workflows.sensitivity import sensitivity_to_folder
-    from ._args import check_cluster_flags
-    from ._outdir import check_jobs, check_output_folder
-    from ._progress import progress_bar
-
     check_jobs(args.jobs)  # every flag is checked before anything is written
     check_cluster_flags(args)
     out = check_output_folder("--out", args.out)

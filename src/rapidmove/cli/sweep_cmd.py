@@ -2,20 +2,30 @@
 simulated and written in blocks (bounded memory at any size; the file appears only complete),
 here or on a Dask cluster (``--cluster``, ``--scheduler``) in chunks written as Parquet parts."""
 
+from pathlib import Path
+
+from .._text import count
+from ..analysis.families import FAMILIES
+from ..batch.grid import parse_axis
+from ..distributed.cluster import open_client
+from ..io.atomic import check_output_path
+from ..io.tables import TABLE_SUFFIXES
+from ..workflows.sweep import sweep_to_file
+from . import UsageError
 from ._args import (
     add_cluster_flags,
     add_engine_flags,
     add_model_flags,
     add_parameter_flags,
     add_solver_flags,
+    check_cluster_flags,
     model_values,
 )
-from ._progress import add_progress_flags
+from ._outdir import check_jobs, check_output_folder
+from ._progress import add_progress_flags, progress_bar
 
 
 def add_arguments(parser):
-    from ..analysis.families import FAMILIES
-
     add_model_flags(parser, piecewise=False)
     group = add_parameter_flags(
         parser, type_for=lambda spec: str, metavar="VALUES",
@@ -39,13 +49,6 @@ def add_arguments(parser):
 
 def check_out(raw):
     """``--out``: a table file (.csv, .parquet) or a folder; ``(path, is_folder)``."""
-    from pathlib import Path
-
-    from ..io.atomic import check_output_path
-    from ..io.tables import TABLE_SUFFIXES
-    from . import UsageError
-    from ._outdir import check_output_folder
-
     if not str(raw).strip():
         raise UsageError(f"--out: got {raw!r}; expected a file name ending in "
                          f"{', '.join(TABLE_SUFFIXES)}, or a folder (its name ending in /)")
@@ -59,15 +62,6 @@ def check_out(raw):
 
 
 def run(args):
-    from .._text import count
-    from ..batch.grid import parse_axis
-    from ..distributed.cluster import open_client
-    from ..workflows.sweep import sweep_to_file
-    from . import UsageError
-    from ._args import check_cluster_flags
-    from ._outdir import check_jobs
-    from ._progress import progress_bar
-
     check_jobs(args.jobs)  # every flag is checked before anything is written
     check_cluster_flags(args)
     out, _folder = check_out(args.out)
