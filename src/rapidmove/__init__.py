@@ -9,13 +9,12 @@ many.
 import importlib
 from typing import Any
 
-from ._version import __version__
 from .errors import DataError, ParameterError, RapidmoveError
 from .model import PiecewiseLinear, Plant, PulseStep, Ramp, Triphasic
 from .solver import Movement, Status, Trajectory, simulate
 
 __all__ = [
-    "__version__",
+    "__version__",  # loaded on first use (importlib.metadata adds 20 ms or more)
     "Plant",
     "PulseStep",
     "Triphasic",
@@ -45,6 +44,7 @@ __all__ = [
 #: Public names whose modules a bare ``import rapidmove`` does not need: imported when first
 #: used, so that it stays fast.
 _LAZY = {
+    "__version__": "rapidmove._version",
     "sample_movement": "rapidmove.solver.sampling",
     "run_movements": "rapidmove.batch.engine",
     "read_recording": "rapidmove.recordings",
