@@ -37,16 +37,17 @@ def test_dead_band_is_the_damping_force_at_the_threshold_over_k(plant, threshold
 
 
 def _record_titles(monkeypatch):
-    import rapidmove.plots.map as plots_map
+    # patched where the map workflow looks it up, which binds it when first imported
+    import rapidmove.workflows.mapping as map_workflow
 
     titles = []
-    original = plots_map.plot_map
+    original = map_workflow.plot_map
 
     def plot_map(*args, **kwargs):
         titles.append(kwargs.get("title"))
         return original(*args, **kwargs)
 
-    monkeypatch.setattr(plots_map, "plot_map", plot_map)
+    monkeypatch.setattr(map_workflow, "plot_map", plot_map)
     return titles
 
 
