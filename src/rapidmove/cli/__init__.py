@@ -110,7 +110,13 @@ class _HelpFormatter(argparse.RawDescriptionHelpFormatter):
     """Flags' help wrapped as usual; the description and the examples kept as written."""
 
 
-def build_parser():
+def build_parser(commands=None):
+    """The command line's parser; with ``commands`` (names), the flags of those commands alone.
+
+    Every command is listed either way; a command's flags come from its module, which imports
+    the library functions it calls, so a run builds only the commands it names and
+    ``rapidmove --help`` imports none.
+    """
     parser = _Parser(
         prog="rapidmove",
         allow_abbrev=False,
@@ -127,6 +133,8 @@ def build_parser():
         p = sub.add_parser(name, help=help_text, description=help_text, allow_abbrev=False,
                            formatter_class=_HelpFormatter)
         p.set_defaults(_module=module)
+        if commands is not None and name not in commands:
+            continue
         importlib.import_module(f"{__name__}.{module}").add_arguments(p)
         writes = any(a.dest in OUTPUT_FLAGS for a in p._actions)
         if writes and "--quiet" not in p._option_string_actions:
@@ -154,7 +162,8 @@ def main(argv=None) -> int:
 
 def _run(argv):
     try:
-        parser = build_parser()
+        # the commands argv names (a value spelled as a command builds that one too: harmless)
+        parser = build_parser(commands=set(argv))
         args, extra = parser.parse_known_args(argv)
         if args.subcommand is None:
             if extra:  # e.g. an unknown flag before any command
