@@ -6,20 +6,15 @@ any piecewise-linear command), measure its peak velocity, duration and amplitude
 many.
 """
 
-from importlib.metadata import PackageNotFoundError, version
+import importlib
 from typing import Any
 
 from .errors import DataError, ParameterError, RapidmoveError
 from .model import PiecewiseLinear, Plant, PulseStep, Ramp, Triphasic
 from .solver import Movement, Status, Trajectory, simulate
 
-try:
-    __version__ = version("rapidmove")
-except PackageNotFoundError:  # running from a source tree that was never installed
-    __version__ = "0+unknown"
-
 __all__ = [
-    "__version__",
+    "__version__",  # loaded on first use (importlib.metadata adds 20 ms or more)
     "Plant",
     "PulseStep",
     "Triphasic",
@@ -32,7 +27,8 @@ __all__ = [
     "RapidmoveError",
     "ParameterError",
     "DataError",
-    # loaded on first use (they import pandas, scipy or numba):
+    # loaded on first use (their modules add to the import time, and pandas, scipy or numba
+    # to the first call):
     "sample_movement",
     "run_movements",
     "read_recording",
@@ -45,9 +41,10 @@ __all__ = [
     "read_table",
 ]
 
-#: Public names whose modules import heavy dependencies: imported when first used, so that
-#: ``import rapidmove`` stays fast.
+#: Public names whose modules a bare ``import rapidmove`` does not need: imported when first
+#: used, so that it stays fast.
 _LAZY = {
+    "__version__": "rapidmove._version",
     "sample_movement": "rapidmove.solver.sampling",
     "run_movements": "rapidmove.batch.engine",
     "read_recording": "rapidmove.recordings",
@@ -63,8 +60,6 @@ _LAZY = {
 
 def __getattr__(name: str) -> Any:
     if name in _LAZY:
-        import importlib
-
         value = getattr(importlib.import_module(_LAZY[name]), name)
         globals()[name] = value
         return value

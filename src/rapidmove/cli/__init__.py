@@ -1,16 +1,22 @@
 """The ``rapidmove`` command line: a thin layer, each command calling one library function.
 
-Heavy modules (numpy, scipy, matplotlib, numba) are imported by the commands when they run, so
-``rapidmove --help`` stays fast.
+Heavy third-party modules (scipy, pandas, matplotlib, numba) are imported by the commands
+when they run, so ``rapidmove --help`` stays fast.
 """
 
 import argparse
 import contextlib
+import difflib
 import importlib
 import re
 import signal
 import sys
 import threading
+
+from .._version import __version__
+from ..errors import ParameterError
+from ._examples import epilog
+from ._outputs import OUTPUT_FLAGS, report, snapshot
 
 __all__ = ["main"]
 
@@ -91,8 +97,6 @@ class _Parser(argparse.ArgumentParser):
 
     def _suggestion(self, words):
         """'; did you mean --pulse-amplitude?' for the first unknown flag close to a real one."""
-        import difflib
-
         flags = [f for f in self._option_string_actions if f.startswith("--")]
         for word in words:
             if word.startswith("--"):
@@ -102,23 +106,17 @@ class _Parser(argparse.ArgumentParser):
         return ""
 
 
-def _version():
-    from importlib.metadata import PackageNotFoundError, version
-
-    try:
-        return version("rapidmove")
-    except PackageNotFoundError:
-        return "0+unknown"
-
-
 class _HelpFormatter(argparse.RawDescriptionHelpFormatter):
     """Flags' help wrapped as usual; the description and the examples kept as written."""
 
 
-def build_parser():
-    from ._examples import epilog
-    from ._outputs import OUTPUT_FLAGS
+def build_parser(commands=None):
+    """The command line's parser; with ``commands`` (names), the flags of those commands alone.
 
+    Every command is listed either way; a command's flags come from its module, which imports
+    the library functions it calls, so a run builds only the commands it names and
+    ``rapidmove --help`` imports none.
+    """
     parser = _Parser(
         prog="rapidmove",
         allow_abbrev=False,
@@ -129,12 +127,14 @@ def build_parser():
                "  rapidmove COMMAND --help      (each command's flags and examples)",
         formatter_class=_HelpFormatter,
     )
-    parser.add_argument("--version", action="version", version=f"rapidmove {_version()}")
+    parser.add_argument("--version", action="version", version=f"rapidmove {__version__}")
     sub = parser.add_subparsers(dest="subcommand", metavar="COMMAND", parser_class=_Parser)
     for name, module, help_text in COMMANDS:
         p = sub.add_parser(name, help=help_text, description=help_text, allow_abbrev=False,
                            formatter_class=_HelpFormatter)
         p.set_defaults(_module=module)
+        if commands is not None and name not in commands:
+            continue
         importlib.import_module(f"{__name__}.{module}").add_arguments(p)
         writes = any(a.dest in OUTPUT_FLAGS for a in p._actions)
         if writes and "--quiet" not in p._option_string_actions:
@@ -162,7 +162,8 @@ def main(argv=None) -> int:
 
 def _run(argv):
     try:
-        parser = build_parser()
+        # the commands argv names (a value spelled as a command builds that one too: harmless)
+        parser = build_parser(commands=set(argv))
         args, extra = parser.parse_known_args(argv)
         if args.subcommand is None:
             if extra:  # e.g. an unknown flag before any command
@@ -171,8 +172,6 @@ def _run(argv):
             return 2
         if extra:  # name the command whose flags were wrong, and point to its own help
             parser._subparser(args.subcommand).error(f"unrecognized arguments: {' '.join(extra)}")
-        from ._outputs import report, snapshot
-
         module = importlib.import_module(f"{__name__}.{args._module}")
         before = snapshot(args)
         status = int(module.run(args) or 0)
@@ -183,8 +182,6 @@ def _run(argv):
         print(f"error: {exc}", file=sys.stderr)
         return 2
     except ValueError as exc:  # ParameterError, DataError, OutputError and friends
-        from ..errors import ParameterError
-
         message = _as_flags(str(exc)) if isinstance(exc, ParameterError) else str(exc)
         lines = [line for line in message.splitlines() if line.strip()]
         print(f"error: {lines[0] if lines else type(exc).__name__}", file=sys.stderr)

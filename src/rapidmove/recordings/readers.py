@@ -19,7 +19,9 @@ from numpy.typing import ArrayLike
 from .._checks import check_choice
 from ..errors import DataError, ParameterError
 from ..io.inputs import check_input_file
-from .recording import Recording
+from .c3d import read_c3d
+from .eyelink import read_eyelink
+from .recording import Recording, check_sampling
 from .table_io import read_head, read_numbers, show
 
 __all__ = [
@@ -29,7 +31,6 @@ __all__ = [
     "read_recording",
     "RECORDING_SUFFIXES",
     "infer_time_unit",
-    "check_sampling",
 ]
 
 #: Time units a table may use, with their length in seconds.
@@ -208,16 +209,6 @@ def infer_time_unit(t: ArrayLike) -> str | None:
     return fits[0] if len(fits) == 1 else None
 
 
-def check_sampling(name: str, t: ArrayLike) -> None:
-    """A DataError unless the samples have at least two distinct finite times (no sampling
-    rate otherwise, and nothing to differentiate)."""
-    t = np.asarray(t, dtype=float)
-    dt = np.diff(t[np.isfinite(t)])
-    if not np.any(dt > 0):
-        raise DataError(f"{name}: {t.size} sample{'s' if t.size != 1 else ''} at fewer than two "
-                        "distinct times; a sampling rate needs at least two")
-
-
 def _is_number(text: str) -> bool:
     try:
         float(text)
@@ -308,16 +299,12 @@ def read_recording(path: str | os.PathLike[str], *, pixels_per_degree: float | N
     [0.0, 0.001, 0.002, 0.003]
     >>> folder.cleanup()
     """
-    from .eyelink import read_eyelink
-
     path = Path(check_input_file(path))  # a Path: what the checker returns, typed
     suffix = path.suffix.lower()
     if marker is not None and suffix != ".c3d":
         raise ParameterError(f"marker: got {marker!r}; only C3D files have markers, not "
                              f"{path.name}")
     if suffix == ".c3d":
-        from .c3d import read_c3d
-
         given = [k for k, v in {**table_options, "eye": eye}.items() if v is not None]
         if given:
             raise ParameterError(f"{', '.join(given)}: not used for C3D files")

@@ -17,6 +17,7 @@ beside a file ``out``, combined into it at the end.
 
 import functools
 import os
+import shutil
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -25,10 +26,16 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .._checks import check_int, check_real_array
+from .._version import __version__
 from ..analysis.families import family_commands, get_family
 from ..batch import run_movements
 from ..batch.grid import MAX_REFERENCE_MOVEMENTS, MAX_SWEEP_MOVEMENTS, Grid, Linspace
+from ..distributed.chunks import ChunkPlan
+from ..distributed.cluster import worker_jobs
+from ..distributed.run import combine_parts, run_parts, run_tables
 from ..errors import ParameterError
+from ..io.stream import check_free_space, table_stream
+from ..io.tables import TABLE_SUFFIXES
 from ..model.columns import is_paper_model, model_parameters
 from ..model.parameters import LIMIT_NOTE, PARAMETERS
 
@@ -166,8 +173,6 @@ def _axis_json(axis):
 def _job_parameters(plan, family, options):
     """What defines the sweep's table (for the manifest and its hash): not ``jobs``, which
     changes nothing in it, but the version, whose parts may have other columns."""
-    from .. import __version__
-
     solver = {k: v for k, v in options.items()
               if k not in ("jobs", "damping_law", "command", "engine")}
     return {"job": "sweep", "rapidmove": __version__, "movements": plan.grid.size,
@@ -180,7 +185,6 @@ def _job_parameters(plan, family, options):
 def _cluster_jobs(client, jobs):
     if jobs is not None or client is None:
         return jobs
-    from ..distributed.cluster import worker_jobs
 
     return worker_jobs(client)
 
@@ -236,8 +240,6 @@ def sweep(values: Mapping[str, Any], *, family: str | None = None, damping_law: 
     if client is None:
         return plan.table(0, plan.grid.size, progress=progress,
                           **_options(damping_law, command, engine, jobs, solver_options))
-    from ..distributed.chunks import ChunkPlan
-    from ..distributed.run import run_tables
 
     chunk = check_int("chunk", DISTRIBUTED_CHUNK if chunk is None else chunk, low=1, high=2**24)
     options = _options(damping_law, command, engine, _cluster_jobs(client, jobs), solver_options)
@@ -324,9 +326,6 @@ def sweep_to_file(values: Mapping[str, Any], out: str | os.PathLike, *, family: 
         The cluster failed the sweep (:class:`rapidmove.distributed.run.ClusterError`); the
         finished parts are kept for ``resume``.
     """
-    from ..io.stream import check_free_space, table_stream
-    from ..io.tables import TABLE_SUFFIXES
-
     out = Path(out)
     folder_out = out.suffix.lower() not in TABLE_SUFFIXES
     parted = folder_out or client is not None or resume
@@ -374,11 +373,6 @@ def sweep_to_file(values: Mapping[str, Any], out: str | os.PathLike, *, family: 
 def _sweep_parts(plan, out, folder_out, chunk, family, client, resume, progress, out_name, options):
     """The sweep as Parquet parts (on ``client``'s cluster, or here), combined into a file
     ``out`` at the end unless ``out`` is the folder."""
-    import shutil
-
-    from ..distributed.chunks import ChunkPlan
-    from ..distributed.run import combine_parts, run_parts
-
     chunks = ChunkPlan(plan.grid.size, chunk)
     folder = out if folder_out else parts_folder(out)
     hint = "rerun with --resume (resume=True) to compute only the missing chunks"
