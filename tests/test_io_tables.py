@@ -254,8 +254,8 @@ def test_every_simulated_column_has_its_si_unit():
 
 def test_the_category_lists_follow_their_sources():
     from rapidmove.analysis.families import FAMILIES
+    from rapidmove.laws import LAWS
     from rapidmove.model.commands import SHAPES
-    from rapidmove.model.laws import LAWS
     from rapidmove.solver.result import Status
 
     # status codes index the categories: the simulator's four come first, in code order

@@ -15,8 +15,8 @@ def _cell(text) -> str:
 
 
 def render() -> str:
+    from rapidmove.laws import LAWS
     from rapidmove.model.commands import SHAPES
-    from rapidmove.model.laws import LAWS
     from rapidmove.model.parameters import PARAMETERS
 
     lines = [

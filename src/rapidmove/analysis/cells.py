@@ -16,7 +16,7 @@ import numpy as np
 from .._checks import check_choice, check_int, check_real
 from ..batch import run_movements
 from ..errors import ParameterError
-from ..model.laws import DEFAULT_LAW, check_law, law_parameters
+from ..laws import DEFAULT_LAW, check_law, law_parameters
 from ..model.parameters import PARAMETERS
 from .families import family_commands, get_family
 from .forms import PAPER_FORMS, compare_forms
@@ -74,7 +74,7 @@ def simulate_cells(family, cells, values, *, damping_law=DEFAULT_LAW, engine="ba
     values : array-like, shape (n_sweep,)
         The varied parameter's values, the same in every cell.
     damping_law : {"power", "hill", "power-linear"}
-        The damping law of every cell (:mod:`rapidmove.model.laws`); default the paper's.
+        The damping law of every cell (:mod:`rapidmove.laws`); default the paper's.
     engine, jobs, progress, **solver_options
         As for :func:`rapidmove.batch.run_movements`.
 

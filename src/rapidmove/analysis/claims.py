@@ -19,9 +19,13 @@ import numpy as np
 
 from ..laws import DEFAULT_LAW, LAWS, LawDerived
 from ..model import Plant
+from ..model.parameters import PARAMETERS
 from .cells import MapCriteria, fit_cells, simulate_cells
 from .families import get_family
+from .fits import usable_rows
+from .forms import PAPER_FORMS, RELATIONS, compare_forms
 from .mapping import plant_summary, plant_text
+from .profiles import profile_shapes
 
 __all__ = ["ModelSpec", "MODELS", "FamilySpec", "DEFAULT_FAMILIES", "family_movements",
            "ranked_forms", "claims_table"]
@@ -114,7 +118,6 @@ def family_movements(spec: FamilySpec, models=None, *, threshold=0.005, engine="
     """
     import pandas as pd
 
-    from ..model.parameters import PARAMETERS
 
     models = MODELS if models is None else models
     names = list(models)
@@ -148,8 +151,6 @@ def ranked_forms(rows) -> dict:
     """The competing forms fitted to the terminated movements of ``rows`` (non-zero amplitude),
     ranked by AICc: ``{relation: [FormFit, ...]}`` with the fits that succeeded (empty lists
     with fewer than 3 such movements)."""
-    from .fits import usable_rows
-    from .forms import RELATIONS, compare_forms
 
     keep = usable_rows(rows)
     amp = np.abs(rows["amplitude"].to_numpy(float)[keep])
@@ -162,8 +163,6 @@ def ranked_forms(rows) -> dict:
 
 
 def _summarise(rows, ranked, fitted_all, fitted_direct, shapes):
-    from .fits import usable_rows
-    from .forms import PAPER_FORMS, RELATIONS
 
     out = {}
     term = rows[rows["terminated"].to_numpy(bool)]
@@ -233,7 +232,6 @@ def claims_table(models=None, families=None, *, threshold=0.005, profile_samples
     """
     import pandas as pd
 
-    from .profiles import profile_shapes
 
     models = MODELS if models is None else models
     families = DEFAULT_FAMILIES if families is None else families

@@ -6,7 +6,7 @@ for the pulse-amplitude family) the family's varied parameter is swept; the dire
 amplitudes both relations are fitted. A cell "holds" when both R^2 reach a floor, and, with the
 form criterion, when both of the paper's forms are also within 2 of the best form in AICc.
 
-Every damping law (:mod:`rapidmove.model.laws`) can be mapped. The dead band of a plant is the
+Every damping law (:mod:`rapidmove.laws`) can be mapped. The dead band of a plant is the
 sticking distance D* = F_d(threshold) / k (:func:`sticking_distance`): a movement that sticks
 is within D* of X_s, and the map's boundary X_s = D* is drawn there; for the power law this is
 (b/k) threshold^p.

@@ -14,8 +14,8 @@ shape of a profile |v(t)| over the movement, onset t_0 to termination t_1:
 import numpy as np
 
 from ..errors import DataError
+from ..laws import DEFAULT_LAW
 from ..model.columns import model_from_values
-from ..model.laws import DEFAULT_LAW
 from ..solver.sampling import sample_movement
 
 __all__ = ["speed_profile_shape", "movement_profile_shape", "profile_shapes"]

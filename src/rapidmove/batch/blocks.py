@@ -20,6 +20,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..model.parameters import LIMIT_NOTE
+from .reference import run_reference
 
 __all__ = ["run_blocks", "arithmetic_error", "BLOCK"]
 
@@ -100,7 +101,6 @@ def run_blocks(inputs, *, rtol, horizon, max_steps, jobs, progress=None):
 
 def _run_reference_one(inputs, i, out, options):
     """Movement ``i`` through the reference kernel, into ``out``."""
-    from .reference import run_reference
 
     part = inputs.row(i)
     rtol, horizon, max_steps = options

@@ -15,11 +15,14 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .._checks import check_choice, check_int
-from ..model.columns import check_shape, is_paper_model, model_parameters
-from ..model.laws import DEFAULT_LAW, check_law
+from ..laws import DEFAULT_LAW, check_law
+from ..model.columns import COLUMNS, check_shape, is_paper_model, model_parameters
+from ..solver.guarantee import GRAZE
 from ..solver.result import Status
 from ..solver.simulate import DEFAULT_HORIZON, DEFAULT_MAX_STEPS, DEFAULT_RTOL, check_solver_options
+from .blocks import arithmetic_error, run_blocks
 from .inputs import kernel_inputs, movement_parameters
+from .reference import run_reference
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -51,7 +54,7 @@ def run_movements(
         :func:`movement_parameters`: real numbers only, within the magnitude limits of
         :mod:`rapidmove.model.parameters`; unknown keys and masked entries are errors.
     damping_law : {"power", "hill", "power-linear"}
-        The damping law of every movement (:mod:`rapidmove.model.laws`); default the paper's.
+        The damping law of every movement (:mod:`rapidmove.laws`); default the paper's.
     command : {"pulse-step", "triphasic", "ramp"}
         The command shape of every movement (:mod:`rapidmove.model.commands`); its parameters
         are columns of ``params``.
@@ -95,16 +98,13 @@ def run_movements(
     inputs = kernel_inputs(cols, damping_law=damping_law, command=command)
     options = dict(rtol=rtol, horizon=horizon, max_steps=max_steps)
     if engine == "batch":
-        from .blocks import run_blocks
 
         raw = run_blocks(inputs, jobs=jobs, progress=progress, **options)
     else:
-        from .reference import run_reference
 
         try:
             raw = run_reference(inputs, jobs=jobs, progress=progress, **options)
         except ArithmeticError as exc:
-            from .blocks import arithmetic_error
 
             raise arithmetic_error(exc) from None
     return results_frame(cols, *raw, damping_law=damping_law, command=command)
@@ -118,8 +118,6 @@ def results_frame(cols: Mapping[str, np.ndarray], peak: np.ndarray, t_peak: np.n
     (those of :func:`rapidmove.solver.compiled.run_compiled`)."""
     import pandas as pd
 
-    from ..model.columns import COLUMNS
-    from ..solver.guarantee import GRAZE
 
     status = np.asarray(status)
     terminated = status == 0

@@ -59,7 +59,7 @@ def movement_parameters(params: "Mapping[str, ArrayLike] | pd.DataFrame", *,
         (:mod:`rapidmove.model.parameters`). A masked array is accepted only if no entry is
         masked: a masked entry is an error naming its row, never read as the value under it.
     damping_law : str, optional
-        The damping law (:mod:`rapidmove.model.laws`); default the paper's power law.
+        The damping law (:mod:`rapidmove.laws`); default the paper's power law.
     command : str, optional
         The command shape (:mod:`rapidmove.model.commands`); default ``"pulse-step"``.
 

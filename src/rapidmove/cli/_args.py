@@ -3,9 +3,14 @@
 import argparse
 import math
 
+from .._checks import check_int
+from ..distributed.cluster import parse_cluster
 from ..laws import DEFAULT_LAW, LAWS, law_parameters
-from ..model.commands import SHAPES
+from ..model.columns import model_parameters
+from ..model.commands import SHAPES, PiecewiseLinear
 from ..model.parameters import PARAMETERS
+from ..solver.simulate import DEFAULT_HORIZON, DEFAULT_RTOL
+from . import UsageError
 
 #: The documented typical movement: the paper's plant, d = 0.1 s, X_s = 0.02 m, X_p = 0.1 m.
 TYPICAL_COMMAND = dict(SHAPES["pulse-step"].TYPICAL)
@@ -123,9 +128,6 @@ def model_values(args, *, piecewise=True):
     parameters (flags given, else defaults; raw flag values as parsed). A flag of a parameter
     the model does not have is a UsageError naming the flag and the model's parameters.
     """
-    from ..model.columns import model_parameters
-    from ..model.commands import PiecewiseLinear
-    from . import UsageError
 
     law = args.damping_law
     text = args.command
@@ -164,7 +166,6 @@ def model_values(args, *, piecewise=True):
 
 
 def add_solver_flags(parser):
-    from ..solver.simulate import DEFAULT_HORIZON, DEFAULT_RTOL
 
     group = parser.add_argument_group("solver")
     group.add_argument(
@@ -218,10 +219,8 @@ def add_cluster_flags(parser, *, resume=True, chunk_default=65536, chunk=True, t
 def check_cluster_flags(args):
     """Check ``--cluster``, ``--chunk-size`` (before anything is written; a missing
     dask.distributed is found when the client is opened)."""
-    from .._checks import check_int
 
     if getattr(args, "cluster", None) is not None:
-        from ..distributed.cluster import parse_cluster
 
         parse_cluster(args.cluster)
     if getattr(args, "chunk_size", None) is not None:

@@ -9,9 +9,11 @@ import json
 import math
 import sys
 
+from ..inference import command_family, inverse_command
 from ..laws import LAWS, law_parameters
 from ..model import Plant
 from ..model.parameters import PARAMETERS, plant_parameters
+from . import UsageError
 from ._args import add_damping_law_flag, real
 
 #: The one-line help of the command (for the registry in ``rapidmove.cli``).
@@ -52,7 +54,6 @@ def add_arguments(parser):
 
 
 def _plant(args):
-    from . import UsageError
 
     names = law_parameters(args.damping_law)
     wrong = [PARAMETERS[n].flag for n in plant_parameters()
@@ -66,7 +67,6 @@ def _plant(args):
 
 
 def run(args):
-    from ..inference import command_family, inverse_command
 
     plant = _plant(args)
     threshold = 0.005 if args.threshold is None else args.threshold

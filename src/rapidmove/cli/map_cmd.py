@@ -1,9 +1,27 @@
 """``rapidmove map``: where in command space the main-sequence relations hold."""
 
+from ..analysis.claims import ModelSpec
+from ..analysis.families import FAMILIES
+from ..analysis.grid import parse_values
+from ..analysis.mapping import DEFAULT_DIMENSIONLESS_MAP, MapCriteria
+from ..distributed.cluster import open_client
 from ..laws import law_parameters
-from ..model.parameters import plant_parameters
-from ._args import add_cluster_flags, add_engine_flags, add_solver_flags
-from ._progress import add_progress_flags
+from ..model import Plant
+from ..model.parameters import PARAMETERS, plant_parameters
+from ..workflows.claims import dimensionless_maps_to_folder
+from ..workflows.mapping import family_map_to_folder
+from . import UsageError
+from ._args import (
+    add_cluster_flags,
+    add_damping_law_flag,
+    add_engine_flags,
+    add_solver_flags,
+    check_cluster_flags,
+    real,
+    where_used,
+)
+from ._outdir import check_jobs, check_output_folder
+from ._progress import add_progress_flags, progress_bar
 
 #: Cell axes (the family's fixed parameters, x axis first) and the swept values, per family.
 FAMILY_DEFAULTS = {
@@ -25,10 +43,6 @@ def _plant_flags():
 
 
 def add_arguments(parser):
-    from ..analysis.families import FAMILIES
-    from ..analysis.mapping import DEFAULT_DIMENSIONLESS_MAP
-    from ..model.parameters import PARAMETERS
-    from ._args import add_damping_law_flag, real, where_used
 
     parser.add_argument("--family", choices=tuple(FAMILIES), default="pulse-amplitude",
                         help="command family: its two fixed parameters are the cells, its varied one "
@@ -74,15 +88,6 @@ def add_arguments(parser):
 def run(args):
     import json
 
-    from ..analysis.grid import parse_values
-    from ..analysis.mapping import MapCriteria
-    from ..distributed.cluster import open_client
-    from ..model import Plant
-    from ..model.parameters import PARAMETERS
-    from . import UsageError
-    from ._args import check_cluster_flags
-    from ._outdir import check_jobs, check_output_folder
-    from ._progress import progress_bar
 
     check_jobs(args.jobs)  # every flag is checked before anything is written
     check_cluster_flags(args)
@@ -119,8 +124,6 @@ def run(args):
         raise UsageError(f"--{'cluster' if args.cluster else 'scheduler'}: not with "
                          f"--dimensionless (its maps run on this machine)")
     if args.dimensionless:
-        from ..analysis.claims import ModelSpec
-        from ..workflows.claims import dimensionless_maps_to_folder
 
         axes = {n: getattr(args, n) for n in _DIMENSIONLESS if getattr(args, n) is not None}
         for n, text in axes.items():
@@ -130,7 +133,6 @@ def run(args):
                                               forms=args.forms, threshold=threshold, **common)
         summary = result["models"]["map"]["summary"]
     else:
-        from ..workflows.mapping import family_map_to_folder
 
         values = {n: parse_values(n, getattr(args, n) or d) for n, d in names.items()}
         varied = list(names)[2]

@@ -3,8 +3,12 @@
 import json
 import sys
 
+from ..io.atomic import check_output_path
 from ..laws import DEFAULT_LAW
 from ..model.parameters import PARAMETERS
+from ..plots.save import FIGURE_SUFFIXES
+from ..plots.style import command_text
+from ..workflows.single import simulate_to_files
 from ._args import add_model_flags, add_parameter_flags, add_solver_flags, model_values, real
 
 
@@ -24,9 +28,6 @@ def add_arguments(parser):
 
 
 def run(args):
-    from ..io.atomic import check_output_path
-    from ..plots.save import FIGURE_SUFFIXES
-    from ..workflows.single import simulate_to_files
 
     law, shape, command, values = model_values(args)
     trajectory = (check_output_path("--trajectory", args.trajectory, (".csv",))
@@ -67,7 +68,6 @@ def _plant_text(plant):
 
 
 def _command_text(c):
-    from ..plots.style import command_text
 
     return ("triphasic: " if c.shape == "triphasic" else "") + command_text(c, math=False)
 

@@ -29,10 +29,10 @@ from ..analysis.mapping import (
     sticking_distance,
 )
 from ..errors import ParameterError
+from ..laws import law_parameters
 from ..model import Plant
 from ..model.columns import column_units, model_from_values
 from ..model.commands import PiecewiseLinear
-from ..model.laws import law_parameters
 from ..model.scales import plant_from_groups, plant_scales
 from ..plots.style import range_text, scenario_text
 from ..solver import Movement, simulate

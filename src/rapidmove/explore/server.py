@@ -13,8 +13,12 @@ import time
 from collections.abc import Callable
 from typing import Any, TextIO
 
+from .._checks import check_int
 from ..errors import ParameterError
 from ..laws import LAWS
+from . import compute
+from .app import build_document
+from .state import ExplorerState
 
 __all__ = ["warm_up", "make_server", "serve", "HOST"]
 
@@ -37,8 +41,6 @@ def warm_up(progress: Callable[[str], object] | None = None) -> float:
     float
         Seconds it took.
     """
-    from . import compute
-    from .state import ExplorerState
 
     start = time.perf_counter()
     say = progress or (lambda text: None)
@@ -81,8 +83,6 @@ def make_server(port: int = 0) -> Any:
     from bokeh.application.handlers.function import FunctionHandler
     from bokeh.server.server import Server
 
-    from .._checks import check_int
-    from .app import build_document
 
     check_int("port", port, low=0, high=65535)
     for _attempt in range(5):

@@ -29,6 +29,8 @@ from ._solve import Problem
 if TYPE_CHECKING:
     from ..model import Plant, PulseStep
     from ._samples import Frame
+from ..model import Plant, PulseStep
+from ..solver.sampling import sample_movement
 from .plant_model import (
     PLANT_LAWS,
     PLANT_NAMES,
@@ -38,6 +40,7 @@ from .plant_model import (
     reference_shape,
     scaled_plant,
 )
+from .profile import profile_interval
 
 __all__ = ["PlantFit", "fit_plant", "SCREEN_EVALUATIONS"]
 
@@ -106,7 +109,6 @@ class PlantFit(leastsq.FitResult):
         """The fitted Plant (m = 1) or the fixed one."""
         if self.plant_fixed is not None:
             return self.plant_fixed
-        from ..model import Plant
 
         p = self.params
         return Plant(1.0, **{n: p[n] for n in PLANT_NAMES[self.model]}, damping_law=self.model)
@@ -114,7 +116,6 @@ class PlantFit(leastsq.FitResult):
     @property
     def command(self) -> "PulseStep":
         """The fitted PulseStep (X_p, X_s relative to x_0, in the unit of x)."""
-        from ..model import PulseStep
 
         p = self.params
         return PulseStep(p["pulse_amplitude"], p["pulse_duration"], p["step_amplitude"])
@@ -132,7 +133,6 @@ class PlantFit(leastsq.FitResult):
         x, v : numpy.ndarray
             Positions (unit of x) and velocities (unit of x per s), shape (n,).
         """
-        from ..solver.sampling import sample_movement
 
         t = check_real_array("t", t).reshape(-1)
         s, v = sample_movement(self.command, self.plant, t - self.params["t0"],
@@ -291,7 +291,6 @@ def fit_plant(t: ArrayLike, x: ArrayLike, damping_law: str = "power", *, plant: 
     >>> fit.converged, fit.position_rms < 1e-8
     (True, True)
     """
-    from ..model import Plant
 
     if plant is not None:
         if not isinstance(plant, Plant):
@@ -345,7 +344,6 @@ def fit_plant(t: ArrayLike, x: ArrayLike, damping_law: str = "power", *, plant: 
         theta, res = problem.solve(theta, max_nfev=max_evaluations)
     prof, prof_bound = np.full(2, np.nan), (False, False)
     if profile and "exponent" in names:
-        from .profile import profile_interval
 
         better, prof, prof_bound = profile_interval(problem, theta, names.index("exponent"))
         if better is not None:  # the profile found a lower RSS: start again from there

@@ -1,7 +1,7 @@
 """The mechanical model: plants with their damping laws, commands, and their parameters."""
 
+from ..laws import LAWS
 from .commands import SHAPES, Command, PiecewiseLinear, PulseStep, Ramp, Triphasic
-from .laws import LAWS
 from .parameters import PARAMETERS, check_parameter
 from .plant import Plant
 

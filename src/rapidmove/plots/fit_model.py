@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..inference.compare import row_trajectory
 from ..laws import LAWS, LawDerived
 from .style import GREY, PALETTE, PURPLE, VERMILLION
 
@@ -87,7 +88,6 @@ def plot_fit_samples(windows: "Sequence[MovementWindow]", table: "pd.DataFrame",
     is measured against; the models' curves are evaluated on 400 points (the plant models by
     simulating x'' + F_d(x') + kappa (x - x_eq) = 0 with their parameters).
     """
-    from ..inference.compare import row_trajectory
 
     windows = list(windows)
     if axes is None:

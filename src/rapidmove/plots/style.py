@@ -13,6 +13,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..laws import LawDerived
+from ..model import PulseStep, Ramp, Triphasic
 from ..model.parameters import PARAMETERS, plant_parameters
 
 if TYPE_CHECKING:
@@ -174,7 +175,6 @@ def command_text(command: "Command", *, math: bool = True) -> str:
 
 
 def _command_words(command: "Command") -> str:
-    from ..model import PulseStep, Ramp, Triphasic
 
     c = command
     if isinstance(c, PulseStep):

@@ -16,6 +16,8 @@ alpha / beta times the paper's; :func:`scaled_model` builds it.
 import numpy as np
 
 from ..model import Plant, PulseStep
+from ..solver import simulate
+from ..solver.sampling import sample_movement
 from .recording import Recording
 
 __all__ = ["scaled_model", "chained_recording"]
@@ -61,8 +63,6 @@ def chained_recording(movements, *, rate: float, noise: float, rest: float = 0.4
     """
     import pandas as pd
 
-    from ..solver import simulate
-    from ..solver.sampling import sample_movement
 
     rng = np.random.default_rng(seed)
     if directions is None:

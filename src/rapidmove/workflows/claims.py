@@ -14,8 +14,8 @@ from ..errors import ParameterError
 from ..io.jsonio import write_json
 from ..io.staging import output_folder
 from ..io.tables import write_table
+from ..laws import LAWS
 from ..model import PulseStep
-from ..model.laws import LAWS
 from ..plots.claims import plot_family_grid, plot_profiles
 from ..plots.map import plot_map
 from ..plots.save import save_figure
