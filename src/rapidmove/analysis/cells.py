@@ -19,6 +19,7 @@ from ..errors import ParameterError
 from ..model.laws import DEFAULT_LAW, check_law, law_parameters
 from ..model.parameters import PARAMETERS
 from .families import family_commands, get_family
+from .grid import check_movements
 
 __all__ = ["MapCriteria", "simulate_cells", "fit_cells", "masked_lines", "ROWS"]
 
@@ -71,7 +72,9 @@ def simulate_cells(family, cells, values, *, damping_law=DEFAULT_LAW, engine="ba
         defaults, for the power law the paper's plant, and the paper's threshold). SI units.
         A parameter of another law is an error.
     values : array-like, shape (n_sweep,)
-        The varied parameter's values, the same in every cell.
+        The varied parameter's values, the same in every cell. At most
+        :data:`~rapidmove.analysis.grid.MAX_GRID_POINTS` movements (n_cells x n_sweep: they
+        are all held in memory), refused before any is built.
     damping_law : {"power", "hill", "power-linear"}
         The damping law of every cell (:mod:`rapidmove.model.laws`); default the paper's.
     engine, jobs, progress, **solver_options
@@ -101,6 +104,8 @@ def simulate_cells(family, cells, values, *, damping_law=DEFAULT_LAW, engine="ba
         raise ParameterError(f"cells: columns of different lengths {sorted(sizes)}")
     n_cells = sizes.pop() if sizes else 1
     n_sweep = values.size
+    check_movements("cells x values", {"cells": n_cells, fam.varied: n_sweep},
+                    hint="simulate fewer cells or values at a time")
     flat = {name: np.repeat(np.broadcast_to(a, (n_cells,)), n_sweep) for name, a in arrays.items()}
     commands = family_commands(fam, np.tile(values, n_cells),
                                **{name: flat[name] for name in fam.fixed})

@@ -40,6 +40,7 @@ from .._checks import check_choice, check_int, check_real
 from ..errors import ParameterError
 from ..model.parameters import PARAMETERS
 from .cells import MapCriteria, fit_cells, simulate_cells
+from .grid import axis_size, check_movements
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -455,7 +456,10 @@ def main_sequence_sensitivity(*, ranges=None, n=256, pulse_amplitudes=None, seed
         Base sample size N, a power of 2 (default 256: 2304 samples of 60 movements with all
         seven parameters varied).
     pulse_amplitudes : array-like, optional
-        X_p swept in each sample, m (default 60 values from 0.005 to 0.3).
+        X_p swept in each sample, m (default 60 values from 0.005 to 0.3), or a
+        :class:`~rapidmove.batch.grid.Linspace`. At most
+        :data:`~rapidmove.analysis.grid.MAX_GRID_POINTS` movements in all (N (D + 2) samples
+        x amplitudes), refused before any work.
     seed : int
         Seeds the Sobol' scrambling and the bootstrap.
     scale : {"log", "linear"}
@@ -478,6 +482,14 @@ def main_sequence_sensitivity(*, ranges=None, n=256, pulse_amplitudes=None, seed
     import pandas as pd
 
     varied, fixed = resolve_ranges(ranges, scale=scale)
+    n = check_int("n", n, low=2)
+    # all the samples' movements are held in memory: refused from the counts alone, before
+    # the Sobol' points or the amplitudes are built
+    samples = n * (len(varied) + 2)
+    count = axis_size(_default_pulse_amplitudes() if pulse_amplitudes is None else pulse_amplitudes)
+    check_movements("sensitivity analysis", {"samples": samples, "pulse_amplitude": count},
+                    hint=f"N (D + 2) = {n} x {len(varied) + 2} samples: lower n, or give "
+                         "fewer pulse amplitudes")
     amps = _check_amplitudes(pulse_amplitudes)
     criteria = criteria or MapCriteria()
     names = list(varied)

@@ -111,7 +111,7 @@ def _text(summary, out):
 def run(args):
     import json
 
-    from ..analysis.grid import parse_values
+    from ..analysis.grid import axis_size, parse_axis_spec
     from ..analysis.sensitivity import SENSITIVITY_PARAMETERS, resolve_ranges
     from ..distributed.cluster import open_client
     from ..errors import ParameterError
@@ -126,8 +126,9 @@ def run(args):
     ranges = {name: parse_range(name, getattr(args, name)) for name in SENSITIVITY_PARAMETERS
               if getattr(args, name) is not None}
     resolve_ranges(ranges, scale=args.scale)  # every range checked before anything runs
-    amplitudes = parse_values("pulse_amplitude", args.pulse_amplitude)
-    if amplitudes.size < 3:
+    # a range stays three numbers until the run's size is known to be within the limit
+    amplitudes = parse_axis_spec("pulse_amplitude", args.pulse_amplitude)
+    if axis_size(amplitudes) < 3:
         raise ParameterError(f"--pulse-amplitude: got {args.pulse_amplitude!r}; expected at least 3 "
                              "values (a list or start:stop:num)")
     with open_client(args.cluster, args.scheduler) as client:

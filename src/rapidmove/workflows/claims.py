@@ -136,8 +136,10 @@ def dimensionless_maps_to_folder(
     dict
         Per model: its scales (p, Pi, omega, D*) and the map summary.
     """
+    import numpy as np
+
     from ..analysis.claims import MODELS
-    from ..analysis.grid import parse_values
+    from ..analysis.grid import axis_size, check_movements, parse_axis_spec
     from ..analysis.mapping import DEFAULT_DIMENSIONLESS_MAP, dimensionless_map, map_summary
     from ..errors import ParameterError
     from ..plots.map import plot_map
@@ -153,7 +155,10 @@ def dimensionless_maps_to_folder(
                                  f"{model.plant.damping_law!r}; the dimensionless map uses the "
                                  "power law's groups (p, Pi, D* = (b/k) threshold^p)")
     spec = dict(DEFAULT_DIMENSIONLESS_MAP, **(axes or {}))
-    values = {name: parse_values(name, text) for name, text in spec.items()}
+    lazy = {name: parse_axis_spec(name, text) for name, text in spec.items()}
+    check_movements("dimensionless map", {name: axis_size(a) for name, a in lazy.items()},
+                    hint="use fewer values")
+    values = {name: np.asarray(a, dtype=float) for name, a in lazy.items()}
     result = {"axes": spec, "models": {}}
     with output_folder(out) as folder:
         for model in models.values():

@@ -15,6 +15,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..analysis.families import get_family
+from ..analysis.grid import axis_size, check_movements
 from ..analysis.mapping import MapCriteria, family_map, map_summary
 from ..io.jsonio import write_json
 from ..io.tables import write_table
@@ -131,10 +132,12 @@ def family_map_to_folder(out: str | os.PathLike, family: str, axes: dict,
     family : str
         The command family (:data:`rapidmove.analysis.families.FAMILIES`).
     axes : dict
-        The two cell axes (the family's fixed parameters), name -> values; the first is drawn
-        on the x axis.
+        The two cell axes (the family's fixed parameters), name -> values (an array, or a
+        :class:`~rapidmove.batch.grid.Linspace`); the first is drawn on the x axis.
     values : array-like
-        The varied parameter's values swept in each cell.
+        The varied parameter's values swept in each cell (or a Linspace). At most
+        :data:`~rapidmove.analysis.grid.MAX_GRID_POINTS` movements (cells x values), refused
+        before any work.
     criteria : MapCriteria, optional
         When a cell is testable and the relations hold (default ``MapCriteria()``).
     plant, damping_law
@@ -171,6 +174,13 @@ def family_map_to_folder(out: str | os.PathLike, family: str, axes: dict,
 
     fam = get_family(family)
     out = Path(out)
+    # every movement of the map is held in memory: its size is refused from the counts alone,
+    # before the cells or the movements are built
+    check_movements("map grid", {**{name: axis_size(a) for name, a in axes.items()},
+                            fam.varied: axis_size(values)},
+                    hint="use fewer cells or fewer swept values")
+    axes = {name: np.asarray(a, dtype=float) for name, a in axes.items()}
+    values = np.asarray(values, dtype=float).ravel()
     criteria = criteria or MapCriteria()
     plant = resolve_plant(plant, damping_law)
     threshold = options.get("threshold", 0.005)
