@@ -17,6 +17,11 @@ with one rename, complete.
 Temporaries are named ``.NAME.<pid>.<token>.part`` like :func:`rapidmove.io.atomic.atomic_output`'s
 (beside a file or a new folder, inside a folder that exists), so that a later run removes
 those of killed processes.
+
+Two processes writing the same outputs at once: each commit holds an exclusive lock on the
+folder of each of its outputs (:func:`rapidmove.io.locks.folder_lock`), so the commits run one
+after the other and the last one wins whole: a CSV table and its units sidecar are always one
+run's pair, never one run's table beside another's sidecar.
 """
 
 import contextlib
@@ -27,6 +32,7 @@ from pathlib import Path
 
 from ..errors import OutputError
 from .atomic import make_temp, output_error, remove_stale
+from .locks import folder_lock
 
 __all__ = ["staged_outputs", "output_folder", "Staging"]
 
@@ -36,10 +42,12 @@ class Staging:
 
     def __init__(self):
         self._entries = []  # (stage root, destination folder, whole folder (no merge needed))
+        self._locks = []  # the folder of each output: every writer of that output locks it
 
     def folder(self, path) -> Path:
         """A new empty temporary folder that becomes (or is merged into) the folder ``path``."""
         path = Path(path)
+        self._locks.append(path.parent)
         if path.is_dir():
             remove_stale(path, path.name)
             root = self._make(path, path.name, path)
@@ -54,6 +62,7 @@ class Staging:
         """A temporary path, of the same name, that becomes the file ``path``; files written
         beside it (in the same temporary folder) are moved beside ``path`` as well."""
         path = Path(path)
+        self._locks.append(path.parent)
         remove_stale(path.parent, path.name)
         root = self._make(path.parent, path.name, path)
         self._entries.append((root, path.parent, False))
@@ -73,22 +82,24 @@ class Staging:
         return text
 
     def commit(self):
-        """Move everything into place, all or nothing."""
+        """Move everything into place, all or nothing (one writer of the same outputs at a
+        time: see the module's notes)."""
         undo = []
         dest = "output"
-        try:
-            for root, dest, whole in self._entries:
-                if whole and _rename_folder(root, dest):
-                    undo.append(lambda root=root, dest=dest: os.rename(dest, root))
-                    continue
-                _merge(root, dest, undo)
-        except BaseException as exc:
-            for step in reversed(undo):
-                with contextlib.suppress(OSError):
-                    step()
-            if isinstance(exc, OSError):
-                raise output_error(self.final(str(exc.filename or dest)), exc) from exc
-            raise
+        with folder_lock(self._locks):
+            try:
+                for root, dest, whole in self._entries:
+                    if whole and _rename_folder(root, dest):
+                        undo.append(lambda root=root, dest=dest: os.rename(dest, root))
+                        continue
+                    _merge(root, dest, undo)
+            except BaseException as exc:
+                for step in reversed(undo):
+                    with contextlib.suppress(OSError):
+                        step()
+                if isinstance(exc, OSError):
+                    raise output_error(self.final(str(exc.filename or dest)), exc) from exc
+                raise
         self.discard()
 
     def discard(self):

@@ -30,6 +30,7 @@ from ..errors import DataError, ParameterError
 from ..model.columns import COLUMNS, column_units
 from .atomic import atomic_output
 from .inputs import check_input_file
+from .locks import folder_lock
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -323,17 +324,44 @@ def _read_csv(path, sep, options):
         return pd.read_csv(path, sep=sep, **options)  # conform_dtypes names the bad cell
 
 
-def _stored_units(path, table):
-    """The units stored with ``path``: Parquet metadata, else the sidecar, else None."""
-    units = table.attrs.get("units") if _is_parquet(path) else None
-    if units is not None:
-        return _check_units(units, f"{path}: metadata {UNITS_KEY.decode()}")
-    side = units_path(path)  # CSV, and Parquet files written before the metadata
+def _read_file(file, suffix):
+    """The table in ``file`` as pandas reads it; a DataError naming the file if it cannot."""
+    import pandas as pd
+
+    try:
+        if suffix == ".parquet":
+            return pd.read_parquet(file)
+        sep = "\t" if suffix == ".tsv" else ","
+        # pandas >= 3 parses floats exactly by default (and deprecates the option)
+        exact = {} if int(pd.__version__.split(".")[0]) >= 3 else {"float_precision": "round_trip"}
+        return _read_csv(file, sep, exact)
+    except (ValueError, TypeError, OSError, pd.errors.ParserError) as exc:
+        raise DataError(f"{file}: cannot be read as a table ({exc})") from None
+
+
+def _sidecar_text(path):
+    """The text of the units sidecar of ``path``, or None if there is none."""
+    side = units_path(path)
     if not side.is_file():
         return None
     try:
-        units = json.loads(side.read_text(encoding="utf-8"))
+        return side.read_text(encoding="utf-8")
     except (OSError, ValueError) as exc:
+        raise DataError(f"{side}: cannot be read as units ({exc})") from None
+
+
+def _stored_units(path, table, side_text):
+    """The units stored with ``path``: Parquet metadata, else its sidecar's ``side_text``
+    (CSV, and Parquet files written before the metadata), else None."""
+    units = table.attrs.get("units") if _is_parquet(path) else None
+    if units is not None:
+        return _check_units(units, f"{path}: metadata {UNITS_KEY.decode()}")
+    if side_text is None:
+        return None
+    side = units_path(path)
+    try:
+        units = json.loads(side_text)
+    except ValueError as exc:
         raise DataError(f"{side}: cannot be read as units ({exc})") from None
     if not isinstance(units, dict):
         raise DataError(f"{side}: expected a JSON object of column units")
@@ -378,26 +406,18 @@ def read_table(path: str | os.PathLike) -> "pd.DataFrame":
     >>> pd.read_parquet(out).attrs
     {'units': {'reversals': '1'}}
     """
-    import pandas as pd
-
     file: Path = check_input_file(path, "movement table")
     suffix = file.suffix.lower()
     if suffix not in (".parquet", ".csv", ".tsv", ".txt"):
         raise DataError(f"{file}: expected a .csv or .parquet movement table")
-    try:
-        if suffix == ".parquet":
-            table = pd.read_parquet(file)
-        else:
-            sep = "\t" if suffix == ".tsv" else ","
-            # pandas >= 3 parses floats exactly by default (and deprecates the option)
-            exact = {} if int(pd.__version__.split(".")[0]) >= 3 else {
-                "float_precision": "round_trip"}
-            table = _read_csv(file, sep, exact)
-    except (ValueError, TypeError, OSError, pd.errors.ParserError) as exc:
-        raise DataError(f"{file}: cannot be read as a table ({exc})") from None
+    # the table and its sidecar as one writer committed them (rapidmove.io.locks)
+    with folder_lock([file.parent], shared=True):
+        table = _read_file(file, suffix)
+        has_units = suffix == ".parquet" and table.attrs.get("units") is not None
+        side_text = None if has_units else _sidecar_text(file)
     # the header is line 1 (blank lines or quoted line breaks in a CSV would shift the count)
     table = conform_dtypes(table, str(file), first_line=None if suffix == ".parquet" else 2)
-    units = _stored_units(file, table)
+    units = _stored_units(file, table, side_text)
     if units is None:
         units = column_units(table.columns) if _is_simulated(table.columns) else {}
     table.attrs["units"] = {c: units[c] for c in table.columns if c in units}
