@@ -171,7 +171,7 @@ def test_too_few_rows_is_exit_2(tmp_path, capsys):
     path = write_movement_table(t, tmp_path / "four.csv")
     status, out, err = run(capsys, path, "--forms", "all")
     assert status == 2 and out == ""
-    assert err == ("error: fit: 4 usable rows (terminated, non-zero amplitude); at least 5 are needed to "
+    assert err == ("error: fit: four.csv: 4 usable rows of 4; at least 5 are needed to "
                    "compare forms by AICc\n")
     status, _, err = run(capsys, tmp_path / "missing.csv", "--by", "subject")
     assert status == 2 and err.count("\n") == 1 and "no such file" in err

@@ -18,7 +18,8 @@ from ..solver.simulate import MAX_STEPS_LIMIT
 if TYPE_CHECKING:
     import pandas as pd
 
-__all__ = ["LineFit", "fit_line", "fit_main_sequence", "usable_rows", "require_rows"]
+__all__ = ["LineFit", "fit_line", "fit_main_sequence", "usable_rows", "require_rows",
+           "message_head"]
 
 MIN_ROWS = 3
 
@@ -154,7 +155,7 @@ def _check_table(table: object) -> None:
                         f"{type(table).__name__}")
 
 
-def _where(table: Any) -> str:
+def message_head(table: Any) -> str:
     """``'fit: FILE'`` when the table knows its file (``table.attrs['source']``), else ``'fit'``."""
     source = table.attrs.get("source") if hasattr(table, "attrs") else None
     return f"fit: {source}" if source else "fit"
@@ -172,33 +173,45 @@ def numeric_column(table: "pd.DataFrame", column: str) -> np.ndarray:
     bad = np.asarray(numbers.isna() & values.notna())
     if bad.any():
         row = int(np.argmax(bad))
-        raise DataError(f"{_where(table)}: column {column!r} is not numeric (row {row}: "
+        raise DataError(f"{message_head(table)}: column {column!r} is not numeric (row {row}: "
                         f"{values.iloc[row]!r})")
     return np.asarray(numbers, dtype=float)
+
+
+def _rules(table: "pd.DataFrame", max_reversals: int | None) -> list[tuple[str, np.ndarray]]:
+    """Each rule of :func:`usable_rows` in words, with the mask of the rows it drops."""
+    _check_table(table)
+    for column in ("amplitude", "peak_velocity", "duration"):
+        if column not in table.columns:
+            raise DataError(f"{message_head(table)}: the table has no column {column!r}")
+    amp = numeric_column(table, "amplitude")
+    vel = numeric_column(table, "peak_velocity")
+    dur = numeric_column(table, "duration")
+    rules = []
+    if "terminated" in table.columns:
+        rules.append(("not terminated",
+                      ~np.asarray(table["terminated"].fillna(False), dtype=bool)))
+    rules += [("with the amplitude missing, zero or not finite", ~(np.isfinite(amp) & (amp != 0))),
+              ("with the peak velocity missing or not finite", ~np.isfinite(vel)),
+              ("with the duration missing, not finite or not > 0", ~(np.isfinite(dur) & (dur > 0)))]
+    if max_reversals is not None:
+        # a movement has fewer reversals than steps: no count can exceed the largest step limit
+        max_reversals = check_int("max_reversals", max_reversals, low=0, high=MAX_STEPS_LIMIT)
+        if "reversals" not in table.columns:
+            raise DataError(f"{message_head(table)}: max_reversals given but the table has no column "
+                            "'reversals'")
+        rev = numeric_column(table, "reversals")
+        rules += [(f"with more than {max_reversals} reversals", rev > max_reversals),
+                  ("with no reversal count", np.isnan(rev))]
+    return rules
 
 
 def usable_rows(table: "pd.DataFrame", *, max_reversals: int | None = None) -> np.ndarray:
     """Boolean mask of the rows a fit uses: terminated, finite non-zero amplitude, finite
     peak velocity and positive duration, and (if given) at most ``max_reversals`` reversals."""
-    _check_table(table)
-    for column in ("amplitude", "peak_velocity", "duration"):
-        if column not in table.columns:
-            raise DataError(f"{_where(table)}: the table has no column {column!r}")
-    amp = numeric_column(table, "amplitude")
-    vel = numeric_column(table, "peak_velocity")
-    dur = numeric_column(table, "duration")
-    keep = np.isfinite(amp) & (amp != 0) & np.isfinite(vel) & np.isfinite(dur) & (dur > 0)
-    if "terminated" in table.columns:
-        keep &= np.asarray(table["terminated"].fillna(False), dtype=bool)
-    if max_reversals is not None:
-        # a movement has fewer reversals than steps: no count can exceed the largest step limit
-        max_reversals = check_int("max_reversals", max_reversals, low=0, high=MAX_STEPS_LIMIT)
-        if "reversals" not in table.columns:
-            raise DataError(f"{_where(table)}: max_reversals given but the table has no column "
-                            "'reversals'")
-        rev = numeric_column(table, "reversals")
-        rev[np.isnan(rev)] = np.inf
-        keep &= rev <= max_reversals
+    keep = np.ones(len(table), dtype=bool)
+    for _rule, dropped in _rules(table, max_reversals):
+        keep &= ~dropped
     return keep
 
 
@@ -206,16 +219,23 @@ def require_rows(table: "pd.DataFrame", need: int, *, max_reversals: int | None 
                  purpose: str = "") -> tuple[np.ndarray, int]:
     """:func:`usable_rows` and their count, or a DataError when fewer than ``need`` are usable.
 
-    ``purpose`` ends the message (e.g. ``" to compare forms by AICc"``).
+    The message names the file (``table.attrs["source"]``), the rows in the table and how many
+    each rule dropped, e.g. ``fit: moves.csv: 0 usable rows of 40 (dropped: 40 not
+    terminated); at least 3 are needed``; ``purpose`` ends it (e.g. ``" to compare forms by
+    AICc"``).
     """
-    keep = usable_rows(table, max_reversals=max_reversals)
+    rules = _rules(table, max_reversals)
+    keep = np.ones(len(table), dtype=bool)
+    for _rule, dropped in rules:
+        keep &= ~dropped
     n = int(keep.sum())
     if n < need:
-        raise DataError(
-            f"fit: {n} usable rows (terminated, non-zero amplitude"
-            + (f", at most {max_reversals} reversals" if max_reversals is not None else "")
-            + f"); at least {need} are needed{purpose}"
-        )
+        needed = f"at least {need} {'is' if need == 1 else 'are'} needed{purpose}"
+        if len(table) == 0:
+            raise DataError(f"{message_head(table)}: the table has no rows; {needed}")
+        why = ", ".join(f"{int(dropped.sum())} {rule}" for rule, dropped in rules if dropped.any())
+        raise DataError(f"{message_head(table)}: {n} usable rows of {len(table)}"
+                        + (f" (dropped: {why})" if why else "") + f"; {needed}")
     return keep, n
 
 
@@ -250,6 +270,9 @@ def fit_main_sequence(table: "pd.DataFrame", *, max_reversals: int | None = None
     amp = np.abs(numeric_column(table, "amplitude")[keep])
     vel = numeric_column(table, "peak_velocity")[keep]
     dur = numeric_column(table, "duration")[keep]
+    if np.ptp(amp) == 0:
+        raise DataError(f"{message_head(table)}: all {n} usable rows have the same amplitude "
+                        f"|A| = {amp[0]:g}; a line cannot be fitted")
     return {
         "n": n,
         "linear": fit_line(amp, vel).to_dict(),

@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import DataError, ParameterError
-from .fits import MIN_ROWS, fit_line, usable_rows
+from .fits import MIN_ROWS, fit_line, message_head, require_rows
 from .forms import fit_forms, min_rows
 
 __all__ = ["fit_groups", "slope_test", "slopes_frame"]
@@ -134,15 +134,19 @@ def fit_groups(table, by, *, forms="all", max_reversals=None) -> dict:
     Raises
     ------
     DataError
-        A ``by`` column missing from the table.
+        A ``by`` column missing from the table, or no usable row (none at all, or none with
+        a value in every ``by`` column); the message names the file and why.
     ParameterError
         An unknown form name.
     """
     cols = _columns(table, by)
     need = min_rows(forms)
-    keep = usable_rows(table, max_reversals=max_reversals)
+    keep, n_usable = require_rows(table, 1, max_reversals=max_reversals, purpose=" to fit a group")
     rows = table.loc[keep]
     rows = rows.loc[rows[cols].notna().all(axis=1)]
+    if rows.empty:
+        raise DataError(f"{message_head(table)}: none of the {n_usable} usable rows has a value in "
+                        f"every column grouped by ({', '.join(cols)})")
     groups, slopes = [], []
     members: list[tuple[dict[str, Any], Any]] = []  # (the group's keys, its rows)
     left_out: list[tuple[dict[str, Any], Any]] = []
