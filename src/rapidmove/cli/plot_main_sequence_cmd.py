@@ -47,7 +47,7 @@ def run(args):
         if text is not None:
             _check_title(text, flag)
     table = _units_for(read_movement_table(args.table), args.units)
-    model = read_movement_table(args.model) if args.model else None
+    model = read_movement_table(args.model) if args.model is not None else None
     fig = plot_main_sequence(table, model=model, max_reversals=args.max_reversals,
                              title=args.title, label=args.label, model_label=args.model_label)
     save_figure(fig, out)

@@ -51,10 +51,11 @@ def _outputs(args, files):
     from ..recordings.tables import units_path
 
     out = check_output_path("--out", args.out, TABLE_SUFFIXES)
+    # an empty name is refused, not taken for a flag not given
     tracker = (check_output_path("--tracker-saccades", args.tracker_saccades, TABLE_SUFFIXES)
-               if args.tracker_saccades else None)
+               if args.tracker_saccades is not None else None)
     bids = (check_output_path("--bids-events", args.bids_events, (".tsv",))
-            if args.bids_events else None)
+            if args.bids_events is not None else None)
     taken = {}
     for flag, path, side in (("--out", out, units_path(out)),
                              ("--tracker-saccades", tracker, tracker and units_path(tracker)),

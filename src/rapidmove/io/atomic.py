@@ -216,9 +216,12 @@ def check_output_folder(name, path):
     """Check that ``path`` is a folder that takes new files, or can be created; return a Path.
 
     Tried with a probe (inside the folder if it exists, else in its parent); stale temporaries
-    of the folder are removed.
+    of the folder are removed. An empty (or blank) name is refused: it is not a folder but
+    the absence of one.
     """
     raw = str(path)
+    if not raw.strip():  # Path("") is the current folder: an empty flag would write into it
+        raise ParameterError(f"{name}: got {raw!r}; expected a folder name")
     path = Path(path)
     try:
         _check_name_length(name, raw, path.parent, path.name)

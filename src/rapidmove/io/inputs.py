@@ -10,7 +10,7 @@ __all__ = ["check_input_file"]
 
 def check_input_file(path: str | bytes | os.PathLike, what: str = "recording") -> Path:
     """``path`` as a Path after checking it names a readable regular file; the DataError says
-    what it is instead (missing, a directory, a FIFO or device).
+    what it is instead (empty, missing, a directory, a FIFO or device).
 
     Parameters
     ----------
@@ -28,7 +28,10 @@ def check_input_file(path: str | bytes | os.PathLike, what: str = "recording") -
     if path is None or not isinstance(path, (str, bytes, os.PathLike)):
         raise TypeError(f"path: expected the {what} file's path (str or os.PathLike), got "
                         f"{type(path).__name__}")
-    path = Path(os.fsdecode(path))
+    text = os.fsdecode(path)
+    if not text.strip():  # Path("") is the current folder: say what was given instead
+        raise DataError(f"{what}: got {text!r}; expected a file name")
+    path = Path(text)
     try:
         mode = path.stat().st_mode
     except FileNotFoundError:
