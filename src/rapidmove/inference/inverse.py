@@ -26,10 +26,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._checks import check_real, check_real_array, shown
+from .._checks import check_magnitude, check_real, check_real_array, shown
 from ..errors import ParameterError
 from ..model import Plant, PulseStep
-from ..model.parameters import check_parameter
+from ..model.parameters import HUGE, LIMIT_NOTE, check_parameter
 from ._pulse_search import (
     ACCEPT,
     Forward,
@@ -230,6 +230,10 @@ def _setup(amplitude: float, step_amplitude: float | None, plant: Plant | None,
     amplitude = check_real("amplitude", amplitude)
     if amplitude == 0:
         raise ParameterError("amplitude: got 0.0; expected a finite number other than 0 (m)")
+    # beyond the amplitudes' magnitude limit the search would bracket X_p past its own limit,
+    # and the message would name the pulse amplitude instead of the target
+    check_magnitude("amplitude", amplitude, huge=HUGE, note=LIMIT_NOTE,
+                    valid=f"a non-zero number in [-{HUGE:g}, {HUGE:g}] m")
     plant = Plant() if plant is None else plant
     if not isinstance(plant, Plant):
         raise ParameterError(f"plant: got {type(plant).__name__}; expected a rapidmove.Plant")
@@ -425,7 +429,9 @@ def _solve_two(forward: Forward, target: float, name: str, goal: float, amplitud
     grid, ok = family.pulse_duration, family.reachable
     values = family.peak_velocity if name == "peak_velocity" else family.duration
     g = values - goal
-    brackets = [i for i in range(grid.size - 1) if ok[i] and ok[i + 1] and g[i] * g[i + 1] <= 0]
+    side = np.sign(g)  # not g[i] * g[i + 1]: that overflows for a goal near the float limit
+    brackets = [i for i in range(grid.size - 1)
+                if ok[i] and ok[i + 1] and side[i] * side[i + 1] <= 0]
     unit = "m/s" if name == "peak_velocity" else "s"
     if not brackets:
         raise UnreachableTarget(
