@@ -232,13 +232,13 @@ def fit_models(recording: "Recording", movements: "pd.DataFrame | None" = None, 
     if pooled and not laws:
         raise ParameterError(f"pooled: got True with models {', '.join(names)}; expected a plant "
                              "model (power, hill, power-linear) among them")
+    given = movements is not None
     if movements is None:
         options = segment_options or SegmentOptions.for_unit(recording.position_unit)
         movements = segment(recording, options)
     windows, skipped = movement_windows(recording, movements)
     if not windows:
-        raise ParameterError(f"movements: got {len(movements)} movements, none with a window "
-                             "to fit (terminated, enough samples); expected at least one")
+        raise _no_window(recording, movements, skipped, given)
     rows = _map(_fit_chunk, windows, (names, profile), jobs=jobs, progress=progress,
                 client=client)
     table = pd.DataFrame([r for group in rows for r in group])
@@ -325,6 +325,25 @@ def sample_windows(windows: "Sequence[MovementWindow]",
                        kind="stable")
     picks = np.unique(np.round(np.linspace(0, len(windows) - 1, size)).astype(int))
     return [windows[i] for i in order[picks]]
+
+
+def _no_window(recording: "Recording", movements: "pd.DataFrame", skipped: dict[int, str],
+               given: bool) -> ParameterError:
+    """The error for movements none of which can be fitted: where they came from (the table's
+    file, or the recording segmented here) and why each was left out."""
+    from collections import Counter
+
+    n = len(movements)
+    why = ", ".join(f"{k} {reason}" for reason, k in Counter(skipped.values()).items())
+    if given:
+        source = movements.attrs.get("source")
+        head = f"movements: {source}: got" if source else "movements: got"
+    else:
+        head = f"{recording.source or 'recording'}: segmenting it found"
+    found = f"{n} movement{'' if n == 1 else 's'}" + (f", none with a window to fit: {why}"
+                                                     if n else "")
+    return ParameterError(f"{head} {found}; expected at least one terminated movement with "
+                          "enough samples")
 
 
 def fit_model_to_folder(out: str | os.PathLike[str], recording: "Recording",
