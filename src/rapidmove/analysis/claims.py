@@ -163,7 +163,6 @@ def ranked_forms(rows) -> dict:
 
 
 def _summarise(rows, ranked, fitted_all, fitted_direct, shapes):
-
     out = {}
     term = rows[rows["terminated"].to_numpy(bool)]
     amp = np.abs(rows["amplitude"].to_numpy(float)[usable_rows(rows)])

@@ -98,14 +98,11 @@ def run_movements(
     inputs = kernel_inputs(cols, damping_law=damping_law, command=command)
     options = dict(rtol=rtol, horizon=horizon, max_steps=max_steps)
     if engine == "batch":
-
         raw = run_blocks(inputs, jobs=jobs, progress=progress, **options)
     else:
-
         try:
             raw = run_reference(inputs, jobs=jobs, progress=progress, **options)
         except ArithmeticError as exc:
-
             raise arithmetic_error(exc) from None
     return results_frame(cols, *raw, damping_law=damping_law, command=command)
 

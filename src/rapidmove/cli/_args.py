@@ -166,7 +166,6 @@ def model_values(args, *, piecewise=True):
 
 
 def add_solver_flags(parser):
-
     group = parser.add_argument_group("solver")
     group.add_argument(
         "--rtol", type=real(low=1e-15), default=DEFAULT_RTOL,
@@ -221,7 +220,6 @@ def check_cluster_flags(args):
     dask.distributed is found when the client is opened)."""
 
     if getattr(args, "cluster", None) is not None:
-
         parse_cluster(args.cluster)
     if getattr(args, "chunk_size", None) is not None:
         check_int("chunk_size", args.chunk_size, low=1, high=2**24)

@@ -22,7 +22,6 @@ HELP = "find the pulse-step command of a target amplitude (and peak velocity or 
 
 
 def add_arguments(parser):
-
     targets = parser.add_argument_group("targets (SI units)")
     targets.add_argument("--amplitude", type=real(), required=True, metavar="M",
                          help="target amplitude X_t, m (non-zero, any sign)")
@@ -54,7 +53,6 @@ def add_arguments(parser):
 
 
 def _plant(args):
-
     names = law_parameters(args.damping_law)
     wrong = [PARAMETERS[n].flag for n in plant_parameters()
              if getattr(args, n) is not None and n not in names]
@@ -67,7 +65,6 @@ def _plant(args):
 
 
 def run(args):
-
     plant = _plant(args)
     threshold = 0.005 if args.threshold is None else args.threshold
     if args.peak_velocity is None and args.duration is None and args.pulse_duration is None:

@@ -2,7 +2,7 @@
 
 from ..analysis.claims import ModelSpec
 from ..analysis.families import FAMILIES
-from ..analysis.grid import parse_values
+from ..analysis.grid import parse_axis_spec
 from ..analysis.mapping import DEFAULT_DIMENSIONLESS_MAP, MapCriteria
 from ..distributed.cluster import open_client
 from ..laws import law_parameters
@@ -43,7 +43,6 @@ def _plant_flags():
 
 
 def add_arguments(parser):
-
     parser.add_argument("--family", choices=tuple(FAMILIES), default="pulse-amplitude",
                         help="command family: its two fixed parameters are the cells, its varied one "
                              "is swept in each (default pulse-amplitude)")
@@ -124,17 +123,16 @@ def run(args):
         raise UsageError(f"--{'cluster' if args.cluster else 'scheduler'}: not with "
                          f"--dimensionless (its maps run on this machine)")
     if args.dimensionless:
-
         axes = {n: getattr(args, n) for n in _DIMENSIONLESS if getattr(args, n) is not None}
         for n, text in axes.items():
-            parse_values(n, text)  # a bad spec fails before anything is written
+            parse_axis_spec(n, text)  # a bad spec fails before anything is written or built
         model = ModelSpec("map", plant, "the plant given on the command line")
         result = dimensionless_maps_to_folder(out, {"map": model}, axes=axes, criteria=criteria,
                                               forms=args.forms, threshold=threshold, **common)
         summary = result["models"]["map"]["summary"]
     else:
-
-        values = {n: parse_values(n, getattr(args, n) or d) for n, d in names.items()}
+        # ranges stay unbuilt until the map has checked its size from the counts
+        values = {n: parse_axis_spec(n, getattr(args, n) or d) for n, d in names.items()}
         varied = list(names)[2]
         with open_client(args.cluster, args.scheduler) as client:
             summary = family_map_to_folder(

@@ -28,7 +28,6 @@ def add_arguments(parser):
 
 
 def run(args):
-
     law, shape, command, values = model_values(args)
     trajectory = (check_output_path("--trajectory", args.trajectory, (".csv",))
                   if args.trajectory is not None else None)
@@ -68,7 +67,6 @@ def _plant_text(plant):
 
 
 def _command_text(c):
-
     return ("triphasic: " if c.shape == "triphasic" else "") + command_text(c, math=False)
 
 

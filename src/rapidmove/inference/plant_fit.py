@@ -256,7 +256,6 @@ def fit_plant(t: ArrayLike, x: ArrayLike, damping_law: str = "power", *, plant: 
     Notes
     -----
     The model, with m = 1 (kinematics determine only the ratios of the forces to the mass):
-
     .. math:: x(t) = x_0 + s(t - t_0), \\quad
               s'' + F_d(s') + \\kappa (s - x_{eq}(t - t_0)) = 0,
 
@@ -344,7 +343,6 @@ def fit_plant(t: ArrayLike, x: ArrayLike, damping_law: str = "power", *, plant: 
         theta, res = problem.solve(theta, max_nfev=max_evaluations)
     prof, prof_bound = np.full(2, np.nan), (False, False)
     if profile and "exponent" in names:
-
         better, prof, prof_bound = profile_interval(problem, theta, names.index("exponent"))
         if better is not None:  # the profile found a lower RSS: start again from there
             theta, res = problem.solve(better, max_nfev=max_evaluations)

@@ -175,7 +175,6 @@ def command_text(command: "Command", *, math: bool = True) -> str:
 
 
 def _command_words(command: "Command") -> str:
-
     c = command
     if isinstance(c, PulseStep):
         return (f"$X_p$ = {c.pulse_amplitude:g} m for $d$ = {c.pulse_duration:g} s, "
