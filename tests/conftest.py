@@ -9,12 +9,18 @@ import contextlib
 import math
 import os
 import signal
+from pathlib import Path
 
 import numpy as np
 import pytest
 from reference import reference_metrics
 
 from rapidmove import Plant, PulseStep, simulate
+
+#: The repository's root folder, and the data shared beside it (``../shared/data``: recordings
+#: that are not part of the repository; the tests that read them skip without them).
+REPO = Path(__file__).resolve().parents[1]
+SHARED_DATA = REPO.parent / "shared" / "data"
 
 #: The paper's plant (Wu et al. 1990) and threshold.
 DEFAULT_PLANT = {"mass": 1.0, "damping": 4.0, "stiffness": 60.0, "exponent": 0.2}

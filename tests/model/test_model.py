@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import DEFAULT_PLANT, DEFAULT_THRESHOLD, PARAMETER_NAMES
+from conftest import DEFAULT_PLANT, DEFAULT_THRESHOLD, PARAMETER_NAMES, REPO
 
 from rapidmove import ParameterError, Plant, PulseStep
 from rapidmove.model import PARAMETERS, check_parameter
@@ -131,11 +131,9 @@ def test_result_columns_and_units():
 
 def test_parameter_docs_are_generated_from_the_table():
     import importlib.util
-    from pathlib import Path
 
-    root = Path(__file__).resolve().parents[1]
-    spec = importlib.util.spec_from_file_location("gen", root / "tools" / "gen_parameter_docs.py")
+    spec = importlib.util.spec_from_file_location("gen", REPO / "tools" / "gen_parameter_docs.py")
     gen = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(gen)
-    assert (root / "docs" / "parameters.md").read_text() == gen.render(), (
+    assert (REPO / "docs" / "parameters.md").read_text() == gen.render(), (
         "docs/parameters.md is stale: run python tools/gen_parameter_docs.py")

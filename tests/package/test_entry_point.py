@@ -5,15 +5,15 @@ process, through ``main``, elsewhere)."""
 import json
 import shutil
 import subprocess
-from pathlib import Path
 
 import pandas as pd
 import pytest
+from conftest import SHARED_DATA
 
 from rapidmove.cli import COMMANDS
 
 EXE = shutil.which("rapidmove")
-ASC = (Path(__file__).resolve().parents[1].parent / "shared" / "data" / "eyelink"
+ASC = (SHARED_DATA / "eyelink"
        / "example_eyelink_events.asc")
 
 pytestmark = pytest.mark.skipif(EXE is None, reason="the rapidmove entry point is not installed")

@@ -3,18 +3,18 @@ outputs and their agreement with the truth, the same bytes whatever --jobs, bad 
 the real EyeLink recording (a few of its saccades)."""
 
 import json
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
+from conftest import SHARED_DATA
 
 from rapidmove import Plant, PulseStep
 from rapidmove import cli as cli_package
 from rapidmove.cli import fit_model_cmd
 from rapidmove.solver.sampling import sample_movement
 
-DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "eyelink"
+DATA = SHARED_DATA / "eyelink"
 ASC = DATA / "example_eyelink_events.asc"
 #: The movements of the synthetic recording: onset (s), X_p (m), d (s), X_s (m), on the paper's
 #: plant; each from where the last one stopped, which it reaches near X_s: a second later it

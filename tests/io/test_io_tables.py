@@ -3,12 +3,12 @@
 import json
 import math
 import re
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pyarrow.parquet as pq
 import pytest
+from conftest import REPO
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -266,7 +266,7 @@ def test_the_category_lists_follow_their_sources():
 
 
 def test_the_guide_documents_every_column_with_its_dtype_and_unit():
-    page = Path(__file__).resolve().parents[1] / "docs" / "guide" / "tables.md"
+    page = REPO / "docs" / "guide" / "tables.md"
     rows = re.findall(r"^\| `(\w+)` \| (\w+) \| ([^|]+?) \|", page.read_text(), re.MULTILINE)
     documented = {name: (dtype, None if unit == "-" else unit) for name, dtype, unit in rows}
     assert documented == {name: (c.dtype, c.unit) for name, c in COLUMNS.items()}

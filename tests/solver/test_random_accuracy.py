@@ -15,8 +15,9 @@ import math
 from pathlib import Path
 
 import pytest
+from conftest import REPO
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = REPO
 STORED = Path(__file__).resolve().parent / "random_accuracy_reference.json"
 N = 500
 

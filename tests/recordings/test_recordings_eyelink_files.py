@@ -1,17 +1,17 @@
 """Every EyeLink .asc file under ../shared/data is read and segmented: rate from RATE, both eyes
 of the binocular one, blink pseudo-saccades flagged."""
 
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
+from conftest import SHARED_DATA
 
 from rapidmove.cli import main
 from rapidmove.errors import DataError, ParameterError
 from rapidmove.recordings import read_eyelink, read_eyelink_eyes, segment
 
-DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data"
+DATA = SHARED_DATA
 FILES = sorted(DATA.glob("*/*.asc"))
 RATES = {  # the RATE header of each file, Hz
     "example_eyelink_events.asc": 250.0,

@@ -11,15 +11,14 @@ import doctest
 import re
 import shlex
 import tomllib
-from pathlib import Path
 
 import pytest
+from conftest import REPO, SHARED_DATA
 
 from rapidmove.cli import UsageError, build_parser
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = REPO
 DOCS = ROOT / "docs"
-SHARED_DATA = ROOT.parent / "shared" / "data"
 EXAMPLES = sorted((DOCS / "examples").glob("*.py"))
 GENERATED = ("_build", "api", "auto_examples", "_templates")
 PAGES = sorted(

@@ -25,10 +25,11 @@ import tomllib
 from pathlib import Path
 
 import pytest
+from conftest import REPO
 
 import rapidmove
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = REPO
 
 #: The numpydoc sections, in their canonical order.
 SECTIONS = ["Parameters", "Attributes", "Returns", "Yields", "Receives", "Other Parameters", "Raises",

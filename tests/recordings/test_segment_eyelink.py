@@ -1,15 +1,15 @@
 """Real data: segmenting a 250 Hz EyeLink recording finds the saccades the tracker found."""
 
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
+from conftest import SHARED_DATA
 
 from rapidmove.cli import main
 from rapidmove.recordings import compare_movements, match_movements, read_recording, segment
 
-DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "eyelink"
+DATA = SHARED_DATA / "eyelink"
 ASC = DATA / "example_eyelink_events.asc"
 PIXELS_PER_DEGREE = 21.75  # the file's README: median px per tracker degree
 

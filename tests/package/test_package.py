@@ -5,9 +5,11 @@ import sys
 from importlib.metadata import metadata
 from pathlib import Path
 
+from conftest import REPO
+
 import rapidmove
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = REPO
 
 
 def test_licence_is_bsd_and_shipped():
