@@ -1,6 +1,6 @@
 """Benchmark: the time to fit one movement, per model, and of a pooled fit.
 
-Synthetic movements as in ``tests/test_inference_plant.py``: the paper's movement (31 mm,
+Synthetic movements as in ``tests/inference/test_inference_plant.py``: the paper's movement (31 mm,
 0.2 s; 0.6 s sampled at 200 Hz, 50 um noise: the hand) and a 10 deg, 45 ms saccade (0.15 s at
 500 Hz, 0.02 deg noise: the eye), each fitted ``--repeat`` times with fresh noise (fixed
 seeds) after one warm-up fit that compiles or loads each law's kernel. Reported: the median

@@ -224,7 +224,7 @@ def pytest_terminal_summary(terminalreporter):
 
 
 # ---------------------------------------------------------------------------------------------
-# Other damping laws and command shapes (tests/test_laws.py, test_linear_closed_form.py, ...)
+# Other damping laws and command shapes (tests/solver/test_laws.py, test_linear_closed_form.py, ...)
 # ---------------------------------------------------------------------------------------------
 
 #: (group, metric) -> (worst error, case id), filled by ``record_law_errors``; a group is e.g.
@@ -343,7 +343,7 @@ def stop_state(rerun, movement):
 
 
 # ---------------------------------------------------------------------------------------------
-# The explorer (tests/test_explore_*.py): one server for the session, started on first use
+# The explorer (tests/explore/): one server for the session, started on first use
 # ---------------------------------------------------------------------------------------------
 
 

@@ -47,7 +47,7 @@ of ``shared/data`` it comes a median 4 ms before the tracker's own saccade start
 is 40 deg/s so that noise alone rarely triggers a detection. The eye cutoff is higher than the
 hand's because saccades are three to four times shorter (their speed changes faster); the noise
 budget lowers it on noisy data. Round-trip accuracy per sampling rate is in the README
-("Accuracy of measured movements") and ``tests/test_segment_roundtrip.py``.
+("Accuracy of measured movements") and ``tests/recordings/test_segment_roundtrip.py``.
 
 **Shared definitions.** A measured row means what a simulated row means: ``duration`` is from the
 start (where the speed leaves rest, as the simulated T_t is from the command onset) to the end;
@@ -56,8 +56,8 @@ start (where the speed leaves rest, as the simulated T_t is from the command ons
 one before T_t; a measured one ignores swings whose speed stays below the termination threshold,
 so the two differ only for a slow swing followed by a faster one, which none of the pulse-step
 movements tested shows). With ``termination_threshold`` equal to the model's threshold and the
-hand start rule the rows agree (``tests/test_segment_roundtrip.py``): durations within 3 ms,
-amplitudes within 1%, peak velocities within 1.5% at 1000 Hz, reversals equal (0, 1 and 2).
+hand start rule the rows agree (``tests/recordings/test_segment_roundtrip.py``): durations within
+3 ms, amplitudes within 1%, peak velocities within 1.5% at 1000 Hz, reversals equal (0, 1 and 2).
 """
 
 from collections.abc import Sequence
