@@ -84,7 +84,14 @@ def reference_metrics(params, *, horizon, rtol=1e-13):
             if method == "DOP853":
                 options = {"rtol": rtol, "events": events + [ev_stuck]}
             else:  # the stiff drift: implicit, with the (large but finite) Jacobian
-                options = {"rtol": max(rtol, 1e-10), "events": events, "jac": jac}
+                # Not the extremum event: once stuck, the damping balances the spring to the
+                # last bits, so v' is zero up to rounding and its sign is noise (the slow drift
+                # has no extremum of v). SciPy treats an event value of exactly 0 at a step end
+                # as a sign change and brackets it on LSODA's dense output, which does not
+                # reproduce the step's own end state to the last bit (a BLAS dot product): on
+                # some CPUs both ends then have the same sign and the bracketing raises. The
+                # drift's speed is followed at LSODA's step ends instead (below).
+                options = {"rtol": max(rtol, 1e-10), "events": events[:3], "jac": jac}
             sol = solve_ivp(
                 rhs, (tau0, span), y, method=method, atol=atol, dense_output=True, **options
             )
@@ -98,8 +105,11 @@ def reference_metrics(params, *, horizon, rtol=1e-13):
                     slope = rhs(t, sol.sol(t))[1]
                     # |v| rising through thr is upward
                     crossings.append((t0 + t, 1 if slope * np.sign(vv) > 0 else -1))
-            for t in list(sol.t_events[3]) + [tau0, sol.t[-1]]:
+            extrema = sol.t_events[3] if method == "DOP853" else []
+            for t in list(extrema) + [tau0, sol.t[-1]]:
                 peak = max(peak, abs(sol.sol(t)[1]))
+            if method == "LSODA":
+                peak = max(peak, float(np.max(np.abs(sol.y[1]))))
             y = sol.y[:, -1]
             tau0 = sol.t[-1]
             if sol.status == 0:  # reached the end of the segment

@@ -96,6 +96,22 @@ class _Metrics:
         self.__dict__.update(d)
 
 
+@pytest.mark.parametrize(
+    ("pulse_amplitude", "pulse_duration", "step_amplitude"),
+    [(1e-5, 0.1, 1e-5), (1e-4, 0.1, 1e-4), (-1e-4, 0.1, -1e-4), (2e-4, 0.1, 2e-4),
+     (5e-4, 0.1, 5e-4), (3e-4, 0.05, 3e-4), (0.0, 0.0, 5e-4), (0.0, 0.0, -2e-4)],
+)
+def test_commands_too_small_for_the_threshold(pulse_amplitude, pulse_duration, step_amplitude,
+                                              reference):
+    """Movements stuck within a microsecond (the damping balancing the spring at |v| ~ 1e-14
+    m/s) never reach the threshold, by the reference and by rapidmove. The reference's stiff
+    stretch must not hang on rounding: its event bracketing raised on two of these."""
+    p = params(pulse_amplitude=pulse_amplitude, pulse_duration=pulse_duration,
+               step_amplitude=step_amplitude)
+    assert reference(p, 3.0) == {"terminated": False, "status": "below_threshold"}
+    assert run(p).status is Status.BELOW_THRESHOLD
+
+
 # ---------------------------------------------------------------------------------------------
 # Convergence as rtol tightens
 # ---------------------------------------------------------------------------------------------
