@@ -7,7 +7,7 @@ Engines and peers, each in its own child process (so that its peak resident memo
 * ``scipy``: ``solve_ivp(method="DOP853", rtol=1e-9)`` as a careful user writes it: each
   constant-command segment in its own local time, events for reversals, extrema of |v|, the
   threshold crossings, and a terminal event on entry into the invariant set I u J
-  (DESIGN.md section 3); metrics on the dense output at the located events.
+  (docs/termination.md); metrics on the dense output at the located events.
 * ``cyrk``: CyRK's compiled ``pysolve_ivp`` (DOP853, rtol 1e-9, right-hand side and events in
   Python) with its scipy-style events, set up exactly as the scipy peer.
 * ``diffrax``: JAX/diffrax ``Dopri8`` (rtol 1e-9), ``vmap`` over the movements on the CPU, a
@@ -79,7 +79,7 @@ def run_rapidmove(cols, engine, rtol=1e-10):
 
 
 def _settled(x, v, c, m, b, k, p, thr):
-    """Entry into I u J (DESIGN.md section 3) for constant command c."""
+    """Entry into I u J (docs/termination.md) for constant command c."""
     d = x - c
     if m * v * v + k * d * d <= m * thr * thr:
         return True

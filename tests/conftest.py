@@ -120,7 +120,8 @@ def time_limit(seconds):
 # ---------------------------------------------------------------------------------------------
 _T = "terminated"
 CASES = [
-    # direct movements of the paper's plant (main-sequence range of DESIGN.md section 6)
+    # direct movements of the paper's plant: its Figs. 3-5 (docs/guide/paper.md: d = 0.1 s,
+    # X_s = 0.02 m, X_p from 0.045 to 0.115 m, numbers the paper does not give)
     ("typical", params(), 3.0, _T),
     ("direct-small", params(pulse_amplitude=0.045), 3.0, _T),
     ("direct-large", params(pulse_amplitude=0.115), 3.0, _T),

@@ -33,7 +33,7 @@ def _regimes(rng, n_per):
         blocks.append(cols)
 
     u = rng.uniform
-    # Direct movements of the paper's Figs. 3-5 (DESIGN.md section 6).
+    # Direct movements of the paper's Figs. 3-5 (d and X_s as docs/guide/paper.md gives them).
     block(pulse_amplitude=u(0.045, 0.115, n_per), pulse_duration=0.1, step_amplitude=0.02)
     # The map's default ranges: direct movements and up to 4 reversals.
     block(pulse_amplitude=u(0.02, 0.3, n_per), pulse_duration=u(0.02, 0.4, n_per),

@@ -3,7 +3,7 @@
 Synthetic movements are simulated with known parameters, sampled at 200 Hz (hand, m, 50 um
 noise: a good motion tracker) and 500 Hz (eye, deg, 0.02 deg: a video eye tracker) and fitted
 back. References independent of the fit: the known truth, the exact scaling law of the
-equation (DESIGN.md section 5), the mirror symmetry, ``sample_movement`` itself, and an
+equation (docs/scaling.md), the mirror symmetry, ``sample_movement`` itself, and an
 independent refit (scipy's own finite differences on ``sample_movement``) for the profile.
 """
 
@@ -65,7 +65,7 @@ def test_fast_path_is_sample_movement(law):
 
 @pytest.mark.parametrize("law", LAWS)
 def test_scaled_plant_is_the_exact_scaling(law):
-    # y(s) = alpha x(s / beta) solves the scaled problem (DESIGN.md section 5, with m = 1)
+    # y(s) = alpha x(s / beta) solves the scaled problem (docs/scaling.md, with m = 1)
     alpha, beta = 250.0, 0.3
     t = np.linspace(0.0, 0.5, 101)
     base = Plant(damping_law=law)

@@ -1,4 +1,4 @@
-"""The five dimensionless groups: plants with the same p and Pi move alike (DESIGN.md sec. 5)."""
+"""The five dimensionless groups (docs/scaling.md): plants with the same p and Pi move alike."""
 
 import math
 

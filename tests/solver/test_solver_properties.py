@@ -1,4 +1,5 @@
-"""Exact relations of DESIGN.md section 5 (Hypothesis), and the sampled trajectory."""
+"""Exact relations of the model (Hypothesis): the mirror, the scaling of space and time
+(docs/scaling.md) and the energy decay after the pulse; and the sampled trajectory."""
 
 import math
 

@@ -47,7 +47,8 @@ def _continue(p, x0, v0, seconds=20.0, method="LSODA"):
 
 
 def _inside_invariant_set(p, x, v):
-    """I u J of DESIGN.md section 3, written out again here (not rapidmove's code)."""
+    """I u J of docs/termination.md (sections 1 and 2), written out again here (not rapidmove's
+    code)."""
     m, b, k, q = (p[n] for n in ("mass", "damping", "stiffness", "exponent"))
     thr = p["threshold"]
     dist = x - p["step_amplitude"]
