@@ -16,6 +16,7 @@ from pathlib import Path
 
 import pytest
 from conftest import REPO
+from reference import command_breakpoints
 
 ROOT = REPO
 STORED = Path(__file__).resolve().parent / "random_accuracy_reference.json"
@@ -97,14 +98,23 @@ def test_flagged_movements_are_rare(sample):
 
 @pytest.mark.parametrize("index", [0, 4, 8, 137, 499])
 def test_stored_reference_is_the_reference(index):
-    """The stored results are what tests/reference.py computes (a sample, recomputed)."""
+    """The stored results are what tests/reference.py computes (a sample, recomputed), to 1e-3
+    of the tolerances they judge. Not to the last digits: the reference's own error (~1e-13
+    relative; its results at rtol 1e-12 and 1e-13 differ by up to 4e-12 s) moves with the
+    rounding of the CPU it runs on (a recomputation here differs by up to 8e-14 s)."""
     movement = bench.draw(N, 0)[index]
     stored = json.loads(STORED.read_text())["references"][index]
     fresh = bench.reference_one(movement)
     assert fresh["status"] == stored["status"]
-    for name in ("peak_velocity", "termination_time", "termination_position", "reversals"):
+    assert fresh.get("reversals") == stored.get("reversals")
+    _law, shape, plant, cmd = movement
+    tolerance = bench.tolerances(plant, command_breakpoints(shape, cmd))
+    for name in ("peak_velocity", "termination_time", "termination_position"):
         if name in stored:
-            assert fresh[name] == pytest.approx(stored[name], rel=1e-12, abs=1e-15), name
+            err = abs(fresh[name] - stored[name])
+            if name == "peak_velocity":
+                err /= stored[name]
+            assert err <= 1e-3 * tolerance[name], (name, err, tolerance[name])
 
 
 def test_compiled_graze_is_the_plain_kernels():
