@@ -12,6 +12,7 @@ import textwrap
 
 import numpy as np
 import pytest
+from conftest import QUOTED_TOLERANCE, REFERENCE, TYPICAL_COMMAND
 
 from rapidmove.batch import run_movements
 from rapidmove.errors import ParameterError
@@ -124,11 +125,12 @@ def test_step_limit_agrees():
 
 
 def test_paper_reference_values():
-    out = run_movements({"pulse_amplitude": 0.1, "pulse_duration": 0.1, "step_amplitude": 0.02})
+    """The typical movement's quoted values, to the tolerance the reference engine meets them."""
+    out = run_movements(TYPICAL_COMMAND)
     row = out.iloc[0]
-    assert row["peak_velocity"] == pytest.approx(0.29466148633, abs=1e-9)
-    assert row["termination_time"] == pytest.approx(0.19739290697, abs=1e-9)
-    assert row["termination_position"] == pytest.approx(0.03079336501, abs=1e-9)
+    for name, value in REFERENCE.items():
+        tol = QUOTED_TOLERANCE[name] * (value if name == "peak_velocity" else 1.0)
+        assert abs(row[name] - value) <= tol, (name, row[name], value)
     assert row["reversals"] == 0 and row["terminated"]
 
 

@@ -9,7 +9,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import REFERENCE, TYPICAL_COMMAND, params
+from conftest import QUOTED_TOLERANCE, REFERENCE, TOLERANCE, TYPICAL_COMMAND, params
 
 from rapidmove import Plant, PulseStep, simulate
 from rapidmove import cli as cli_package
@@ -42,11 +42,13 @@ def test_done_when_amplitude_and_peak_velocity(reference):
     assert mv.peak_velocity == pytest.approx(0.29, rel=1e-9)
     assert sol.residuals["amplitude"] == pytest.approx(mv.amplitude / 0.03 - 1, abs=1e-15)
     assert sol.residuals["peak_velocity"] == pytest.approx(mv.peak_velocity / 0.29 - 1, abs=1e-15)
-    # the independent solver agrees that this command makes the movement asked for
+    # the independent solver agrees that this command makes the movement asked for, as far as
+    # the simulator is guaranteed to agree with it (TOLERANCE) beyond the residuals above
     ref = reference(params(**sol.command.parameters()), 3.0)
     assert ref["terminated"] and ref["reversals"] == 0
-    assert ref["termination_position"] == pytest.approx(0.03, rel=1e-8)
-    assert ref["peak_velocity"] == pytest.approx(0.29, rel=1e-8)
+    assert ref["termination_position"] == pytest.approx(
+        0.03, abs=TOLERANCE["termination_position"] + 1e-9 * 0.03)
+    assert ref["peak_velocity"] == pytest.approx(0.29, rel=TOLERANCE["peak_velocity"] + 1e-9)
 
 
 def test_amplitude_and_duration():
@@ -100,8 +102,18 @@ def test_one_target_recovers_the_typical_movement():
     sol = inverse_command(REFERENCE["termination_position"], pulse_duration=0.1,
                           step_amplitude=0.02)
     assert sol.free == ("pulse_amplitude",)
-    assert sol.command.pulse_amplitude == pytest.approx(TYPICAL_COMMAND["pulse_amplitude"], rel=1e-8)
-    assert sol.achieved["peak_velocity"] == pytest.approx(REFERENCE["peak_velocity"], rel=1e-8)
+    # The simulated X_t is guaranteed within QUOTED_TOLERANCE of the quoted one, so X_p is found
+    # within that (plus the residual) over dX_t/dX_p, and V_m within its own tolerance plus
+    # dV_m/dX_p times that.
+    xp, h = TYPICAL_COMMAND["pulse_amplitude"], 1e-6
+    lo, hi = (simulate(PulseStep(xp + dx, 0.1, 0.02)) for dx in (-h, h))
+    miss = (QUOTED_TOLERANCE["termination_position"]
+            + abs(sol.residuals["amplitude"]) * REFERENCE["termination_position"])
+    dxp = miss / abs((hi.termination_position - lo.termination_position) / (2 * h))
+    dvm = (QUOTED_TOLERANCE["peak_velocity"] * REFERENCE["peak_velocity"]
+           + abs(hi.peak_velocity - lo.peak_velocity) / (2 * h) * dxp)
+    assert sol.command.pulse_amplitude == pytest.approx(xp, abs=dxp)
+    assert sol.achieved["peak_velocity"] == pytest.approx(REFERENCE["peak_velocity"], abs=dvm)
 
 
 @pytest.mark.parametrize("amplitude, d, xs, plant", [
