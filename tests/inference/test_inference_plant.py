@@ -17,6 +17,7 @@ from scipy.optimize import least_squares
 from rapidmove import Plant, PulseStep
 from rapidmove.errors import ParameterError
 from rapidmove.inference import PLANT_NAMES, fit_kinematic, fit_plant, kinematic_position
+from rapidmove.inference._solve import FTOL
 from rapidmove.inference.plant_model import sample_pulse_step, scaled_plant
 from rapidmove.solver.laws import record
 from rapidmove.solver.sampling import sample_movement
@@ -166,10 +167,12 @@ def test_units_change_as_documented():
     p = m.params["exponent"]
     factor = {"x0": 1000, "pulse_amplitude": 1000, "step_amplitude": 1000,
               "damping": 1000 ** (1 - p)}
-    for name in m.names:
+    # two searches of one problem, agreeing to the fit's tolerance (see test_mirror_and_shift)
+    reach = 2 * math.sqrt(FTOL * (m.n - m.k))
+    for name, se in zip(m.names, m.standard_errors, strict=True):
         expect = m.params[name] * factor.get(name, 1)
-        assert mm.params[name] == pytest.approx(expect, rel=2e-5), name
-    assert mm.rss == pytest.approx(1e6 * m.rss, rel=1e-8)
+        assert mm.params[name] == pytest.approx(expect, abs=reach * se * factor.get(name, 1)), name
+    assert mm.rss == pytest.approx(1e6 * m.rss, rel=FTOL)
     assert mm.aicc == pytest.approx(m.aicc + m.n * math.log(1e6), rel=1e-8)
 
 
@@ -179,10 +182,16 @@ def test_mirror_and_shift():
     mirrored = fit_plant(t + 10.0, -x, "hill", profile=False)
     flip = np.array([-1, 1, -1, 1, -1, 1, 1, 1])
     shift = np.array([0, 10.0, 0, 0, 0, 0, 0, 0])
-    # the same problem but for the rounding of t + 10: the same optimum to the tolerances
-    np.testing.assert_allclose(mirrored.estimates, flip * fit.estimates + shift, rtol=2e-5)
+    # The same problem but for the rounding of t + 10, which sends the two searches along
+    # different paths: the same optimum to the fit's tolerance, not to rounding. A search stops
+    # once the RSS falls by less than FTOL of itself, about that far above the minimum: each
+    # fitted curve within sqrt(FTOL RSS) of the optimum's (2-norm over the samples), and so each
+    # estimate within sqrt(FTOL (n - k)) of its standard errors.
+    reach = 2 * math.sqrt(FTOL * (fit.n - fit.k)) * fit.standard_errors
+    assert np.all(np.abs(mirrored.estimates - (flip * fit.estimates + shift)) <= reach)
     np.testing.assert_allclose(mirrored.standard_errors, fit.standard_errors, rtol=1e-4)
-    np.testing.assert_allclose(mirrored.position(t + 10.0), -fit.position(t), atol=1e-9)
+    gap = mirrored.position(t + 10.0) + fit.position(t)
+    assert np.sqrt(np.sum(gap**2)) <= 2 * math.sqrt(FTOL * fit.rss)
 
 
 # ----------------------------------------------------------------------------- comparison
