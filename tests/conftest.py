@@ -9,12 +9,18 @@ import contextlib
 import math
 import os
 import signal
+from pathlib import Path
 
 import numpy as np
 import pytest
 from reference import reference_metrics
 
 from rapidmove import Plant, PulseStep, simulate
+
+#: The repository's root folder, and the data shared beside it (``../shared/data``: recordings
+#: that are not part of the repository; the tests that read them skip without them).
+REPO = Path(__file__).resolve().parents[1]
+SHARED_DATA = REPO.parent / "shared" / "data"
 
 #: The paper's plant (Wu et al. 1990) and threshold.
 DEFAULT_PLANT = {"mass": 1.0, "damping": 4.0, "stiffness": 60.0, "exponent": 0.2}
@@ -114,7 +120,8 @@ def time_limit(seconds):
 # ---------------------------------------------------------------------------------------------
 _T = "terminated"
 CASES = [
-    # direct movements of the paper's plant (main-sequence range of DESIGN.md section 6)
+    # direct movements of the paper's plant: its Figs. 3-5 (docs/guide/paper.md: d = 0.1 s,
+    # X_s = 0.02 m, X_p from 0.045 to 0.115 m, numbers the paper does not give)
     ("typical", params(), 3.0, _T),
     ("direct-small", params(pulse_amplitude=0.045), 3.0, _T),
     ("direct-large", params(pulse_amplitude=0.115), 3.0, _T),
@@ -218,7 +225,7 @@ def pytest_terminal_summary(terminalreporter):
 
 
 # ---------------------------------------------------------------------------------------------
-# Other damping laws and command shapes (tests/test_laws.py, test_linear_closed_form.py, ...)
+# Other damping laws and command shapes (tests/solver/test_laws.py, test_linear_closed_form.py, ...)
 # ---------------------------------------------------------------------------------------------
 
 #: (group, metric) -> (worst error, case id), filled by ``record_law_errors``; a group is e.g.
@@ -337,7 +344,7 @@ def stop_state(rerun, movement):
 
 
 # ---------------------------------------------------------------------------------------------
-# The explorer (tests/test_explore_*.py): one server for the session, started on first use
+# The explorer (tests/explore/): one server for the session, started on first use
 # ---------------------------------------------------------------------------------------------
 
 
