@@ -9,7 +9,11 @@ import math
 import sys
 
 from .._spec import HUGE, ParameterSpec
-from .power import BETA, TYPICAL_SPEED, P, Q, odd_power, w_mode_power
+
+# The power law's own roles where the linear term changes nothing (found by name: imported
+# here they are this law's): w = sign(v)|v|^p, the (x, w) steps' odd power, w-mode, and
+# w_of_force (b w alone reaches the force: an upper bound of the exact w).
+from .power import BETA, TYPICAL_SPEED, P, Q, odd_power, w_mode, w_of_force, w_of_v, w_power  # noqa: F401
 from .spec import LawSpec
 
 __all__ = ["SPEC", "BETA1"]
@@ -61,10 +65,6 @@ def stop_distance(u, prm):
     return s
 
 
-def w_of_v(v, prm):
-    return math.copysign(abs(v) ** prm[P], v)
-
-
 def w_terms(w, prm):
     q = prm[Q]
     j = odd_power(q)
@@ -72,21 +72,8 @@ def w_terms(w, prm):
     return w * pw, q * pw, prm[BETA] * w + prm[BETA1] * (w * pw), prm[BETA] + prm[BETA1] * q * pw
 
 
-def w_power(prm):
-    return odd_power(prm[Q])
-
-
 def w_force(w, v, prm):
     return prm[BETA] * w + prm[BETA1] * v
-
-
-def w_mode(prm):
-    return w_mode_power(prm[BETA], prm[Q])
-
-
-def w_of_force(force, prm):
-    # b w alone reaches the force there: an upper bound
-    return force / prm[BETA] if prm[BETA] > 0.0 else math.inf
 
 
 SPEC = LawSpec(
