@@ -32,7 +32,7 @@ omega = sqrt(kappa) (1e-20 .. 1e20), speeds up to omega |X| (1e40), energies v^2
 and at 1e+-50 corners such as m = b = k = X_p = threshold = 1e-50 the error norm of a step
 underflows to 0/0 (ZeroDivisionError). Every combination of {1e-30, 1, 1e30} for the seven
 dimensional parameters (with p = 0.2 and 1) runs on the batch engine; the limits keep a factor
-1e10 from there. ``tests/test_magnitudes.py`` checks both sides of each limit.
+1e10 from there. ``tests/contracts/test_magnitudes.py`` checks both sides of each limit.
 """
 
 from .._spec import HUGE, LIMIT_NOTE, TINY, ParameterSpec

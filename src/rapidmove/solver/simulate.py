@@ -15,7 +15,7 @@ __all__ = ["simulate", "DEFAULT_RTOL", "DEFAULT_HORIZON", "DEFAULT_THRESHOLD"]
 #: Relative tolerance of each integration step. With it the metrics agree with a converged
 #: independent solution to better than 3e-10 relative (peak velocity), 3e-9 s (termination time)
 #: and 1e-10 m (termination position) on the test suite's cases of every damping law and command
-#: shape (tests/test_solver_reference.py, tests/test_laws.py, tests/test_linear_closed_form.py;
+#: shape (tests/solver/: test_solver_reference.py, test_laws.py, test_linear_closed_form.py;
 #: worst: 2.4e-10, 2.6e-9 s, 1.0e-11 m). Cases chosen and drawn at random, not every movement.
 DEFAULT_RTOL = 1e-10
 #: Longest movement time (s from onset) before a movement is reported as not settled.
