@@ -48,13 +48,24 @@ def _kernel_functions() -> dict[str, Callable[..., Any]]:
 
 
 def _law_functions(law: str) -> dict[str, Callable[..., Any]]:
-    """The law's roles and the kernel functions its module uses (its own or imported)."""
-    spec = LAWS[law]
-    out = dict(spec.roles)
-    for name, f in vars(spec.module).items():
-        if _jit.is_kernel_function(f):
-            out[name] = f
-    return out
+    """The law's roles and the kernel functions they use, found in the modules that define
+    them (a law may take roles or helpers from another law's module)."""
+    out = dict(LAWS[law].roles)
+    seen: set[str] = set()
+    while True:
+        modules = {f.__module__: f.__globals__ for f in out.values()}
+        new = [m for m in modules if m not in seen]
+        if not new:
+            return out
+        for module in new:
+            seen.add(module)
+            for name, f in modules[module].items():
+                if not _jit.is_kernel_function(f) or name in ROLES:
+                    continue
+                if name in out and out[name] is not f:
+                    raise RuntimeError(f"damping law {law!r}: two kernel functions named {name} "
+                                       f"({out[name].__module__}, {f.__module__})")
+                out[name] = f
 
 
 def _functions(law: str) -> dict[str, Callable[..., Any]]:
