@@ -13,6 +13,7 @@ import sys
 import numpy as np
 import pandas as pd
 import pytest
+from conftest import TOLERANCE, metric_errors
 from reference import command_breakpoints, reference_movement
 
 from rapidmove import Plant, PulseStep, simulate
@@ -118,10 +119,9 @@ def test_simulate_against_scipy(toy, seed):
     ref = _reference(eta, cmd)
     assert movement.status.value == ref["status"] == "terminated"
     assert movement.reversals == ref["reversals"]
-    # the default rtol 1e-10 gives errors of ~1e-10 (docs/accuracy.md): bounds well above that
-    assert movement.peak_velocity == pytest.approx(ref["peak_velocity"], rel=1e-8)
-    assert movement.termination_time == pytest.approx(ref["termination_time"], abs=1e-7)
-    assert movement.termination_position == pytest.approx(ref["termination_position"], abs=1e-9)
+    # within the suite's required tolerance of an independent solution (conftest.TOLERANCE)
+    errors = metric_errors(movement, ref)
+    assert all(errors[name] <= TOLERANCE[name] for name in TOLERANCE), errors
 
 
 def test_sweep_on_both_engines(toy, tmp_path, capsys):
@@ -141,7 +141,8 @@ def test_sweep_on_both_engines(toy, tmp_path, capsys):
     for xp, row in zip((0.05, 0.1, 0.15), ref.itertuples(), strict=True):
         want = _reference(8.0, {"pulse_amplitude": xp, "pulse_duration": 0.1,
                                 "step_amplitude": 0.02})
-        assert row.peak_velocity == pytest.approx(want["peak_velocity"], rel=1e-8)
+        assert row.peak_velocity == pytest.approx(want["peak_velocity"],
+                                                  rel=TOLERANCE["peak_velocity"])
 
 
 def test_fit_model_recovers_the_plant(toy, tmp_path, capsys):

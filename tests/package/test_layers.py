@@ -270,7 +270,9 @@ def test_every_module_imports_first():
     # A cycle through module-level imports shows only when one of its modules is imported
     # before the others: import each module alone, each in a child forked from an interpreter
     # that has run ``import rapidmove`` (what any ``import rapidmove.X`` runs first), so that a
-    # module costs tens of milliseconds rather than an interpreter's start.
+    # module costs tens of milliseconds rather than an interpreter's start. The modules that
+    # ``import rapidmove`` loads itself cannot come before it: the child's own import of
+    # rapidmove, in the parent, is their test.
     code = (
         "import os, sys, traceback\n"
         "import rapidmove\n"

@@ -6,9 +6,12 @@ rapidmove's code) under the command alpha x_eq(s / beta), with the threshold alp
 times the original.
 """
 
+import numpy as np
 import pytest
 
 import rapidmove as rm
+from rapidmove.solver import DEFAULT_RTOL
+from rapidmove.solver.guarantee import PEAK_TOL, POSITION_TOL, TIME_TOL
 
 ALPHA, BETA = 40.0, 0.3  # lengths and times of an eye movement in deg against the hand's m
 
@@ -62,10 +65,16 @@ def test_every_law_and_shape_scales_exactly(law, shape):
                          threshold=movement.threshold * ALPHA / BETA)
     assert movement.terminated  # a movement of every kind, not one that never starts
     assert scaled.status is movement.status and scaled.reversals == movement.reversals
-    assert scaled.peak_velocity == pytest.approx(movement.peak_velocity * ALPHA / BETA, rel=1e-8)
-    assert scaled.termination_time == pytest.approx(movement.termination_time * BETA, rel=1e-8)
+    # each run is within the solver's guaranteed tolerance of the exact value (docs/accuracy.md),
+    # so the two agree to twice it, in the scaled movement's units
+    omega = (scaled.plant.stiffness / scaled.plant.mass) ** 0.5
+    reach = float(np.max(np.abs(scaled.command.breakpoints()[1])))
+    assert scaled.peak_velocity == pytest.approx(movement.peak_velocity * ALPHA / BETA,
+                                                 rel=2 * PEAK_TOL * DEFAULT_RTOL)
+    assert scaled.termination_time == pytest.approx(movement.termination_time * BETA,
+                                                    abs=2 * TIME_TOL * DEFAULT_RTOL / omega)
     assert scaled.termination_position == pytest.approx(movement.termination_position * ALPHA,
-                                                        rel=1e-8)
+                                                        abs=2 * POSITION_TOL * DEFAULT_RTOL * reach)
 
 
 def test_a_threshold_left_unscaled_breaks_the_relation():

@@ -17,6 +17,7 @@ import numpy as np
 
 from .._checks import check_choice, check_real
 from ..errors import DataError, ParameterError
+from ..model.parameters import plant_parameters
 
 __all__ = ["CommandFamily", "FAMILIES", "get_family", "family_commands", "instance_columns"]
 
@@ -139,9 +140,9 @@ def family_commands(family, values, *, pulse_amplitude=None, pulse_duration=None
 #: Columns that, when they vary in a table, separate one instance of a family from another:
 #: the model (damping law, command shape), every plant parameter of every law, the command
 #: parameters a pulse-step does not have, and the threshold.
-_INSTANCE_EXTRA = ("damping_law", "command", "mass", "damping", "stiffness", "exponent",
-                   "linear_damping", "hill_force", "hill_speed", "brake_amplitude",
-                   "brake_duration", "rise_time", "threshold")
+def _instance_extra() -> tuple[str, ...]:
+    return ("damping_law", "command", *plant_parameters(), "brake_amplitude", "brake_duration",
+            "rise_time", "threshold")
 
 
 def instance_columns(table, family):
@@ -182,6 +183,6 @@ def instance_columns(table, family):
     if missing:
         raise DataError(f"family: the table has no column {missing[0]!r}, which the {fam.name} "
                         "family holds fixed")
-    columns = [c for c in (*fam.fixed, *_INSTANCE_EXTRA)
+    columns = [c for c in (*fam.fixed, *_instance_extra())
                if c in table.columns and table[c].nunique(dropna=False) > 1]
     return table, columns

@@ -29,7 +29,7 @@ from ..analysis.mapping import (
     sticking_distance,
 )
 from ..errors import ParameterError
-from ..laws import law_parameters
+from ..laws import law_parameters, registry_version
 from ..model import Plant
 from ..model.columns import column_units, model_from_values
 from ..model.commands import PiecewiseLinear
@@ -233,7 +233,9 @@ def compute_map(state: ExplorerState) -> MapView:
 
 
 @lru_cache(maxsize=8)
-def _map_cached(law: str, plant_values: tuple[tuple[str, float], ...], threshold: float) -> MapView:
+def _map_cached(law: str, plant_values: tuple[tuple[str, float], ...], threshold: float,
+                version: int = -1) -> MapView:
+    # ``version``: the law registry's, so that a law registered again under its name is new
     with batch_turn():
         return _map_of(law, plant_values, threshold)
 
@@ -266,9 +268,10 @@ def _map(key: tuple[Any, ...], state: ExplorerState) -> MapView:
             raise ParameterError("damping: got 0.0; the dimensionless map needs b > 0 (its group "
                                  "Pi = threshold^(1-p) sqrt(m k) / b is infinite)")
         plant = plant_from_groups(key[1], key[2], threshold=_MAP_THRESHOLD)
-        return _map_cached("power", tuple((n, getattr(plant, n)) for n in names), _MAP_THRESHOLD)
+        return _map_cached("power", tuple((n, getattr(plant, n)) for n in names), _MAP_THRESHOLD,
+                           registry_version())
     return _map_cached(state.damping_law, tuple((n, state.values[n]) for n in names),
-                       state.values["threshold"])
+                       state.values["threshold"], registry_version())
 
 
 #: numba's parallel kernels must not run in two threads at once under its fallback threading

@@ -256,6 +256,7 @@ def fit_plant(t: ArrayLike, x: ArrayLike, damping_law: str = "power", *, plant: 
     Notes
     -----
     The model, with m = 1 (kinematics determine only the ratios of the forces to the mass):
+
     .. math:: x(t) = x_0 + s(t - t_0), \\quad
               s'' + F_d(s') + \\kappa (s - x_{eq}(t - t_0)) = 0,
 

@@ -33,7 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..laws import LAWS, LawDerived, law_parameters
+from ..laws import LAWS, LawDerived, law_parameters, registry_version
 from ..model import Plant, PulseStep
 from ..model.parameters import PARAMETERS
 from ..solver.engines import ENGINES
@@ -89,10 +89,15 @@ def _plant(law, values):
     return Plant(1.0, **dict(zip(PLANT_NAMES[law], values, strict=True)), damping_law=law)
 
 
-@functools.cache
 def reference_shape(law):
     """(amplitude, t05, t95) of the typical pulse-step (0.1 m, 0.1 s, 0.02 m) on the default
     plant of ``law``: its amplitude (m) and the times (s) it covers 5% and 95% of it."""
+    return _reference_shape(law, registry_version())
+
+
+@functools.cache
+def _reference_shape(law, version):
+    # keyed on the registry's version too: a law registered again under its name is new
     t = np.arange(0.0, 0.6, 1e-4)
     x = sample_movement(PulseStep(*_TYPICAL), Plant(damping_law=law), t, engine="batch")[0]
     rise = slice(0, int(np.argmax(x)) + 1)  # the typical movements are direct

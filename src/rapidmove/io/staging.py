@@ -47,7 +47,9 @@ class Staging:
     def folder(self, path) -> Path:
         """A new empty temporary folder that becomes (or is merged into) the folder ``path``."""
         path = Path(path)
-        self._locks.append(path.parent)
+        # the folder's writers lock its parent; the writers and readers of a table inside it
+        # (merged into an existing folder) lock the folder itself
+        self._locks += [path.parent, path]
         if path.is_dir():
             remove_stale(path, path.name)
             root = self._make(path, path.name, path)

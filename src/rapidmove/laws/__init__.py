@@ -4,14 +4,16 @@ A plant is a mass m on a spring k with a damping force F_d(v):
 
     m x'' + F_d(x') + k (x - x_eq(t)) = 0.
 
-==================  =================================  ========================================
-law                 F_d(v)                             parameters (besides mass and stiffness)
-==================  =================================  ========================================
-``power``           b sign(v) |v|^p                    damping (b), exponent (p); the paper's
-                                                       law, p = 1/5; p = 1 is linear viscosity
-``hill``            c v / (|v| + v_0)                  hill_force (c), hill_speed (v_0)
-``power-linear``    b sign(v) |v|^p + b_1 v            damping, exponent, linear_damping (b_1)
-==================  =================================  ========================================
+==================  ==================================  ====================================
+law                 F_d(v)                              parameters (besides mass, stiffness)
+==================  ==================================  ====================================
+``power``           ``b sign(v) |v|^p``                 damping (b), exponent (p); the
+                                                        paper's law, p = 1/5; p = 1 is
+                                                        linear viscosity
+``hill``            ``c v / (|v| + v_0)``               hill_force (c), hill_speed (v_0)
+``power-linear``    ``b sign(v) |v|^p + b_1 v``         damping, exponent, linear_damping
+                                                        (b_1)
+==================  ==================================  ====================================
 
 Each is a module of this package (:mod:`.power`, :mod:`.hill`, :mod:`.power_linear`) holding
 its kernel roles (:mod:`.roles`), its record, its scaling rule and its :class:`~.spec.LawSpec`
@@ -44,6 +46,12 @@ _NOT_LAWS = ("roles", "spec")
 
 def register_law(spec: LawSpec, *, replace: bool = False) -> LawSpec:
     """Add a damping law to :data:`LAWS`.
+
+    A law registered at run time is known to the processes forked from this one after the
+    call (the reference engine's workers and ``fit-model --jobs`` on Linux), not to processes
+    started afresh (a Dask worker, or any worker under the ``spawn`` start method): there, make
+    its module importable and register it when that module is imported, as the built-in laws
+    of this package are.
 
     Parameters
     ----------

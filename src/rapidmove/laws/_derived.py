@@ -41,9 +41,10 @@ class LawDerived(Mapping[str, V], Generic[V]):
         self._table: dict[str, V] = {}
 
     def _current(self) -> dict[str, V]:
-        if self._version != registry_version():
+        version = registry_version()  # before make(): a law registered meanwhile makes it again
+        if self._version != version:
             self._table = dict(self._make())
-            self._version = registry_version()
+            self._version = version
         return self._table
 
     def __getitem__(self, key: str) -> V:

@@ -1,6 +1,7 @@
 """EyeLink ASC files: gaze samples plus the tracker's own events, kept for comparison.
 
 An ASC file (SR Research ``edf2asc`` output) interleaves sample lines::
+
     257720    325.6   232.6     0.0          time_ms  x_px  y_px  pupil  (monocular)
     258984      .       .       0.0          "." : no gaze (a blink or tracking loss)
     1408660   964.3   541.5   288.0   960.5   538.8   305.0     binocular: left, then right

@@ -24,7 +24,7 @@ from typing import Any
 import numba
 import numpy as np
 
-from ..laws import RECORD_SIZE
+from ..laws import RECORD_SIZE, registry_version
 from . import build
 
 __all__ = ["run_compiled", "compiled_kernel", "CHUNK"]
@@ -34,7 +34,9 @@ __all__ = ["run_compiled", "compiled_kernel", "CHUNK"]
 CHUNK = 16384
 
 _lock = threading.Lock()
-_compiled: dict[str, dict[str, Any]] = {}  # law -> {name: dispatcher, "run_chunk": driver}
+# (law, registry version) -> {name: dispatcher, "run_chunk": driver}: a law registered again
+# under its name is built again
+_compiled: dict[tuple[str, int], dict[str, Any]] = {}
 
 # The drivers unpack the record into a tuple (kept in registers): one field per slot.
 if RECORD_SIZE != 8:
@@ -115,7 +117,8 @@ def compiled_kernel(damping_law="power"):
         the record as an array; returns the kernel's twelve values).
     """
     with _lock:
-        if damping_law not in _compiled:
+        key = (damping_law, registry_version())
+        if key not in _compiled:
             funcs = build.build(damping_law, compiled=True)
             source_hash = build.sources_hash(damping_law, numba.__version__,
                                              Path(__file__).read_bytes())
@@ -124,8 +127,8 @@ def compiled_kernel(damping_law="power"):
                                          kernel, parallel=True)
             funcs["run_one"] = _cached(_one_template, source_hash, "run_one", damping_law,
                                        kernel)
-            _compiled[damping_law] = funcs
-    return _compiled[damping_law]
+            _compiled[key] = funcs
+    return _compiled[key]
 
 
 def run_compiled(inputs, *, rtol, horizon, max_steps, jobs, progress=None):

@@ -14,6 +14,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from ..laws import registry_version
 from .build import build
 from .inputs import KernelInputs
 
@@ -39,9 +40,14 @@ class KernelResult(NamedTuple):
     graze: float  # least relative distance |max |v| - thr| / thr of a local peak of |v|
 
 
-@functools.cache
 def reference_kernel(damping_law: str) -> Callable[..., Any]:
     """The checked integration (:mod:`.guarantee`) of ``damping_law`` as plain Python."""
+    return _reference_kernel(damping_law, registry_version())
+
+
+@functools.cache
+def _reference_kernel(damping_law: str, version: int) -> Callable[..., Any]:
+    # keyed on the registry's version too: a law registered again under its name is rebuilt
     return build(damping_law)["simulate_checked"]
 
 
