@@ -113,11 +113,16 @@ def dead_band_rule(damping_law=DEFAULT_LAW) -> str:
 def plant_text(plant: Plant) -> str:
     """The plant in words for labels, e.g. ``hill law c v/(|v| + v_0): m = 1 kg, k = 60 N/m,
     c = 3.3 N, v_0 = 0.022 m/s``."""
+    return f"{plant.damping_law} law {LAWS[plant.damping_law].formula}: {plant_values_text(plant)}"
+
+
+def plant_values_text(plant: Plant) -> str:
+    """``m = 1 kg, b = 4 N (s/m)^p, k = 60 N/m, p = 0.2``: the parameters the plant's law uses,
+    by their symbols, in the parameter table's order."""
     specs = {n: PARAMETERS[n] for n in plant.parameters()}
-    values = ", ".join(f"{specs[n].symbol or n} = {v:g}"
-                       + (f" {specs[n].label_unit}" if specs[n].label_unit else "")
-                       for n, v in plant.parameters().items())
-    return f"{plant.damping_law} law {LAWS[plant.damping_law].formula}: {values}"
+    return ", ".join(f"{specs[n].symbol or n} = {v:g}"
+                     + (f" {specs[n].label_unit}" if specs[n].label_unit else "")
+                     for n, v in plant.parameters().items())
 
 
 def plant_summary(plant: Plant, threshold: float) -> dict:

@@ -3,9 +3,9 @@
 import json
 import sys
 
+from ..analysis.mapping import plant_values_text
 from ..io.atomic import check_output_path
 from ..laws import DEFAULT_LAW
-from ..model.parameters import PARAMETERS
 from ..plots.save import FIGURE_SUFFIXES
 from ..plots.style import command_text
 from ..workflows.single import simulate_to_files
@@ -55,15 +55,9 @@ def run(args):
 
 
 def _plant_text(plant):
-    """``m = 1 kg, b = 4 N (s/m)^p, k = 60 N/m, p = 0.2``: the law's parameters in table order
-    (then the law and its force, for a law other than the paper's)."""
-    values = []
-    for name, value in plant.parameters().items():
-        spec = PARAMETERS[name]
-        unit = f" {spec.label_unit}" if spec.label_unit else ""
-        values.append(f"{spec.symbol or name} = {value:g}{unit}")
+    """The plant's values (then its law and force, for a law other than the paper's)."""
     law = "" if plant.damping_law == DEFAULT_LAW else f" ({plant.damping_law} law {plant.law.formula})"
-    return ", ".join(values) + law
+    return plant_values_text(plant) + law
 
 
 def _command_text(c):

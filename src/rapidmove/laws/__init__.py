@@ -74,7 +74,6 @@ def register_law(spec: LawSpec, *, replace: bool = False) -> LawSpec:
         if p.name in taken:
             raise ValueError(f"damping law {spec.name!r}: parameter {p.name!r} belongs to law "
                              f"{taken[p.name]!r} already")
-    spec.parameters  # noqa: B018  (checks the record's signature now, not at first use)
     LAWS[spec.name] = spec
     for name in sorted(LAWS, key=lambda n: LAWS[n].order):  # keep the laws' order
         LAWS[name] = LAWS.pop(name)

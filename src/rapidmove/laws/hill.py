@@ -18,7 +18,7 @@ import math
 import sys
 
 from .._spec import HUGE, TINY, ParameterSpec
-from .spec import LawSpec
+from .spec import TYPICAL_SPEED, LawSpec
 
 __all__ = ["SPEC", "HILL_C", "HILL_V0"]
 
@@ -36,10 +36,6 @@ def scaled(params, alpha, beta):
     (``docs/scaling.md``)."""
     return {"hill_force": params["hill_force"] * alpha,
             "hill_speed": params["hill_speed"] * alpha / beta}
-
-
-#: The speed (m/s) at which another shape of the law keeps the default plant's force.
-TYPICAL_SPEED = 0.3
 
 
 def reshaped(params, changes):

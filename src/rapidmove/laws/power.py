@@ -12,7 +12,7 @@ import math
 import sys
 
 from .._jit import kernel_function
-from .spec import LawSpec
+from .spec import TYPICAL_SPEED, LawSpec
 
 __all__ = ["SPEC", "BETA", "P", "Q"]
 
@@ -32,10 +32,6 @@ def scaled(params, alpha, beta):
     (``docs/scaling.md``)."""
     p = params["exponent"]
     return {"damping": params["damping"] * alpha ** (1 - p) * beta**p, "exponent": p}
-
-
-#: The speed (m/s) at which another shape of the law keeps the default plant's force.
-TYPICAL_SPEED = 0.3
 
 
 def reshaped(params, changes):

@@ -13,7 +13,18 @@ from .._spec import HUGE, ParameterSpec
 # The power law's own roles where the linear term changes nothing (found by name: imported
 # here they are this law's): w = sign(v)|v|^p, the (x, w) steps' odd power, w-mode, and
 # w_of_force (b w alone reaches the force: an upper bound of the exact w).
-from .power import BETA, TYPICAL_SPEED, P, Q, odd_power, w_mode, w_of_force, w_of_v, w_power  # noqa: F401
+# another exponent keeps the power term's force b v^p at the typical speed, as for the power law
+from .power import (  # noqa: F401
+    BETA,
+    P,
+    Q,
+    odd_power,
+    reshaped,  # noqa: F401
+    w_mode,
+    w_of_force,
+    w_of_v,
+    w_power,
+)
 from .spec import LawSpec
 
 __all__ = ["SPEC", "BETA1"]
@@ -32,13 +43,6 @@ def scaled(params, alpha, beta):
     p = params["exponent"]
     return {"damping": params["damping"] * alpha ** (1 - p) * beta**p, "exponent": p,
             "linear_damping": params["linear_damping"] * beta}
-
-
-def reshaped(params, changes):
-    """Another exponent with the power term's force b v^p kept at the typical speed."""
-    out = {**params, **changes}
-    out["damping"] = params["damping"] * TYPICAL_SPEED ** (params["exponent"] - out["exponent"])
-    return out
 
 
 def force(v, prm):

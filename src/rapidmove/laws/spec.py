@@ -19,9 +19,13 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .._spec import ParameterSpec
-from .roles import KAPPA, RECORD_SIZE, ROLES
+from .roles import RECORD_SIZE, ROLES
 
-__all__ = ["LawSpec"]
+__all__ = ["LawSpec", "TYPICAL_SPEED"]
+
+#: The speed (m/s) at which a law's ``reshaped`` keeps the default plant's force: a typical
+#: speed of the paper's movements (Figs. 3-5: 0.005-0.4 m/s).
+TYPICAL_SPEED = 0.3
 
 #: The functions a law's module defines besides the roles.
 MODULE_FUNCTIONS = ("record", "scaled", "reshaped")
@@ -73,6 +77,10 @@ class LawSpec:
     fit_shapes: tuple[Mapping[str, float], ...] = ({},)
     fit_zero: tuple[str, ...] = ()
 
+    #: The law's own plant parameters (besides mass and stiffness), in the order of its
+    #: module's ``record(mass, stiffness, ...)``: read off that signature once.
+    parameters: tuple[str, ...] = field(init=False, repr=False, compare=False)
+
     def __post_init__(self) -> None:
         missing = [f for f in (*ROLES, *MODULE_FUNCTIONS) if not callable(getattr(self.module, f, None))]
         if missing:
@@ -80,16 +88,11 @@ class LawSpec:
                             f"{', '.join(missing)}")
         if not self.label:
             object.__setattr__(self, "label", f"{self.name} {self.formula}")
-
-    @property
-    def parameters(self) -> tuple[str, ...]:
-        """The law's own plant parameters (besides mass and stiffness), in the order of its
-        module's ``record(mass, stiffness, ...)``."""
         names = tuple(inspect.signature(self.module.record).parameters)
         if names[:2] != ("mass", "stiffness"):
             raise TypeError(f"damping law {self.name!r}: record() must take mass and stiffness "
                             f"first, then the law's parameters; it takes {', '.join(names)}")
-        return names[2:]
+        object.__setattr__(self, "parameters", names[2:])
 
     @property
     def roles(self) -> dict[str, Callable[..., Any]]:
@@ -113,7 +116,7 @@ class LawSpec:
             the law's slots after it, the unused ones 0.
         """
         own = self.module.record(mass, stiffness, **{n: params[n] for n in self.parameters})
-        if len(own) > RECORD_SIZE or KAPPA != 0:
+        if len(own) > RECORD_SIZE:
             raise TypeError(f"damping law {self.name!r}: its record has {len(own)} slots; at most "
                             f"{RECORD_SIZE}")
         return (*own, *(0.0,) * (RECORD_SIZE - len(own)))
