@@ -147,9 +147,9 @@ def test_compiled_graze_is_the_plain_kernels():
         r = plain(tuple(inp.prm[i].tolist()), inp.seg_t[i, :k], inp.seg_c[i, :k],
                   inp.seg_s[i, :k], k, bench.THRESHOLD, DEFAULT_RTOL, 2 * bench.HORIZON,
                   2_000_000, empty, empty, empty)
-        assert out[6][i] == pytest.approx(r[11], rel=1e-6)
-        assert out[5][i] == r[5] and out[4][i] == r[4]
-        assert out[2][i] == pytest.approx(r[2], rel=1e-9, nan_ok=True)
+        assert out[6][i] == pytest.approx(r.graze, rel=1e-6)
+        assert out[5][i] == r.status and out[4][i] == r.reversals
+        assert out[2][i] == pytest.approx(r.termination_time, rel=1e-9, nan_ok=True)
     tables = [run_movements(cols, engine=e, horizon=2 * bench.HORIZON, jobs=1)
               for e in ("batch", "reference")]
     assert (tables[0]["grazing"] == tables[1]["grazing"]).all()

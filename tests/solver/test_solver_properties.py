@@ -271,7 +271,8 @@ def test_sample_movement_past_the_step_limit_is_nan_not_zero():
 
 
 def _checked(command, plant, rtol=1e-10, threshold=0.005):
-    """``simulate_checked`` and ``integrate`` (plain Python) of one movement."""
+    """``simulate_checked`` of one movement (plain Python), and ``integrate`` of it once at a
+    given rtol (without the guarantee's second integration)."""
     from rapidmove.solver.build import build
     from rapidmove.solver.inputs import movement_inputs
 
@@ -279,7 +280,11 @@ def _checked(command, plant, rtol=1e-10, threshold=0.005):
     empty = np.empty(0)
     args = movement_inputs(plant, command, threshold).arguments(0, rtol, 100.0, 2_000_000, empty,
                                                                 empty, empty)
-    return funcs["simulate_checked"](*args), funcs["integrate"], args
+
+    def integrate(tol):
+        return funcs["integrate"](*args[:6], tol, *args[7:])
+
+    return funcs["simulate_checked"](*args), integrate
 
 
 def test_step_that_halves_the_speed_near_the_threshold_is_accurate():
@@ -307,13 +312,13 @@ def test_error_bounds_cover_the_errors():
     rng = np.random.default_rng(7)
     for _ in range(20):
         cmd = PulseStep(rng.uniform(0.02, 0.3), rng.uniform(0.02, 0.4), rng.uniform(0.0, 0.1))
-        r, integrate, args = _checked(cmd, Plant())
-        if r[5] != 0:
+        r, integrate = _checked(cmd, Plant())
+        if r.status != 0:
             continue
-        exact = integrate(*args[:6], 1e-13, *args[7:])
-        assert abs(r[0] - exact[0]) <= r[8] + 2e-10 * r[0]
-        assert abs(r[2] - exact[2]) <= r[9]
-        assert abs(r[3] - exact[3]) <= r[10]
+        exact = integrate(1e-13)
+        assert abs(r.peak_velocity - exact.peak_velocity) <= r.peak_error + 2e-10 * r.peak_velocity
+        assert abs(r.termination_time - exact.termination_time) <= r.time_error
+        assert abs(r.termination_position - exact.termination_position) <= r.position_error
 
 
 def test_a_bound_over_its_tolerance_integrates_again():
@@ -326,13 +331,13 @@ def test_a_bound_over_its_tolerance_integrates_again():
     plant = Plant(mass=0.22346254262964663, damping=0.592807178420862,
                   stiffness=339.63983685372244)
     cmd = PulseStep(-0.22329402207952656, 0.3443056609749392, -0.09076713176225232)
-    r, integrate, args = _checked(cmd, plant)
-    once = integrate(*args)
+    r, integrate = _checked(cmd, plant)
+    once = integrate(1e-10)
     omega = math.sqrt(plant.stiffness / plant.mass)
-    assert once[9] * omega > guarantee.TIME_TOL * 1e-10  # over the tolerance once
-    assert r[7] > once[7]  # integrated again, with more steps
-    assert r[9] * omega <= guarantee.TIME_TOL * 1e-10  # and within it now
-    assert r[4] == once[4] == 44
+    assert once.time_error * omega > guarantee.TIME_TOL * 1e-10  # over the tolerance once
+    assert r.steps > once.steps  # integrated again, with more steps
+    assert r.time_error * omega <= guarantee.TIME_TOL * 1e-10  # and within it now
+    assert r.reversals == once.reversals == 44
 
 
 def test_grazing_swing_is_flagged():
@@ -343,20 +348,20 @@ def test_grazing_swing_is_flagged():
 
     thr = 0.005
 
-    def peak(xs):
+    def result(xs):
         return _checked(PulseStep(0.0, 0.0, xs), Plant(), threshold=thr)[0]
 
     lo, hi = 1e-4, 0.1  # peak below (the energy bound) / above the threshold
-    assert not peak(lo)[0] > thr and peak(hi)[0] > thr
+    assert not result(lo).peak_velocity > thr and result(hi).peak_velocity > thr
     for _ in range(60):
         mid = 0.5 * (lo + hi)
-        r = peak(mid)
-        if r[0] > thr * (1 + 1e-7):
+        r = result(mid)
+        if r.peak_velocity > thr * (1 + 1e-7):
             hi = mid
         else:
             lo = mid
-        if r[0] > thr and r[0] <= thr * (1 + 2e-7):
+        if r.peak_velocity > thr and r.peak_velocity <= thr * (1 + 2e-7):
             break
-    assert thr < r[0] <= thr * (1 + 2e-7)
-    assert r[11] <= guarantee.GRAZE
-    assert peak(1.05 * mid)[11] > guarantee.GRAZE
+    assert thr < r.peak_velocity <= thr * (1 + 2e-7)
+    assert r.graze <= guarantee.GRAZE
+    assert result(1.05 * mid).graze > guarantee.GRAZE

@@ -55,8 +55,8 @@ def _run_chunk(task):
     out = np.empty((inputs.n, 7))
     for i in range(inputs.n):
         r = engine.run(inputs, i, **options)
-        out[i, :6] = r[:6]
-        out[i, 6] = r.graze
+        out[i] = (r.peak_velocity, r.peak_time, r.termination_time, r.termination_position,
+                  r.reversals, r.status, r.graze)
     return out
 
 

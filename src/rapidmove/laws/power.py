@@ -1,7 +1,8 @@
 """The power law b sign(v)|v|^p: the paper's one-fifth power law viscosity (p = 1/5), and
 linear viscosity at p = 1.
 
-Its record is (kappa, beta, p, q): kappa = k/m, beta = b/m, the exponent p and q = 1/p. Its
+Its record is (kappa, beta, p, q, j): kappa = k/m, beta = b/m, the exponent p, q = 1/p and
+j = :func:`odd_power` (q), stored so that no step has to work it out again. Its
 regular variable is w = sign(v)|v|^p, in which v = sign(w)|w|^q and f = beta w are smooth
 through v = 0; for p = 1/(2j+1) (1/5, 1/3, 1) v = w^(2j+1) exactly, so that no stage of a
 step needs a power of a float. The kernel functions are plain Python on floats, compiled by
@@ -11,20 +12,36 @@ numba for the batch engine (:mod:`rapidmove.solver.build`).
 import math
 import sys
 
+import numpy as np
+
 from .._jit import kernel_function
 from .spec import TYPICAL_SPEED, LawSpec
 
-__all__ = ["SPEC", "BETA", "P", "Q"]
+__all__ = ["SPEC", "BETA", "P", "Q", "J"]
 
 # The record's slots after kappa (rapidmove.laws.roles.KAPPA = 0) (per unit mass where dimensional).
 BETA = 1  # b / m
 P = 2  # exponent p
 Q = 3  # 1 / p
+J = 4  # odd_power(q) (an integer, or -1)
 
 
 def record(mass, stiffness, damping, exponent):
     """The record from the plant's SI parameters, kappa first (floats, or arrays for a batch)."""
-    return (stiffness / mass, damping / mass, exponent, 1.0 / exponent)
+    q = 1.0 / exponent
+    return (stiffness / mass, damping / mass, exponent, q, odd_powers(q))
+
+
+def odd_powers(q):
+    """:func:`odd_power` of a float or of each element of an array, as floats (slot J)."""
+    if np.ndim(q) == 0:
+        return float(odd_power(float(q)))
+    q = np.asarray(q, dtype=np.float64)
+    with np.errstate(invalid="ignore"):  # q may be inf or NaN: then -1, as odd_power says
+        j = np.floor(0.5 * (q - 1.0) + 0.5)
+        exact = ((1.0 <= q) & (q <= 99.0) & (j >= 0.0)
+                 & (np.abs(q - (2.0 * j + 1.0)) <= 1e-13 * q))
+    return np.where(exact, j, -1.0)
 
 
 def scaled(params, alpha, beta):
@@ -82,13 +99,13 @@ def w_of_v(v, prm):
 
 def w_terms(w, prm):
     q = prm[Q]
-    j = odd_power(q)
+    j = int(prm[J])
     pw = (w * w) ** j if j >= 0 else abs(w) ** (q - 1.0)
     return w * pw, q * pw, prm[BETA] * w, prm[BETA]
 
 
 def w_power(prm):
-    return odd_power(prm[Q])
+    return int(prm[J])
 
 
 def w_force(w, v, prm):

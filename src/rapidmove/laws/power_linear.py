@@ -1,7 +1,7 @@
 """The power law plus a parallel linear damper, b sign(v)|v|^p + b_1 v: it connects the paper's
 law (b_1 = 0) with linear viscosity (b = 0).
 
-Its record is (kappa, beta, p, q, beta_1), the power law's (:mod:`.power`) and beta_1 = b_1/m;
+Its record is (kappa, beta, p, q, j, beta_1), the power law's (:mod:`.power`) and beta_1 = b_1/m;
 its regular variable is the power law's w = sign(v)|v|^p.
 """
 
@@ -16,9 +16,10 @@ from .._spec import HUGE, ParameterSpec
 # another exponent keeps the power term's force b v^p at the typical speed, as for the power law
 from .power import (  # noqa: F401
     BETA,
+    J,
     P,
     Q,
-    odd_power,
+    odd_powers,
     reshaped,  # noqa: F401
     w_mode,
     w_of_force,
@@ -29,12 +30,13 @@ from .spec import LawSpec
 
 __all__ = ["SPEC", "BETA1"]
 
-BETA1 = 4  # b_1 / m
+BETA1 = 5  # b_1 / m
 
 
 def record(mass, stiffness, damping, exponent, linear_damping):
     """The record from the plant's SI parameters, kappa first (floats, or arrays)."""
-    return (stiffness / mass, damping / mass, exponent, 1.0 / exponent, linear_damping / mass)
+    q = 1.0 / exponent
+    return (stiffness / mass, damping / mass, exponent, q, odd_powers(q), linear_damping / mass)
 
 
 def scaled(params, alpha, beta):
@@ -71,7 +73,7 @@ def stop_distance(u, prm):
 
 def w_terms(w, prm):
     q = prm[Q]
-    j = odd_power(q)
+    j = int(prm[J])
     pw = (w * w) ** j if j >= 0 else abs(w) ** (q - 1.0)
     return w * pw, q * pw, prm[BETA] * w + prm[BETA1] * (w * pw), prm[BETA] + prm[BETA1] * q * pw
 

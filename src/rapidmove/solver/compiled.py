@@ -62,13 +62,13 @@ def _driver_template(source_hash):
                 rec, seg_t[i], seg_c[i], seg_s[i], n_seg[i], threshold[i], rtol, horizon,
                 max_steps, grid, grid, grid,
             )
-            peak[i] = r[0]
-            t_peak[i] = r[1]
-            t_term[i] = r[2]
-            x_term[i] = r[3]
-            reversals[i] = r[4]
-            status[i] = r[5]
-            graze[i] = r[11]
+            peak[i] = r.peak_velocity
+            t_peak[i] = r.peak_time
+            t_term[i] = r.termination_time
+            x_term[i] = r.termination_position
+            reversals[i] = r.reversals
+            status[i] = r.status
+            graze[i] = r.graze
 
     return run_chunk
 
@@ -76,19 +76,19 @@ def _driver_template(source_hash):
 def _one_template(source_hash):
     """One movement, sampled at the times ``grid`` if any (fits to samples, and
     ``simulate``/``sample_movement`` on the batch engine); cached like the driver, so that a new
-    process does not compile the kernel again. Returns the kernel's twelve values (samples past
-    a step limit are left as the caller filled them)."""
+    process does not compile the kernel again. Returns the kernel's
+    :class:`~rapidmove.solver.kernel_types.KernelResult` (samples past a step limit are left as
+    the caller filled them)."""
 
     def run_one(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, max_steps, grid,
                 grid_x, grid_v):
+        if len(source_hash) == 0:  # never: referencing the hash keys numba's cache with it
+            max_steps = 0
         rec = (prm[0], prm[1], prm[2], prm[3], prm[4], prm[5], prm[6], prm[7])
-        r = _simulate_kernel(  # noqa: F821  (bound in the globals, per law)
+        return _simulate_kernel(  # noqa: F821  (bound in the globals, per law)
             rec, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, max_steps, grid, grid_x,
             grid_v,
         )
-        if len(source_hash) == 0:  # never: referencing the hash keys numba's cache with it
-            r = (r[0], r[1], r[2], r[3], r[4], -1, r[6], r[7], r[8], r[9], r[10], r[11])
-        return r
 
     return run_one
 
@@ -110,11 +110,11 @@ def compiled_kernel(damping_law="power"):
     Returns
     -------
     dict
-        Name -> numba dispatcher for each kernel function (``simulate_checked`` takes the same
-        arguments and returns the same tuple as the plain one), plus the cached entry points:
+        Name -> numba dispatcher for each kernel function (each takes the same arguments and
+        returns the same named tuples as the plain one), plus the cached entry points:
         ``run_chunk`` (a chunk of a batch, in parallel, into seven result arrays, the last each
         movement's graze margin) and ``run_one`` (one movement, sampled at given times if any;
-        the record as an array; returns the kernel's twelve values).
+        ``simulate_checked`` with the record as an array; returns its ``KernelResult``).
     """
     with _lock:
         key = (damping_law, registry_version())

@@ -12,11 +12,13 @@ def accel(x, v, c, prm):
 
 
 @kernel_function
-def inside_invariant_set(x, v, c, prm, threshold):
+def inside_invariant_set(x, v, c, prm, threshold, hold):
     """True when (x, v) lies in I u J for the constant command c (``docs/termination.md``).
 
     J = {v^2 + kappa D^2 <= thr^2} (the energy never grows); I = {|v| <= thr and
-    |D| + [v D > 0] S(|v|) <= f(thr) / kappa} with the law's stopping-distance bound S.
+    |D| + [v D > 0] S(|v|) <= f(thr) / kappa} with the law's stopping-distance bound S and
+    ``hold`` = f(thr), the least damping force at |v| = thr (``Setup.hold``: once per
+    movement).
     """
     kappa = prm[KAPPA]
     d = x - c
@@ -24,7 +26,6 @@ def inside_invariant_set(x, v, c, prm, threshold):
         return True
     if abs(v) > threshold:
         return False
-    hold = force(threshold, prm)  # the least damping force at |v| = thr
     if not hold > 0.0:
         return False
     g = abs(d)

@@ -17,27 +17,11 @@ import numpy as np
 from ..laws import registry_version
 from .build import build
 from .inputs import KernelInputs
+from .kernel_types import KernelResult
 
 __all__ = ["ENGINES", "KernelResult", "Engine", "reference_kernel"]
 
 _EMPTY = np.empty(0)
-
-
-class KernelResult(NamedTuple):
-    """What the kernel returns for one movement (undefined values NaN and -1)."""
-
-    peak_velocity: float  # m/s
-    peak_time: float  # s
-    termination_time: float  # s
-    termination_position: float  # m
-    reversals: int
-    status: int  # rapidmove.Status code
-    stop_time: float  # s: where the integration stopped
-    steps: int
-    peak_error: float  # m/s: the error bound of peak_velocity
-    time_error: float  # s: of termination_time
-    position_error: float  # m: of termination_position
-    graze: float  # least relative distance |max |v| - thr| / thr of a local peak of |v|
 
 
 def reference_kernel(damping_law: str) -> Callable[..., Any]:
@@ -66,7 +50,7 @@ class Engine(NamedTuple):
         into ``grid_x`` (m) and ``grid_v`` (m/s), and integration goes on to the last."""
         args = inputs.arguments(i, rtol, horizon, max_steps, grid, grid_x, grid_v,
                                 as_tuple=self.tuple_record)
-        return KernelResult(*self.kernel(inputs.damping_law)(*args))
+        return self.kernel(inputs.damping_law)(*args)
 
 
 def _compiled_kernel(damping_law: str) -> Callable[..., Any]:

@@ -26,14 +26,18 @@ def event_value(kind, v, a, sv, slope, threshold, prm):
 
 
 @kernel_function
-def locate(kind, x, v, a, lo, hi, f_lo, f_hi, sv, c, slope, prm, threshold, atol_x, atol_v, rtol):
-    """Root in (lo, hi) of an event function along the step from (x, v) of length tau.
+def locate(kind, start, bracket, sv, c, slope, prm, threshold, tol):
+    """Root of an event function along the step from ``start`` (a ``State``; its
+    (x, v, a) at local time 0) of length tau, in ``bracket`` (a ``Bracket``).
 
-    ``f_lo`` and ``f_hi`` bracket the root (opposite signs). Returns (tau, x, v, a) at the root.
+    Returns (tau, x, v, a) at the root.
     """
+    x, v, a = start.x, start.v, start.a
+    lo, hi, f_lo, f_hi = bracket
+    atol_x, atol_v, _atol_t, rtol = tol
     # The time resolution asked of a located event: 1e-12 of the step, far below what the
     # metrics need, yet above the rounding noise in which Newton would otherwise wander.
-    tol = 1e-12 * max(hi, 1e-300)
+    tol_tau = 1e-12 * max(hi, 1e-300)
     tau = lo - f_lo * (hi - lo) / (f_hi - f_lo)
     xr = x
     vr = v
@@ -59,12 +63,12 @@ def locate(kind, x, v, a, lo, hi, f_lo, f_hi, sv, c, slope, prm, threshold, atol
         else:
             hi = tau
             f_hi = f
-        if hi - lo <= tol:
+        if hi - lo <= tol_tau:
             break
         step = f / df if df != 0.0 else math.inf
         tau_new = tau - step
-        if abs(tau_new - tau) <= tol:
-            return tau, xr, vr, ar  # the root is within tol of this evaluated point
+        if abs(tau_new - tau) <= tol_tau:
+            return tau, xr, vr, ar  # the root is within tol_tau of this evaluated point
         tau = tau_new
     if best_tau != tau:
         tau = best_tau
@@ -73,7 +77,7 @@ def locate(kind, x, v, a, lo, hi, f_lo, f_hi, sv, c, slope, prm, threshold, atol
 
 
 @kernel_function
-def locate_time_w(t, x, w, hh, target, c, prm, atol_t, atol_x, rtol):
+def locate_time_w(t, x, w, hh, target, c, prm, tol):
     """The w-step ``sigma`` in (0, hh) (hh signed) at which t reaches ``target``; Newton on
     the re-integrated w-step, safeguarded by the bracket. Returns (sigma, t, x)."""
     lo = 0.0
@@ -82,7 +86,7 @@ def locate_time_w(t, x, w, hh, target, c, prm, atol_t, atol_x, rtol):
     t_s = t
     x_s = x
     for _ in range(60):
-        t_s, x_s, _err = dop853_step_w(t, x, w, sigma, c, prm, atol_t, atol_x, rtol)
+        t_s, x_s, _err = dop853_step_w(t, x, w, sigma, c, prm, tol.atol_t, tol.atol_x, tol.rtol)
         f = t_s - target
         if f == 0.0:
             break

@@ -19,6 +19,7 @@ import math
 from .._jit import kernel_function
 from ..laws.roles import KAPPA
 from .kernel import TERMINATED, integrate
+from .kernel_types import KernelResult
 
 #: Tolerances of the metrics per unit of rtol: V_m relative to itself; T_t in units of the
 #: natural time 1 / omega; X_t relative to the command's largest |x_eq|. At the default rtol
@@ -40,22 +41,25 @@ GRAZE = 1e-6
 
 @kernel_function
 def error_ratio(r, rtol, omega, scale_x):
-    """The largest ratio of an error bound of result ``r`` (of ``integrate``) to its tolerance."""
+    """The largest ratio of an error bound of ``r`` (a :class:`KernelResult`) to its tolerance."""
     ratio = 0.0
-    if r[0] == r[0] and r[0] > 0.0:
-        ratio = (r[8] + _PEAK_LOCAL * rtol * r[0]) / (PEAK_TOL * rtol * r[0])
-    if r[5] == TERMINATED:
-        ratio = max(ratio, r[9] * omega / (TIME_TOL * rtol))
-        ratio = max(ratio, r[10] / (POSITION_TOL * rtol * scale_x))
+    peak = r.peak_velocity
+    if peak == peak and peak > 0.0:
+        ratio = (r.peak_error + _PEAK_LOCAL * rtol * peak) / (PEAK_TOL * rtol * peak)
+    if r.status == TERMINATED:
+        ratio = max(ratio, r.time_error * omega / (TIME_TOL * rtol))
+        ratio = max(ratio, r.position_error / (POSITION_TOL * rtol * scale_x))
     return ratio
 
 
 @kernel_function
 def simulate_checked(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, max_steps,
                      grid, grid_x, grid_v):
-    """``integrate``, again at a tighter rtol where an error bound exceeds its tolerance.
+    """``integrate``, again at a tighter rtol where an error bound exceeds its tolerance: the
+    entry point both engines call, with the arguments of
+    :meth:`rapidmove.solver.inputs.KernelInputs.arguments`.
 
-    Same arguments and returns as ``integrate``; ``steps`` counts both integrations.
+    Same arguments and result as ``integrate``; ``steps`` counts both integrations.
     """
     omega = math.sqrt(prm[KAPPA])
     scale_x = 0.0
@@ -63,19 +67,20 @@ def simulate_checked(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, 
         scale_x = max(scale_x, abs(seg_c[k]))
     # One call site in a loop, not two calls: the compiled kernel then holds one copy of
     # integrate (half the compilation time of two inlined copies).
-    r = (math.nan, math.nan, math.nan, math.nan, -1, -1, math.nan, 0, math.nan, math.nan,
-         math.nan, math.inf)
+    nan = math.nan
+    r = KernelResult(nan, nan, nan, nan, -1, -1, nan, 0, nan, nan, nan, math.inf)
     steps = 0
     tol = rtol
     for attempt in range(2):
-        r = integrate(prm, seg_t, seg_c, seg_s, n_seg, threshold, tol, horizon, max_steps,
-                      grid, grid_x, grid_v)
-        steps += r[7]
+        r = integrate(prm, seg_t, seg_c, seg_s, n_seg, threshold, tol, horizon, max_steps, grid,
+                      grid_x, grid_v)
+        steps += r.steps
         if attempt == 1:
             break
         ratio = error_ratio(r, rtol, omega, scale_x)
-        if not (ratio > 1.0 and rtol > RTOL_FLOOR and r[11] > GRAZE):
+        if not (ratio > 1.0 and rtol > RTOL_FLOOR and r.graze > GRAZE):
             break
         tol = max(RTOL_FLOOR, _MARGIN * rtol / ratio)
-    r = (r[0], r[1], r[2], r[3], r[4], r[5], r[6], steps, r[8], r[9], r[10], r[11])
-    return r
+    return KernelResult(r.peak_velocity, r.peak_time, r.termination_time,
+                        r.termination_position, r.reversals, r.status, r.stop_time, steps,
+                        r.peak_error, r.time_error, r.position_error, r.graze)

@@ -7,6 +7,10 @@ instead of 13, which is most of a step's cost. It is singular at w = 0, so it is
 from speeds of at least :data:`XW_FLOOR` times the threshold, and a step that would end on
 the other side of v = 0 (or in NaN) is taken in (x, v) instead, whose reversal the kernel
 then cuts. Both steps return the same (x1, v1, a1, err), err the same (x, v) error norm.
+
+The steps take their tolerances as floats, not as a ``Tolerances`` tuple: numba hands a tuple
+to a function it compiles apart (as it does these, called several times per step) through
+memory, which cost the batch engine 2-3% of its speed.
 """
 
 from .._jit import kernel_function
@@ -17,7 +21,7 @@ from ._dop853 import dop853_step, dop853_step_xw
 XW_FLOOR = 0.5
 
 
-@kernel_function
+@kernel_function(inline=True)
 def time_step(x, v, a0, h, c, s, prm, atol_x, atol_v, rtol, v_floor):
     """One DOP853 step of length h from (x, v) (arguments and returns as ``dop853_step``),
     in (x, w) where the law allows it and ``|v| >= v_floor`` (m/s)."""
