@@ -157,7 +157,8 @@ def time_phase(run, ctl, seg_t, seg_c, seg_s, setup, tol, prm, grid, grid_x, gri
         t = t_next if (k < last and tau_end == t_next - t) else t + tau_end
         x, v, a = x1, v1, a1
         k_was = k
-        if k == last or s != 0.0 or t >= t_next:  # else the segment and its x_eq stay
+        # else the segment and its x_eq stay (bit for bit, but for the sign of a zero x_eq)
+        if k == last or s != 0.0 or t >= t_next:
             k, c, a, entered, stop_time, metrics = after_step(
                 t, x, v, a, k, entered, stop_time, metrics, seg_t, seg_c, seg_s, prm, setup)
         if k != k_was:

@@ -2,8 +2,8 @@
 
 numba supports neither ``_replace`` on a named tuple nor assignment to its fields, so each kind
 of update the kernel makes is one function here that builds the new tuple. A step builds one
-only when a value changes (the peak while the speed grows; the sign of the motion, a crossing,
-a reversal and a graze margin now and then).
+only where a value may change: the peak while the speed grows, the sign of the motion when it
+changes, a crossing, a reversal, and the graze margin at a local maximum of |v| or a kink.
 """
 
 from .._jit import kernel_function

@@ -17,7 +17,8 @@ def stop_reason(t, steps, entered, ig, setup):
     """Whether integration is over at time ``t`` (s), given that the state has entered the
     invariant set, or the step limit or the horizon on the last segment is reached (the
     caller checks one of these first). Returns ``(done, status)``, status -1 after the
-    entry (over once the samples are written)."""
+    entry (over once the samples are written, the last sample time is reached or the step
+    limit)."""
     if entered:
         return ig >= setup.n_samples or t >= setup.t_last or steps >= setup.max_steps, -1
     return True, STEP_LIMIT if steps >= setup.max_steps else NOT_SETTLED

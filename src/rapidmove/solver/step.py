@@ -8,9 +8,9 @@ from speeds of at least :data:`XW_FLOOR` times the threshold, and a step that wo
 the other side of v = 0 (or in NaN) is taken in (x, v) instead, whose reversal the kernel
 then cuts. Both steps return the same (x1, v1, a1, err), err the same (x, v) error norm.
 
-The steps take their tolerances as floats, not as a ``Tolerances`` tuple: numba hands a tuple
-to a function it compiles apart (as it does these, called several times per step) through
-memory, which cost the batch engine 2-3% of its speed.
+The DOP853 steps take their tolerances as floats, not as a ``Tolerances`` tuple: numba hands a
+tuple to a function it compiles apart (as it does them, called several times per step) through
+memory, which cost the batch engine 2-3% of its speed. ``time_step`` itself is inlined.
 """
 
 from .._jit import kernel_function

@@ -87,7 +87,8 @@ def w_metrics(t, x, w_prev, w, s_a, w_thr, c, prm, g_v, g_t, metrics):
 def w_enter(state, c, h, setup, prm, off):
     """A w-mode stretch from ``state`` (at rest, or decelerating away from the command at ``c``
     towards a reversal, on a constant segment: the caller checks), or ``off`` where |w| is not
-    well inside the cap. The first w-step is about as long in time as the last step ``h``."""
+    well inside the cap. The first w-step goes a quarter of the way to the target from rest,
+    else it is about as long in time as the last step ``h``."""
     w = w_of_v(state.v, prm)
     if not abs(w) < _W_ENTRY * setup.w_cap:
         return off
