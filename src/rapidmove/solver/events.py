@@ -85,8 +85,9 @@ def locate_time_w(t, x, w, hh, target, c, prm, tol):
     sigma = 0.5 * hh
     t_s = t
     x_s = x
+    atol_x, _atol_v, atol_t, rtol = tol
     for _ in range(60):
-        t_s, x_s, _err = dop853_step_w(t, x, w, sigma, c, prm, tol.atol_t, tol.atol_x, tol.rtol)
+        t_s, x_s, _err = dop853_step_w(t, x, w, sigma, c, prm, atol_t, atol_x, rtol)
         f = t_s - target
         if f == 0.0:
             break

@@ -116,7 +116,7 @@ def time_phase(run, ctl, seg_t, seg_c, seg_s, setup, tol, prm, grid, grid_x, gri
         # spring and the damping act together, |a| >= k |x - x_eq| / m, and t(w) is smooth.
         if (use_w and s == 0.0 and not entered and block == 0 and x != c
                 and (v == 0.0 or (v * a < 0.0 and v * (x - c) > 0.0))):
-            wm = w_enter(State(t, x, v, a), c, h, setup, prm, wm)
+            wm = w_enter(x, v, a, c, h, setup, prm, wm)
             if wm.on:
                 break
         if block > 0:

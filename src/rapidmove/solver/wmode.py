@@ -84,20 +84,20 @@ def w_metrics(t, x, w_prev, w, s_a, w_thr, c, prm, g_v, g_t, metrics):
 
 
 @kernel_function(inline=True)
-def w_enter(state, c, h, setup, prm, off):
-    """A w-mode stretch from ``state`` (at rest, or decelerating away from the command at ``c``
-    towards a reversal, on a constant segment: the caller checks), or ``off`` where |w| is not
-    well inside the cap. The first w-step goes a quarter of the way to the target from rest,
-    else it is about as long in time as the last step ``h``."""
-    w = w_of_v(state.v, prm)
+def w_enter(x, v, a, c, h, setup, prm, off):
+    """A w-mode stretch from (x, v, a) (at rest, or decelerating away from the command at
+    ``c`` towards a reversal, on a constant segment: the caller checks), or ``off`` where |w|
+    is not well inside the cap. The first w-step goes a quarter of the way to the target from
+    rest, else it is about as long in time as the last step ``h``."""
+    w = w_of_v(v, prm)
     if not abs(w) < _W_ENTRY * setup.w_cap:
         return off
-    s_a = 1.0 if state.a > 0.0 else -1.0
-    target = w_target_of(state.x, c, s_a, setup.w_cap, prm)
-    if state.v == 0.0:
+    s_a = 1.0 if a > 0.0 else -1.0
+    target = w_target_of(x, c, s_a, setup.w_cap, prm)
+    if v == 0.0:
         hw = s_a * 0.25 * abs(target)
     else:  # dw = dt |a| / (dv/dw)
-        hw = s_a * min(abs(w), h * abs(state.a) / w_terms(w, prm)[1])
+        hw = s_a * min(abs(w), h * abs(a) / w_terms(w, prm)[1])
     return Stretch(True, w, hw, s_a, target, 0.0, 0.0)
 
 
