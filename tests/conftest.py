@@ -211,6 +211,12 @@ def reference():
 
 def pytest_terminal_summary(terminalreporter):
     _latency_summary(terminalreporter)
+    from realdata import SCORES
+
+    if SCORES:
+        terminalreporter.section("scores on real recordings and the synthetic eye benchmark")
+        for line in SCORES:
+            terminalreporter.write_line(line)
     if not WORST_ERRORS:
         return
     units = {"peak_velocity": "(relative)", "termination_time": "s", "termination_position": "m"}

@@ -16,7 +16,8 @@ __all__ = ["add_reading_flags", "add_segment_flags", "read_items", "segment_opti
 #: The segmentation options given by flags (SegmentOptions fields, flags with dashes).
 SEGMENT_FLAGS = ("onset_threshold", "termination_threshold", "min_still", "min_duration",
                  "window", "gap_factor", "start_threshold", "cutoff", "max_velocity",
-                 "differentiator")
+                 "differentiator", "thresholds", "end_fraction", "split_back", "max_bridge",
+                 "end_of_data")
 
 
 def add_reading_flags(parser):
@@ -87,8 +88,27 @@ def add_segment_flags(parser, title="segmentation (defaults by position unit: de
                      help="Savitzky-Golay differentiator window, s (with --differentiator "
                      "savgol; default: eye 0.02, hand 0.05)")
     seg.add_argument("--gap-factor", type=real(low=1, low_open=True), metavar="F",
-                     help="an interval longer than F nominal intervals (plus 4 SD of a "
+                     help="an interval longer than F clock intervals (plus 4 SD of a "
                      "jittery clock's jitter) is a gap (default 1.5)")
+    seg.add_argument("--thresholds", choices=("adaptive", "white", "fixed"),
+                     help="the levels: the fixed ones raised to the recording's noise "
+                     "(adaptive: Nystrom-Holmqvist on the speed, eye default; white: the "
+                     "positions' white noise, hand default) or fixed alone")
+    seg.add_argument("--end-fraction", type=real(low=0, low_open=True),
+                     metavar="F", help="a movement also ends where its speed falls below F "
+                     "times its own peak (reach studies' 5-10%%; default: none, the paper's "
+                     "absolute threshold)")
+    seg.add_argument("--split-back", type=real(low=0, low_open=True),
+                     metavar="F", help="a movement that comes back by more than F of its "
+                     "distance ends where it turned (status reversed; a reach and its return "
+                     "are two movements; default: none)")
+    seg.add_argument("--end-of-data", choices=("gap", "measured", "terminates"),
+                     help="a movement cut by a gap or the end of the recording: not measured "
+                     "(gap, default), measured to its last sample (measured, status "
+                     "end_of_data), or also fitted (terminates)")
+    seg.add_argument("--max-bridge", type=real(low=0), metavar="S",
+                     help="bridge gaps (occluded frames, dropped intervals) up to S s by "
+                     "linear interpolation, reported as unseen_time (default 0: never)")
     return seg
 
 

@@ -101,11 +101,13 @@ def _segment_and_write(args, items, options, out, tracker, bids):
         info = one.summary(gap_factor=options.gap_factor)
         eye = f" ({extra['eye']} eye)" if "eye" in extra else ""
         notes = "".join(f"; {n}" for n in one.notes)
+        bridged = ("never bridged" if options.max_bridge == 0
+                   else f"those up to {options.max_bridge:g} s bridged")
         lines.append(
             f"{info['source']}{eye}: {count(info['samples'], 'sample')} at "
             f"{info['sample_rate_hz']:.4g} Hz (from the {info['sample_rate_source']}), "
             f"{info['invalid_samples']} invalid, {count(info['runs'], 'run')} between gaps "
-            f"(never bridged){notes}\n")
+            f"({bridged}){notes}\n")
     unit = items[0][1].position_unit or "unit"
     ok = int(table["terminated"].sum())
     pen = int((table["status"] == "end_of_data").sum())
@@ -121,7 +123,18 @@ def _segment_and_write(args, items, options, out, tracker, bids):
         f"flagged) -> {out}"
         f"{extra_files}{flagged}\n"
         f"units: amplitude {unit}, peak_velocity {unit}/s, times s (also in "
-        f"{out.stem}.units.json); onset > {options.onset_threshold:g} {unit}/s, "
-        f"end < {options.termination_threshold:g} {unit}/s for {options.min_still:g} s\n"
+        f"{out.stem}.units.json); {_levels_text(table, options, unit)}\n"
     )
     return 0
+
+
+def _levels_text(table, options, unit):
+    """The speed levels used (the first recording's; thresholds from its noise)."""
+    lv = table.attrs.get("thresholds") or {}
+    onset = lv.get("onset_threshold", options.onset_threshold)
+    end = lv.get("termination_threshold", options.termination_threshold)
+    rule = lv.get("rule", "fixed")
+    why = "fixed" if rule == "fixed" else f"{rule}: fixed levels raised to the noise"
+    fraction = (f" or {options.end_fraction:g} of its peak" if options.end_fraction else "")
+    return (f"onset > {onset:.3g} {unit}/s, end < {end:.3g} {unit}/s{fraction} for "
+            f"{options.min_still:g} s ({why})")

@@ -42,7 +42,8 @@ class Column:
 #: The values of ``status``: the simulator's (:class:`rapidmove.Status`, in code order), then
 #: those of measured movements (:func:`rapidmove.segment`, EyeLink saccades, pen data).
 STATUSES = ("terminated", "below_threshold", "not_settled", "step_limit",
-            "gap", "starts_at_gap", "artefact", "blink", "placeholder", "end_of_data")
+            "gap", "starts_at_gap", "artefact", "blink", "placeholder", "end_of_data",
+            "reversed", "start_unseen", "end_unseen")
 #: The command families (:data:`rapidmove.analysis.families.FAMILIES`).
 _FAMILIES = ("pulse-amplitude", "pulse-duration", "target-scaled")
 

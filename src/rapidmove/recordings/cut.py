@@ -192,12 +192,22 @@ def _fit_peak(t, pos, lo, hi, ipk, window):
     return float(speed[m]), float(t[ipk] + (u[m] + tc) * window)
 
 
-def _still_end(below, i0, start, stop, still):
-    """First sample j > i0 that begins ``still`` samples below the termination threshold
-    (the paper's "falls below and remains below"), or None when the run ends first."""
+def _below(speed, i0, stop, level, fraction):
+    """Whether each sample i0:stop is below the end level: ``level``, or with ``fraction``
+    the larger of it and ``fraction`` times the largest speed since i0."""
+    s = speed[i0:stop]
+    if not fraction:
+        return s < level
+    return s < np.maximum(level, fraction * np.maximum.accumulate(s))
+
+
+def _still_end(below, i0, stop, still):
+    """First sample j > i0 that begins ``still`` samples below the end level (the paper's
+    "falls below and remains below"), or None when the run ends first; ``below`` covers
+    samples i0:stop."""
     j = i0 + 1
     while j < stop:
-        rel = j - start
+        rel = j - i0
         if below[rel]:
             window = below[rel:rel + still]
             if window.size == still and window.all():
@@ -210,19 +220,69 @@ def _still_end(below, i0, start, stop, still):
     return None
 
 
-def cut_run(rec, vel, speed, start, stop, opt):
-    """Movements of samples ``start:stop`` of ``rec`` (one run), as row dicts.
+def _unseen_time(t, unseen, a, b):
+    """Time of the intervals between samples a and b (indices) that were not observed, s."""
+    a = max(a, 0)
+    if b <= a:
+        return 0.0
+    gaps = unseen[a + 1:b + 1]
+    return float(np.sum(np.diff(t[a:b + 1])[gaps]))
 
-    ``vel`` (n, d) and ``speed`` (n,) are the whole recording's; ``opt`` the SegmentOptions.
+
+def _seen_before(unseen, j):
+    """The last observed sample at or before j - 1 (the start of the unseen stretch j is in)."""
+    while j > 0 and unseen[j]:
+        j -= 1
+    return j
+
+
+def _seen_after(unseen, j, stop):
+    """The first observed sample at or after j (the end of the unseen stretch j is in)."""
+    while j + 1 < stop and unseen[j + 1]:
+        j += 1
+    return j if not unseen[j] else min(j + 1, stop - 1)
+
+
+def _turn(pos, jstart, i0, last, back):
+    """The sample farthest from the start ``jstart`` before the movement comes back towards it
+    by more than ``back`` of that distance, or None when it does not within samples i0:last
+    (a reach and its return are two movements; an overshoot's small return is not)."""
+    r = np.linalg.norm(pos[i0:last] - pos[jstart], axis=1)
+    far = np.maximum.accumulate(r)
+    gone = np.flatnonzero(r < (1 - back) * far)
+    if gone.size == 0:
+        return None
+    k = int(np.argmax(r[:gone[0]]))
+    return i0 + k if k > 0 else None
+
+
+def _creeping_start(t, speed, lo, i0, stop, still, levels, opt):
+    """The start of a movement detected at i0 in a run that begins moving slowly (a marker
+    never still before it, so the speed never fell below the start level): where the speed
+    rose through ``end_fraction`` of the movement's own peak, the level reach studies use;
+    ``(index, time, found)`` as :func:`_start`."""
+    end = _still_end(_below(speed, i0, stop, levels.termination, opt.end_fraction), i0, stop,
+                     still)
+    last = stop if end is None else end
+    ipk = i0 + int(np.argmax(speed[i0:last]))
+    level = max(levels.start, opt.end_fraction * float(speed[ipk]))
+    return _start(t, speed, lo, ipk, level)
+
+
+def cut_run(frames, vel, speed, start, stop, opt, levels):
+    """Movements of samples ``start:stop`` (one run) of ``frames.recording``, as row dicts.
+
+    ``vel`` (n, d) and ``speed`` (n,) are the whole recording's; ``opt`` the SegmentOptions,
+    ``levels`` the speed levels used (:mod:`~rapidmove.recordings.thresholds`).
     """
+    rec, unseen = frames.recording, frames.unseen
     t, pos = rec.t, rec.position
     s = speed[start:stop]
-    above = np.flatnonzero(s > opt.onset_threshold) + start
-    below = s < opt.termination_threshold
+    above = np.flatnonzero(s > levels.onset) + start
     dt = rec.sample_interval
     # samples needed below threshold after the crossing so that min_still s have elapsed
     still = max(1, math.ceil(opt.min_still / dt - 1e-9) + 1)
-    level = opt.start_threshold if opt.start_threshold is not None else opt.termination_threshold
+    level = levels.start
     rows = []
     i = start  # samples before i belong to earlier movements
     while True:
@@ -231,18 +291,30 @@ def cut_run(rec, vel, speed, start, stop, opt):
             break
         i0 = int(above[k])
         jstart, onset, found = _start(t, speed, i, i0, level)
+        creeping = False
+        if not found and opt.end_fraction and i == start:
+            jstart, onset, found = _creeping_start(t, speed, i, i0, stop, still, levels, opt)
+            creeping = found
         p_rest = None  # the start position, when fitted
-        if found and opt.extrapolate_onset:
-            onset = _extrapolated(t, speed, i, jstart, onset, i0, level, opt.onset_threshold)
+        if found and opt.extrapolate_onset and not creeping:
+            onset = _extrapolated(t, speed, i, jstart, onset, i0, level, levels.onset)
             if opt.fit_onset:
                 fit = _fit_onset(t, pos, vel[i0] / np.linalg.norm(vel[i0]), i, stop, onset)
                 if fit is not None and fit[0] >= t[i]:
                     onset, p_rest = fit
             jstart = max(i + 1, int(np.searchsorted(t, onset, side="right")))
         status = "terminated" if found or i > start else "starts_at_gap"
-        end = _still_end(below, i0, start, stop, still)
+        if status == "terminated" and unseen[jstart:i0 + 2].any():
+            status = "start_unseen"  # the speed rose while the marker was hidden
+        below = _below(speed, i0, stop, levels.termination, opt.end_fraction)
+        end = _still_end(below, i0, stop, still)
         last = stop if end is None else end
-        ipk = i0 + int(np.argmax(speed[i0:last]))
+        turn = _turn(pos, jstart, i0, last, opt.split_back) if opt.split_back else None
+        if turn is not None:
+            end = last = turn
+            status = "reversed" if status == "terminated" else status
+        seen = ~unseen[i0:last] | (np.arange(i0, last) == i0)
+        ipk = i0 + int(np.argmax(np.where(seen, speed[i0:last], -np.inf)))
         peak, t_peak = float(speed[ipk]), t[ipk]
         fitted = None
         if opt.peak_window:
@@ -250,24 +322,42 @@ def cut_run(rec, vel, speed, start, stop, opt):
             fitted = _fit_peak(t, pos, jstart, last, ipk, window)
         if fitted is not None and abs(fitted[0] / peak - 1) <= PEAK_GUARD:
             peak, t_peak = fitted
-        pso_end = np.nan if end is None else _crossing(t, speed, end, opt.termination_threshold)
-        if end is None:
-            status = "gap" if status == "terminated" else status
-            term, iend = np.nan, None
+        end_level = levels.termination
+        if opt.end_fraction:
+            end_level = max(end_level, opt.end_fraction * float(np.max(speed[i0:last])))
+        pso_end = np.nan if end is None else _crossing(t, speed, end, end_level)
+        if turn is not None:  # ended where it turned back, at a sample
+            iend, term = end, float(t[end])
+            pso_end = term
+        elif end is None:
+            if opt.end_of_data != "gap" and last - 1 > i0:
+                iend, term = last - 1, float(t[last - 1])
+                pso_end = term
+                status = "end_of_data" if status == "terminated" else status
+            else:
+                status = "gap" if status == "terminated" else status
+                term, iend = np.nan, None
         elif opt.pso:
             # the saccade ends at the first downward crossing after its peak; what follows up to
             # the paper's end is the post-saccadic oscillation
-            iend = ipk + 1 + int(np.argmax(below[ipk + 1 - start:end + 1 - start]))
-            term = _crossing(t, speed, iend, opt.termination_threshold)
+            iend = ipk + 1 + int(np.argmax(below[ipk + 1 - i0:end + 1 - i0]))
+            term = _crossing(t, speed, iend, end_level)
         else:
             iend, term = end, pso_end
+        if (iend is not None and unseen[iend:iend + still].any()
+                and status in ("terminated", "end_of_data")):
+            status = "end_unseen"  # the speed fell, or stayed low, while the marker was hidden
         duration = term - onset
         if end is not None and status == "terminated" and duration < opt.min_duration:
             i = end
             continue
-        p0 = _position_at(t, pos, onset, jstart) if p_rest is None else p_rest
+        if status == "start_unseen":
+            p0 = pos[_seen_before(unseen, jstart)]
+        else:
+            p0 = _position_at(t, pos, onset, jstart) if p_rest is None else p_rest
         if iend is not None:
-            p1 = _position_at(t, pos, term, iend)
+            p1 = (pos[_seen_after(unseen, iend, stop)] if status == "end_unseen"
+                  else _position_at(t, pos, term, iend))
             delta = p1 - p0
             amplitude = float(delta[0]) if rec.ndim == 1 else float(np.linalg.norm(delta))
         else:
@@ -276,8 +366,12 @@ def cut_run(rec, vel, speed, start, stop, opt):
             amplitude = np.nan
         if opt.max_velocity is not None and peak > opt.max_velocity:
             status = "artefact"
-        terminated = status == "terminated"
-        measured = terminated or (status == "artefact" and iend is not None)
+        terminated = status == "terminated" or (status == "end_of_data"
+                                                and opt.end_of_data == "terminates")
+        measured = iend is not None and status in (
+            "terminated", "artefact", "end_of_data", "start_unseen", "end_unseen", "reversed")
+        timed = iend is not None and status in ("terminated", "artefact", "end_of_data",
+                                                "reversed")
         seg = slice(jstart, iend if iend is not None else last)
         norm = np.linalg.norm(delta)
         direction = delta / norm if norm > 0 else np.eye(rec.ndim)[0]
@@ -285,16 +379,18 @@ def cut_run(rec, vel, speed, start, stop, opt):
             "source": rec.source,
             "onset_time": float(onset),
             "termination_time": float(term),
-            "duration": float(duration) if measured else np.nan,
+            "duration": float(duration) if timed else np.nan,
             "amplitude": amplitude if measured else np.nan,
             "peak_velocity": peak,
             "time_to_peak": float(t_peak - onset),
-            "reversals": (_reversals(vel[seg] @ direction, opt.termination_threshold)
+            "reversals": (_reversals(vel[seg] @ direction, levels.termination)
                           if measured else None),
             "terminated": terminated,
             "status": status,
             "pso_end_time": float(pso_end),
             "artefact": status == "artefact",
+            "unseen_time": _unseen_time(t, unseen, jstart - 1, iend if iend is not None
+                                        else last - 1),
             **{f"start_{c}": float(p0[m]) for m, c in enumerate(rec.columns)},
             **{f"end_{c}": float(p1[m]) for m, c in enumerate(rec.columns)},
         })

@@ -17,13 +17,17 @@ from ..errors import DataError, ParameterError
 if TYPE_CHECKING:
     from .eyelink_events import EyeLinkEvents
 
-__all__ = ["Recording", "DEFAULT_GAP_FACTOR", "JITTER_ALLOWANCE", "check_sampling"]
+__all__ = ["Recording", "DEFAULT_GAP_FACTOR", "JITTER_ALLOWANCE", "CLOCK_LEAST", "CLOCK_SHARE",
+           "check_sampling"]
 
 #: A sample interval longer than this many nominal intervals is a gap (missing samples).
 DEFAULT_GAP_FACTOR = 1.5
 #: On an irregular clock a gap must also exceed the nominal interval's jitter by this many
 #: standard deviations (estimated from the short side of the intervals, which gaps never reach).
 JITTER_ALLOWANCE = 4.0
+#: A slower clock of the recording's own needs at least this many intervals, and this share of
+#: all of them (:meth:`Recording.gap_interval`).
+CLOCK_LEAST, CLOCK_SHARE = 3, 0.005
 
 
 @dataclass(frozen=True, eq=False)
@@ -130,18 +134,26 @@ class Recording:
     def gap_interval(self, *, gap_factor: float = DEFAULT_GAP_FACTOR) -> float:
         """The longest interval between samples that is not a gap, s.
 
-        ``gap_factor`` nominal intervals, plus, on an irregular clock (a tablet's, a
-        phone's), :data:`JITTER_ALLOWANCE` standard deviations of the intervals' jitter, so
-        that a late sample is not taken for a missing one. The jitter is estimated from the
-        short side of the positive intervals, (median - 10th percentile) / 1.28, which missing
-        samples never reach; on a regular clock it is 0 and the rule is ``gap_factor`` x the
-        nominal interval alone. A rate declared by the file (:attr:`nominal_rate`) is trusted:
-        no jitter is added.
+        ``gap_factor`` times the longest interval the clock keeps to, plus, on an irregular
+        clock (a tablet's, a phone's), :data:`JITTER_ALLOWANCE` standard deviations of the
+        intervals' jitter, so that a late sample is not taken for a missing one. The clock's
+        interval is the nominal one (:attr:`sample_interval`) unless the recording also runs
+        at a slower clock of its own: a motion-capture system that switches between 85 and
+        42.5 Hz keeps to both, so its 23.5 ms intervals are no gaps. Such a clock is found in
+        the intervals beyond the gap limit: when at least :data:`CLOCK_LEAST` of them (and
+        :data:`CLOCK_SHARE` of all intervals) lie within 10% of their median, and they are
+        most of those intervals, the median is a clock and the limit is set again from it
+        (up to three clocks). Isolated long intervals (dropped frames) stay gaps. The jitter
+        is estimated from the short side of the intervals within 40% of the nominal one,
+        (median - 25th percentile) / 0.674, which missing samples and other clocks never
+        reach; on a regular clock it is 0. A
+        rate declared by the file (:attr:`nominal_rate`) is trusted: no jitter or second
+        clock is added.
 
         Parameters
         ----------
         gap_factor : float, optional
-            An interval longer than this many nominal sample intervals (> 1) is a gap.
+            An interval longer than this many clock intervals (> 1) is a gap.
 
         Returns
         -------
@@ -150,13 +162,25 @@ class Recording:
         """
         gap_factor = check_real("gap_factor", gap_factor, low=1, low_open=True)
         nominal = self.sample_interval
+        if self.nominal_rate is not None:
+            return gap_factor * nominal
+        dt = np.diff(self.t)
+        dt = dt[np.isfinite(dt) & (dt > 0)]
         jitter = 0.0
-        if self.nominal_rate is None:
-            dt = np.diff(self.t)
-            dt = dt[np.isfinite(dt) & (dt > 0)]
-            if dt.size >= 10:
-                jitter = max(0.0, float(nominal - np.quantile(dt, 0.1)) / 1.2816)
-        return gap_factor * nominal + JITTER_ALLOWANCE * jitter
+        near = dt[(dt > 0.6 * nominal) & (dt < 1.4 * nominal)]  # not another clock's
+        if near.size >= 10:
+            jitter = max(0.0, float(nominal - np.quantile(near, 0.25)) / 0.6745)
+        limit = gap_factor * nominal + JITTER_ALLOWANCE * jitter
+        for _ in range(3):
+            beyond = dt[dt > limit]
+            if beyond.size < max(CLOCK_LEAST, CLOCK_SHARE * dt.size):
+                break
+            clock = float(np.median(beyond))
+            near = np.abs(beyond - clock) <= 0.1 * clock
+            if near.sum() < max(CLOCK_LEAST, CLOCK_SHARE * dt.size) or near.mean() < 0.5:
+                break
+            limit = gap_factor * clock + JITTER_ALLOWANCE * jitter
+        return limit
 
     def breaks(self, *, gap_factor: float = DEFAULT_GAP_FACTOR) -> np.ndarray:
         """Where the recording must not be joined to the previous sample.

@@ -60,6 +60,7 @@ hand start rule the rows agree (``tests/recordings/test_segment_roundtrip.py``):
 3 ms, amplitudes within 1%, peak velocities within 1.5% at 1000 Hz, reversals equal (0, 1 and 2).
 """
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, Any
@@ -69,8 +70,10 @@ import numpy as np
 from .._checks import check_choice, check_int, check_real
 from ..errors import ParameterError
 from .cut import cut_run
-from .lowpass import MAX_CUTOFF, choose_cutoff, noise_sigma
+from .frames import Frames, prepare_frames
+from .lowpass import MAX_CUTOFF, choose_cutoff, noise_gain, noise_sigma
 from .recording import DEFAULT_GAP_FACTOR, Recording
+from .thresholds import THRESHOLD_RULES, levels_for
 from .velocity import (
     DEFAULT_POLYORDER,
     EYE_WINDOW,
@@ -90,7 +93,7 @@ __all__ = ["SegmentOptions", "segment", "SEGMENT_COLUMNS", "segment_units", "vel
 SEGMENT_COLUMNS = (
     "source", "segment", "onset_time", "termination_time", "duration", "amplitude",
     "peak_velocity", "time_to_peak", "reversals", "terminated", "status", "pso_end_time",
-    "artefact",
+    "artefact", "unseen_time",
 )
 
 #: The automatic cutoff keeps the velocity noise below this fraction of the termination
@@ -158,6 +161,27 @@ class SegmentOptions:
         Measure the peak velocity by a fit of the positions within this many seconds of the
         sampled peak (a cubic on each side of a corner, so a sharp peak as the model's is not
         rounded off), s, > 0; None: the largest sampled speed. Hand default 0.05 s.
+    thresholds : {"adaptive", "white", "fixed"}
+        The levels used: the fixed ones raised to the recording's noise ("adaptive", eye
+        default: Nystrom & Holmqvist's iteration on the speed; "white", hand default: the
+        positions' white noise through the differentiator), or the fixed ones alone
+        (:mod:`~rapidmove.recordings.thresholds`). Reported in ``attrs["thresholds"]``.
+    end_fraction : float, optional
+        A movement also ends where its speed falls below this fraction of its own largest
+        speed so far (reach studies' 5-10%), in (0, 1); and a run that begins creeping starts
+        where the speed rose through it. None (default): the paper's absolute threshold alone.
+    end_of_data : {"gap", "measured", "terminates"}
+        A movement cut by a gap or the end of the recording: not measured ("gap", default),
+        measured to its last sample (status ``end_of_data``, not fitted), or also taken as
+        terminated ("terminates", as ``--end-of-data-terminates``).
+    max_bridge : float
+        Bridge gaps up to this long (s, >= 0; occluded frames, dropped intervals) by linear
+        interpolation (:mod:`~rapidmove.recordings.frames`); the unobserved time inside a
+        movement is its ``unseen_time``. 0 (default): never.
+    split_back : float, optional
+        A movement that comes back towards its start by more than this fraction of its
+        distance, in (0, 1), ends at its farthest point (status ``reversed``, measured, not
+        fitted): a reach and its return are two movements. None (default): no split.
 
     Examples
     --------
@@ -189,12 +213,19 @@ class SegmentOptions:
     max_velocity: float | None = None
     fit_onset: bool = False
     peak_window: float | None = None
+    thresholds: str = "adaptive"
+    end_fraction: float | None = None
+    end_of_data: str = "gap"
+    max_bridge: float = 0.0
+    split_back: float | None = None
 
     def __post_init__(self) -> None:
         onset = check_real("onset_threshold", self.onset_threshold, low=0, low_open=True)
         term = check_real("termination_threshold", self.termination_threshold, low=0,
                           low_open=True, high=onset)
         check_choice("differentiator", self.differentiator, tuple(reversed(METHODS)))
+        check_choice("thresholds", self.thresholds, THRESHOLD_RULES)
+        check_choice("end_of_data", self.end_of_data, END_OF_DATA)
         for name in ("pso", "extrapolate_onset", "fit_onset"):
             if not isinstance(getattr(self, name), (bool, np.bool_)):
                 raise ParameterError(f"{name}: got {getattr(self, name)!r}; expected True or False")
@@ -207,6 +238,7 @@ class SegmentOptions:
             "polyorder": check_int("polyorder", self.polyorder, low=1, high=5),
             "gap_factor": check_real("gap_factor", self.gap_factor, low=1, low_open=True),
             "max_cutoff": check_real("max_cutoff", self.max_cutoff, low=0, low_open=True),
+            "max_bridge": check_real("max_bridge", self.max_bridge, low=0),
             "pso": bool(self.pso),
             "extrapolate_onset": bool(self.extrapolate_onset),
             "fit_onset": bool(self.fit_onset),
@@ -216,6 +248,12 @@ class SegmentOptions:
             value = getattr(self, name)
             if value is not None:
                 values[name] = check_real(name, value, low=0, low_open=True, high=high)
+        if self.split_back is not None:
+            values["split_back"] = check_real("split_back", self.split_back, low=0, high=1,
+                                              low_open=True, high_open=True)
+        if self.end_fraction is not None:
+            values["end_fraction"] = check_real("end_fraction", self.end_fraction, low=0,
+                                                high=1, low_open=True, high_open=True)
         for name, value in values.items():
             object.__setattr__(self, name, value)
 
@@ -249,7 +287,7 @@ class SegmentOptions:
             base = dict(onset_threshold=0.05 * s, termination_threshold=0.01 * s,
                         start_threshold=0.01 * s, min_still=0.05, min_duration=0.05,
                         window=HAND_WINDOW, extrapolate_onset=True, noise_budget=0.003 * s,
-                        fit_onset=True, peak_window=HAND_PEAK_WINDOW)
+                        fit_onset=True, peak_window=HAND_PEAK_WINDOW, thresholds="white")
         else:
             missing = [k for k in ("onset_threshold", "termination_threshold", "min_still")
                        if k not in overrides]
@@ -286,6 +324,14 @@ class SegmentOptions:
         return replace(self, **changes)
 
 
+#: Hand defaults beyond the thresholds: the end level's fraction of the peak speed, the longest
+#: gap bridged (s).
+HAND = {"end_fraction": 0.075, "max_bridge": 1.0, "split_back": 0.5}
+#: ``end_of_data`` choices: a movement cut by a gap or the end of the recording is not measured
+#: ("gap"), measured to its last sample ("measured"), or also taken as terminated and fitted
+#: ("terminates").
+END_OF_DATA = ("gap", "measured", "terminates")
+
 #: Eye defaults, deg/s.
 EYE = {"onset": 40.0, "termination": 30.0, "start": 30.0, "ceiling": 1000.0, "max_cutoff": 250.0,
        "noise": 5.0}
@@ -316,7 +362,7 @@ def segment_units(position_unit: str, columns: Sequence[str] = ()) -> dict[str, 
     u = position_unit or "unit"
     units = {
         "onset_time": "s", "termination_time": "s", "pso_end_time": "s", "duration": "s",
-        "time_to_peak": "s", "amplitude": u, "peak_velocity": f"{u}/s", "reversals": "1",
+        "time_to_peak": "s", "unseen_time": "s", "amplitude": u, "peak_velocity": f"{u}/s", "reversals": "1",
         "segment": "1",
     }
     for c in columns:
@@ -325,24 +371,24 @@ def segment_units(position_unit: str, columns: Sequence[str] = ()) -> dict[str, 
     return units
 
 
-def velocity_for(recording: Recording,
-                 options: SegmentOptions) -> tuple[np.ndarray, float | None]:
+def velocity_for(recording: Recording, options: SegmentOptions,
+                 runs: "list[tuple[int, int]] | None" = None) -> tuple[np.ndarray, float | None]:
     """The velocity (n, d), unit/s, that :func:`segment` uses, and the cutoff (Hz; None: no
-    filter or ``savgol``)."""
+    filter or ``savgol``); ``runs`` default: the recording's own."""
+    if runs is None:
+        runs = recording.runs(gap_factor=options.gap_factor)
     if options.differentiator == "savgol":
         return differentiate(recording, window=options.window, polyorder=options.polyorder,
-                             gap_factor=options.gap_factor), None
+                             runs=runs), None
     cutoff = options.cutoff
     if cutoff is None:
-        runs = recording.runs(gap_factor=options.gap_factor)
         sigma = noise_sigma(recording.position, runs)
         budget = options.noise_budget
         if budget is None:
             budget = NOISE_BUDGET * options.termination_threshold
         cutoff = choose_cutoff(recording.sample_rate, sigma, budget,
                                max_cutoff=options.max_cutoff)
-    vel = differentiate(recording, method="lowpass", cutoff=cutoff,
-                        gap_factor=options.gap_factor)
+    vel = differentiate(recording, method="lowpass", cutoff=cutoff, runs=runs)
     return vel, cutoff
 
 
@@ -404,13 +450,19 @@ def segment(recording: Recording, options: SegmentOptions | None = None) -> "pd.
 
     if options is None:
         options = SegmentOptions.for_unit(recording.position_unit)
-    vel, cutoff = velocity_for(recording, options)
+    frames = prepare_frames(recording, gap_factor=options.gap_factor,
+                            max_bridge=options.max_bridge)
+    rec = frames.recording
+    vel, cutoff = velocity_for(rec, options, frames.runs)
     speed = tangential_speed(vel)
+    white = noise_sigma(rec.position, frames.runs) * math.sqrt(rec.ndim) * (
+        noise_gain(cutoff, rec.sample_rate) if options.differentiator == "lowpass" else math.nan)
+    levels = levels_for(speed, frames.runs, options, white)
     rows = []
-    for start, stop in recording.runs(gap_factor=options.gap_factor):
+    for start, stop in frames.runs:
         if np.isnan(speed[start]):
             continue  # shorter than the differentiator needs
-        rows.extend(cut_run(recording, vel, speed, start, stop, options))
+        rows.extend(cut_run(frames, vel, speed, start, stop, options, levels))
     columns = list(SEGMENT_COLUMNS) + [f"start_{c}" for c in recording.columns] + [
         f"end_{c}" for c in recording.columns]
     table = pd.DataFrame(rows, columns=[c for c in columns if c != "segment"])
@@ -422,4 +474,12 @@ def segment(recording: Recording, options: SegmentOptions | None = None) -> "pd.
     table.attrs["units"] = segment_units(recording.position_unit, recording.columns)
     table.attrs["options"] = dict(options.__dict__)
     table.attrs["cutoff_hz"] = cutoff
+    table.attrs["thresholds"] = levels.as_dict()
+    table.attrs["frames"] = _frames_summary(frames)
     return table
+
+
+def _frames_summary(frames: Frames) -> dict[str, Any]:
+    """What :func:`segment` did to the frames before cutting: for ``attrs["frames"]``."""
+    return {"runs": len(frames.runs), "gap_interval_s": frames.gap_interval,
+            "edge_artefacts": frames.edge_artefacts, "bridged_gaps": frames.bridged}

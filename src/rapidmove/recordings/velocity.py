@@ -125,7 +125,8 @@ def savgol_derivative(position: ArrayLike, sample_interval: float, *, window_len
 def differentiate(recording: Recording, *, window: float = EYE_WINDOW,
                   polyorder: int = DEFAULT_POLYORDER, gap_factor: float = DEFAULT_GAP_FACTOR,
                   deriv: int = 1, method: str = "savgol",
-                  cutoff: float | None = None) -> np.ndarray:
+                  cutoff: float | None = None,
+                  runs: "list[tuple[int, int]] | None" = None) -> np.ndarray:
     """Velocity (or smoothed position, ``deriv=0``) of a recording, run by run.
 
     Parameters
@@ -144,6 +145,9 @@ def differentiate(recording: Recording, *, window: float = EYE_WINDOW,
     cutoff : float, optional
         For ``lowpass``: the low-pass cutoff, Hz, > 0; None: no filter, central differences
         only (:func:`~rapidmove.recordings.lowpass.choose_cutoff` picks one from the noise).
+    runs : list of (int, int), optional
+        The runs to differentiate, each on its own (default: :meth:`Recording.runs` with
+        ``gap_factor``); :func:`~rapidmove.recordings.segment` passes the runs it found once.
 
     Returns
     -------
@@ -153,11 +157,13 @@ def differentiate(recording: Recording, *, window: float = EYE_WINDOW,
     """
     deriv = check_int("deriv", deriv, low=0, high=2)
     check_choice("method", method, METHODS)
+    if runs is None:
+        runs = recording.runs(gap_factor=gap_factor)
     if method == "lowpass":
         if cutoff is not None:
             cutoff = check_real("cutoff", cutoff, low=0, low_open=True)
         out = np.full(recording.position.shape, np.nan)
-        for start, stop in recording.runs(gap_factor=gap_factor):
+        for start, stop in runs:
             if stop - start >= LOWPASS_MIN_SAMPLES:
                 out[start:stop] = lowpass_derivative(recording.position[start:stop],
                                                      recording.t[start:stop], cutoff=cutoff,
@@ -165,7 +171,7 @@ def differentiate(recording: Recording, *, window: float = EYE_WINDOW,
         return out
     n_win = window_samples(window, recording.sample_rate, polyorder=polyorder)
     out = np.full(recording.position.shape, np.nan)
-    for start, stop in recording.runs(gap_factor=gap_factor):
+    for start, stop in runs:
         if stop - start < n_win:
             continue
         # each run gets its own interval, so a recording whose clock drifts stays exact
