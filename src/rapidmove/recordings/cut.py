@@ -193,11 +193,9 @@ def _fit_peak(t, pos, lo, hi, ipk, window):
 
 
 def _below(speed, i0, stop, level, fraction):
-    """Whether each sample i0:stop is below the end level: ``level``, or with ``fraction``
-    the larger of it and ``fraction`` times the largest speed since i0."""
+    """Whether each sample i0:stop is below the end level: the larger of ``level`` and
+    ``fraction`` times the largest speed since i0."""
     s = speed[i0:stop]
-    if not fraction:
-        return s < level
     return s < np.maximum(level, fraction * np.maximum.accumulate(s))
 
 
@@ -283,6 +281,9 @@ def cut_run(frames, vel, speed, start, stop, opt, levels):
     # samples needed below threshold after the crossing so that min_still s have elapsed
     still = max(1, math.ceil(opt.min_still / dt - 1e-9) + 1)
     level = levels.start
+    # below the absolute end level, once per run; an end relative to each movement's peak
+    # (``end_fraction``) is worked out per movement
+    below_run = None if opt.end_fraction else s < levels.termination
     rows = []
     i = start  # samples before i belong to earlier movements
     while True:
@@ -306,7 +307,8 @@ def cut_run(frames, vel, speed, start, stop, opt, levels):
         status = "terminated" if found or i > start else "starts_at_gap"
         if status == "terminated" and unseen[jstart:i0 + 2].any():
             status = "start_unseen"  # the speed rose while the marker was hidden
-        below = _below(speed, i0, stop, levels.termination, opt.end_fraction)
+        below = (below_run[i0 - start:] if below_run is not None
+                 else _below(speed, i0, stop, levels.termination, opt.end_fraction))
         end = _still_end(below, i0, stop, still)
         last = stop if end is None else end
         turn = _turn(pos, jstart, i0, last, opt.split_back) if opt.split_back else None

@@ -11,8 +11,6 @@ import os
 from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any
 
-import numpy as np
-
 from ..errors import DataError, ParameterError
 from .eyelink import read_eyelink_eyes
 from .geometry import to_degrees
@@ -26,7 +24,7 @@ if TYPE_CHECKING:
     from .recording import Recording
     from .segment import SegmentOptions
 
-__all__ = ["read_eyes", "segment_many", "tracker_saccades", "end_of_data_terminates"]
+__all__ = ["read_eyes", "segment_many", "tracker_saccades"]
 
 
 def read_eyes(path: str | os.PathLike[str], *, eye: str | None = None,
@@ -84,48 +82,6 @@ def _read(path: str | os.PathLike[str], eye: str | None, pixels_per_degree: floa
     return [(eye, rec)]
 
 
-def end_of_data_terminates(table: "pd.DataFrame", recording: "Recording",
-                           options: "SegmentOptions") -> "pd.DataFrame":
-    """``table`` with each movement that ran into the end of its run (status ``"gap"``: a pen
-    lift, the end of the file, missing samples) ended at the run's last sample instead.
-
-    Tablet and stylus data: the trace stops when the pen leaves the surface, often while it is
-    still moving, so the paper's end (speed below threshold for ``min_still``) never comes. With
-    this rule such a movement gets ``termination_time`` = the time of the last sample before the
-    gap, ``duration``, ``amplitude`` and ``end_<c>`` from that sample, ``terminated`` True and
-    ``status`` ``"end_of_data"`` (so ``fit`` uses it); ``reversals`` stay unknown. Rows of other
-    statuses are unchanged. ``table`` is the one :func:`~rapidmove.recordings.segment.segment`
-    made of ``recording`` with ``options``; a new table is returned.
-    """
-    table = table.copy()
-    gap = (table["status"] == "gap").to_numpy(bool)
-    if not gap.any():
-        return table
-    runs = np.asarray(recording.runs(gap_factor=options.gap_factor), dtype=int).reshape(-1, 2)
-    first_t = recording.t[runs[:, 0]]
-    t, pos = recording.t, recording.position
-    for row in np.flatnonzero(gap):
-        onset = float(table["onset_time"].iloc[row])
-        k = int(np.searchsorted(first_t, onset + 1e-12, side="right")) - 1
-        if k < 0:
-            continue
-        last = runs[k, 1] - 1
-        if not t[last] > onset:
-            continue
-        p0 = np.array([table[f"start_{c}"].iloc[row] for c in recording.columns], dtype=float)
-        delta = pos[last] - p0
-        amplitude = float(delta[0]) if recording.ndim == 1 else float(np.linalg.norm(delta))
-        updates = {"termination_time": float(t[last]), "duration": float(t[last]) - onset,
-                   "amplitude": amplitude, "terminated": True, "status": "end_of_data"}
-        if "pso_end_time" in table.columns:
-            updates["pso_end_time"] = float(t[last])
-        for m, c in enumerate(recording.columns):
-            updates[f"end_{c}"] = float(pos[last, m])
-        for col, value in updates.items():
-            table.loc[table.index[row], col] = value
-    return table
-
-
 def segment_many(items: "Sequence[tuple[dict[str, Any], Recording]]", options: "SegmentOptions", *,
                  end_of_data: bool = False) -> "pd.DataFrame":
     """Segment each recording and stack the tables.
@@ -138,7 +94,10 @@ def segment_many(items: "Sequence[tuple[dict[str, Any], Recording]]", options: "
     options : SegmentOptions
         The thresholds and differentiator of every recording.
     end_of_data : bool
-        Accept the end of a run as a movement's end (:func:`end_of_data_terminates`).
+        Accept the end of a run as a movement's end: ``options`` with ``end_of_data``
+        "terminates" (tablet and stylus data, whose trace stops when the pen leaves the
+        surface, often while it still moves: such a movement ends at the last sample before
+        the gap, status ``"end_of_data"``, and is fitted).
 
     Returns
     -------
@@ -153,11 +112,11 @@ def segment_many(items: "Sequence[tuple[dict[str, Any], Recording]]", options: "
         names = ", ".join(f"{rec.source} ({rec.position_unit or 'unknown'})"
                           for _e, rec in items)
         raise DataError(f"recordings in different position units cannot share a table: {names}")
+    if end_of_data:
+        options = options.with_(end_of_data="terminates")
     tables = []
     for extra, rec in items:
         table = segment(rec, options)
-        if end_of_data:
-            table = end_of_data_terminates(table, rec, options)
         for k, (col, value) in enumerate(extra.items()):
             table.insert(2 + k, col, value)
         tables.append(table)

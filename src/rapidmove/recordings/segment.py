@@ -372,9 +372,11 @@ def segment_units(position_unit: str, columns: Sequence[str] = ()) -> dict[str, 
 
 
 def velocity_for(recording: Recording, options: SegmentOptions,
-                 runs: "list[tuple[int, int]] | None" = None) -> tuple[np.ndarray, float | None]:
+                 runs: "list[tuple[int, int]] | None" = None, *,
+                 sigma: float | None = None) -> tuple[np.ndarray, float | None]:
     """The velocity (n, d), unit/s, that :func:`segment` uses, and the cutoff (Hz; None: no
-    filter or ``savgol``); ``runs`` default: the recording's own."""
+    filter or ``savgol``); ``runs`` default: the recording's own; ``sigma`` the position
+    noise (:func:`~rapidmove.recordings.lowpass.noise_sigma` of the runs) if known."""
     if runs is None:
         runs = recording.runs(gap_factor=options.gap_factor)
     if options.differentiator == "savgol":
@@ -382,7 +384,8 @@ def velocity_for(recording: Recording, options: SegmentOptions,
                              runs=runs), None
     cutoff = options.cutoff
     if cutoff is None:
-        sigma = noise_sigma(recording.position, runs)
+        if sigma is None:
+            sigma = noise_sigma(recording.position, runs)
         budget = options.noise_budget
         if budget is None:
             budget = NOISE_BUDGET * options.termination_threshold
@@ -453,10 +456,12 @@ def segment(recording: Recording, options: SegmentOptions | None = None) -> "pd.
     frames = prepare_frames(recording, gap_factor=options.gap_factor,
                             max_bridge=options.max_bridge)
     rec = frames.recording
-    vel, cutoff = velocity_for(rec, options, frames.runs)
+    sigma = noise_sigma(rec.position, frames.runs)
+    vel, cutoff = velocity_for(rec, options, frames.runs, sigma=sigma)
     speed = tangential_speed(vel)
-    white = noise_sigma(rec.position, frames.runs) * math.sqrt(rec.ndim) * (
-        noise_gain(cutoff, rec.sample_rate) if options.differentiator == "lowpass" else math.nan)
+    white = math.nan  # the speed sd of white position noise, where the thresholds need it
+    if options.thresholds != "fixed" and options.differentiator == "lowpass":
+        white = sigma * math.sqrt(rec.ndim) * noise_gain(cutoff, rec.sample_rate)
     levels = levels_for(speed, frames.runs, options, white)
     rows = []
     for start, stop in frames.runs:
