@@ -5,7 +5,7 @@
   REMoDNaV with their documented defaults (``benchmarks/peers.py``; ``pip install pymovements
   remodnav``, skipped when missing), scored by :func:`rapidmove.recordings.scoring.score_segments`;
 - the 45 reach-to-grasp trials (``../shared/data/reach-to-grasp``), with the hand defaults and
-  with the reach options of ``tests/realdata.py``;
+  with the hand rules before them (``BEFORE`` of ``tests/realdata.py``);
 - the synthetic eye benchmark (:mod:`rapidmove.recordings.synthetic_eye`) at 300, 500 and 1000
   Hz, every noise level, white and filtered, on drift and on pursuit: recall by amplitude bin
   and the unmatched share.
@@ -75,8 +75,8 @@ def irf_table(skip_peers):
 def reach_table():
     print("\nReach-to-grasp, 45 trials: reach and return the two largest movements\n")
     for label, options in (("hand defaults", SegmentOptions.for_unit("m")),
-                           (f"reach options {rd.REACH_OPTIONS}",
-                            SegmentOptions.for_unit("m", **rd.REACH_OPTIONS))):
+                           (f"the rules before {rd.BEFORE}",
+                            SegmentOptions.for_unit("m").with_(**rd.BEFORE))):
         passed, errors = [], []
         for k in rd.REACH_TRIALS:
             rec = read_recording(rd.reach_path(k), position_unit="m")

@@ -2,7 +2,8 @@
 
 Chained model movements (the paper's plant and Hill's law, 7-39 mm, both directions) are
 sampled at 100, 200, 500 and 1000 Hz with Gaussian noise (hand: metres; eye: the same model in
-degrees, 3.3 times faster), segmented with the default options of each version, and compared
+degrees, 3.3 times faster), segmented with the default options of each version and the paper's
+end rule (``PAPER_END``: the hand defaults end a movement at 7.5% of its peak), and compared
 with the simulator's truth (onset = the command's onset, amplitude X_t, peak velocity V_m).
 The old version is the committed one (``git archive HEAD src``), run in a child process with
 its own ``PYTHONPATH``; the recordings are the same for both.
@@ -25,13 +26,17 @@ RATES = (100, 200, 500, 1000)
 CHILD = r"""
 import json, sys
 import numpy as np
-from rapidmove.recordings import Recording, segment
+from rapidmove.recordings import Recording, SegmentOptions, segment
+try:  # the paper's end rule, by which the truth ends (the hand defaults end at 7.5% of the peak)
+    from rapidmove.recordings.segment import PAPER_END
+except ImportError:  # a version whose hand defaults are the paper's end
+    PAPER_END = {}
 out = []
 for path in sys.argv[1:]:
     z = np.load(path)
     rec = Recording(t=z["t"], position=z["x"], valid=np.ones(z["t"].size, bool),
                     position_unit=str(z["unit"]), source="synthetic")
-    tab = segment(rec)
+    tab = segment(rec, SegmentOptions.for_unit(rec.position_unit).with_(**PAPER_END))
     out.append({c: tab[c].astype(float).tolist()
                 for c in ("onset_time", "amplitude", "peak_velocity", "terminated")})
 print(json.dumps(out))

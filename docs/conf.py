@@ -68,8 +68,10 @@ SUBPACKAGES = ["laws", "model", "solver", "batch", "analysis", "recordings", "in
                "workflows", "plots", "distributed", "explore"]
 #: Modules documented on their subpackage's page as well, with their own ``__all__``: every
 #: module of workflows and plots (their subpackages export little themselves), and the reader
-#: and writer of movement tables with their units (``table.attrs["units"]``).
-SUBMODULES = {"workflows": None, "plots": None, "recordings": ["tables"]}
+#: and writer of movement tables with their units (``table.attrs["units"]``), the scorer and
+#: the synthetic recordings of known truth.
+SUBMODULES = {"workflows": None, "plots": None,
+              "recordings": ["tables", "scoring", "synthetic_eye", "synthetic_reach"]}
 
 
 def _public_names(module):

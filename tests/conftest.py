@@ -214,7 +214,7 @@ def pytest_terminal_summary(terminalreporter):
     from realdata import SCORES
 
     if SCORES:
-        terminalreporter.section("scores on real recordings and the synthetic eye benchmark")
+        terminalreporter.section("scores on real recordings and the synthetic eye and reach benchmarks")
         for line in SCORES:
             terminalreporter.write_line(line)
     if not WORST_ERRORS:

@@ -24,11 +24,10 @@ IRF_SUBJECTS = tuple(range(1, 7))
 REACH_TRIALS = tuple(range(1, 46))
 #: Lines for the test run's terminal summary (tests/conftest.py).
 SCORES = []
-#: The reach options tuned on the odd trials (not yet the hand defaults): the end at 7.5% of the
-#: movement's own peak, a reach and its return split where it turns, occlusions up to 1 s
-#: bridged, a movement cut by the end of the data measured to its last sample.
-REACH_OPTIONS = {"end_fraction": 0.075, "split_back": 0.5, "max_bridge": 1.0,
-                 "end_of_data": "measured"}
+#: The hand rules before the hand defaults were tuned on these trials: the paper's end (an
+#: absolute threshold), no split of a reach from its return, no bridging, a movement cut by the
+#: end of the data not measured.
+BEFORE = {"end_fraction": None, "split_back": None, "max_bridge": 0.0, "end_of_data": "gap"}
 
 #: The rest ends where the marker is this far from its second frame, m; the hold is the frames
 #: within this of the farthest distance from the rest, m.
@@ -88,3 +87,29 @@ def score_reach(table, recording):
     err = np.abs(amp - want) / want
     passed = bool(np.all(err <= REACH_TOLERANCE))
     return dict(out, passed=passed, errors=tuple(err), amplitudes=tuple(amp))
+
+
+def score_synthetic_reach(table, truth):
+    """A synthetic reach trial (:mod:`rapidmove.recordings.synthetic_reach`) against its truth:
+    ``passed`` when the two largest movements of finite amplitude are the reach and the return,
+    each within REACH_TOLERANCE of its true amplitude; their relative amplitude ``errors``; the
+    reach's ``onset`` error against the truth's onset (its 5% crossing), against where it
+    ``leaves`` rest (``support_start``), and its ``termination`` error (s; NaN unless passed)."""
+    done = table[np.isfinite(table["amplitude"].to_numpy(float))]
+    done = done.assign(amplitude=done["amplitude"].astype(float))
+    top = done.nlargest(2, "amplitude").sort_values("onset_time")
+    nan = {"passed": False, "errors": (np.nan, np.nan), "onset": np.nan, "leaves": np.nan,
+           "termination": np.nan}
+    if len(top) < 2:
+        return nan
+    want = truth.set_index("movement").loc[["reach", "return"]]
+    err = np.abs(top["amplitude"].to_numpy() - want["amplitude"].to_numpy()) / want[
+        "amplitude"].to_numpy()
+    passed = bool(np.all(err <= REACH_TOLERANCE))
+    if not passed:
+        return dict(nan, errors=tuple(err))
+    reach, true = top.iloc[0], want.loc["reach"]
+    return {"passed": True, "errors": tuple(err),
+            "onset": reach["onset_time"] - true["onset_time"],
+            "leaves": reach["onset_time"] - true["support_start"],
+            "termination": reach["termination_time"] - true["termination_time"]}

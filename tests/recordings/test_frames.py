@@ -45,16 +45,17 @@ def test_a_stale_first_frame_is_dropped_not_a_movement_start():
     assert prepare_frames(recording(t, reach(t, t0=-0.1)), gap_factor=1.5).edge_artefacts == 0
 
 
-def test_an_occluded_marker_is_bridged_only_when_asked_and_reported_unseen():
+def test_an_occluded_marker_is_bridged_up_to_max_bridge_and_reported_unseen():
     rng = np.random.default_rng(2)
     t = np.arange(0, 2.0, 1 / 100)
     x = reach(t) + rng.normal(0, 2e-4, t.size)
     valid = np.ones(t.size, bool)
     valid[(t > 0.7) & (t < 0.9)] = False  # hidden for 0.2 s mid-reach
     rec = recording(t, x, valid)
-    plain = segment(rec)
-    assert not plain["terminated"].any()  # cut in two by the gap, as before
-    bridged = segment(rec, SegmentOptions.for_unit("m", max_bridge=0.3))
+    plain = segment(rec, SegmentOptions.for_unit("m", max_bridge=0.0))
+    assert not plain["terminated"].any()  # never bridged: cut in two by the gap
+    assert not segment(rec, SegmentOptions.for_unit("m", max_bridge=0.2))["terminated"].any()
+    bridged = segment(rec)  # the hand default bridges up to 1 s
     row = bridged.iloc[0]
     assert row["status"] == "terminated" and bridged["terminated"].sum() == 1
     assert row["amplitude"] == pytest.approx(0.4, rel=0.02)

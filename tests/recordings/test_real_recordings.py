@@ -44,30 +44,51 @@ def test_irf_hand_labelled_saccades():
 
 @needs_reaches
 def test_reach_to_grasp_trials():
-    options = SegmentOptions.for_unit("m", **rd.REACH_OPTIONS)
-    default = SegmentOptions.for_unit("m")
-    passed, by_default, errors = [], 0, []
+    """With the hand defaults alone; beside them the rules before (the paper's end, no
+    bridging, a movement cut by the end of the data not measured)."""
+    before = SegmentOptions.for_unit("m").with_(**rd.BEFORE)
+    passed, by_before, errors = [], 0, []
     for k in rd.REACH_TRIALS:
         rec = read_recording(rd.reach_path(k), position_unit="m")
-        score = rd.score_reach(segment(rec, options), rec)
+        score = rd.score_reach(segment(rec), rec)
         passed.append(score["passed"])
         errors.extend(score["errors"] if score["passed"] else [])
-        by_default += rd.score_reach(segment(rec, default), rec)["passed"]
+        by_before += rd.score_reach(segment(rec, before), rec)["passed"]
+    failing = [k for k, p in zip(rd.REACH_TRIALS, passed, strict=True) if not p]
     rd.SCORES.append(
         f"reach-to-grasp (45 trials): reach and return the two largest in {sum(passed)} with "
-        f"the reach options ({rd.REACH_OPTIONS}), median amplitude error "
-        f"{100 * np.median(errors):.1f}%; {by_default} with the hand defaults")
+        f"the hand defaults (failing: {failing}), "
+        f"median amplitude error {100 * np.median(errors):.1f}%, worst "
+        f"{100 * np.max(errors):.1f}%; {by_before} with the rules before ({rd.BEFORE})")
     assert sum(passed) >= 43
+    assert np.max(errors) <= rd.REACH_TOLERANCE
+
+
+@pytest.mark.parametrize("noise", [1.0, 2.0])
+def test_synthetic_reaches_with_every_fault(noise):
+    """Synthetic reach-to-grasp trials with the real trials' faults (time-stamp jitter, a
+    42.5 Hz start, occlusions at the object, a stale first frame) at 1x and 2x their marker
+    noise: the hand defaults find the reach and the return within 5% of their true amplitudes
+    (reached: 99.5%, seed 82 failing: a creep in the hold joined to the return across a
+    bridged occlusion)."""
+    from rapidmove.recordings.synthetic_reach import NOISE, reach_recording
+
+    scores = [rd.score_synthetic_reach(segment(rec), truth) for rec, truth in (
+        reach_recording(noise=noise * NOISE, seed=seed) for seed in range(100))]
+    passed = np.array([s["passed"] for s in scores])
+    errors = np.array([s["errors"] for s in scores if s["passed"]])
+    rd.SCORES.append(f"synthetic reaches, every fault, {noise:g}x noise (100 trials): "
+                     f"{passed.sum()} pass, median amplitude error {100 * np.median(errors):.2f}%")
+    assert passed.mean() >= 0.97
+    assert np.median(errors) <= 0.01
 
 
 @needs_reaches
 def test_reach_trial_through_the_cli(tmp_path, capsys):
     out = tmp_path / "reach.csv"
-    flags = [f"--{k.replace('_', '-')}={v}" for k, v in rd.REACH_OPTIONS.items()]
-    assert main(["segment", str(rd.reach_path(3)), "--position-unit", "m", "--out", str(out),
-                 *flags]) == 0
+    assert main(["segment", str(rd.reach_path(3)), "--position-unit", "m", "--out", str(out)]) == 0
     text = capsys.readouterr().out
-    assert "of its peak" in text and "bridged" in text
+    assert "of its peak" in text and "bridged" in text and "cut by the end of the data" in text
     table = pd.read_csv(out)
     rec = read_recording(rd.reach_path(3), position_unit="m")
     assert rd.score_reach(table, rec)["passed"]
@@ -88,9 +109,44 @@ def test_synthetic_noisy_tracker(rate):
                 truth.append(tr)
     f, tr = pooled(found), pooled(truth)
     big = score_segments(f, tr[~tr["in_blink"]], min_amplitude=2.0)
+    small = score_segments(f, tr[~tr["in_blink"] & (tr["amplitude"] < 2.0)], min_amplitude=1.0)
     every = score_segments(f, tr, min_amplitude=1.0)
     rd.SCORES.append(
         f"synthetic eye {rate} Hz (8 conditions x 60 saccades): recall >= 2 deg "
-        f"{100 * big['recall']:.1f}%, unmatched {100 * every['unmatched_fraction']:.1f}%")
+        f"{100 * big['recall']:.1f}%, 1-2 deg {100 * small['recall']:.1f}% "
+        f"({small['coded_n']}), unmatched {100 * every['unmatched_fraction']:.1f}%")
     assert big["recall"] >= 0.97
     assert every["unmatched_fraction"] <= 0.05
+    # the cutoff lowered where the tracker's filter colours the noise (reached: 99.1-100%;
+    # 94.2-95.7% when the cutoff came from the positions' white noise alone)
+    assert small["recall"] >= 0.97
+
+
+def matched_timing(rec, truth):
+    """Found minus true onset and termination (s) of the matched, terminated saccades."""
+    found = segment(rec)
+    truth = truth[~truth["in_blink"]].reset_index(drop=True)
+    s = score_segments(found, truth, min_amplitude=1.0)
+    m = np.asarray(s["match"])
+    coded = truth[truth["amplitude"] >= 1.0].reset_index(drop=True)[m >= 0]
+    got = found.iloc[m[m >= 0]]
+    ok = got["terminated"].to_numpy(bool)
+    return (got["onset_time"].to_numpy()[ok] - coded["onset_time"].to_numpy()[ok],
+            got["termination_time"].to_numpy()[ok] - coded["termination_time"].to_numpy()[ok])
+
+
+@pytest.mark.parametrize("filtered", [False, True])
+def test_pursuit_does_not_pull_a_saccades_start_or_end(filtered):
+    """The same saccades on fixational drift and on pursuit of 2-15 deg/s (500 Hz, 0.05 deg
+    noise): pursuit moves the median start and end by less than half a sample (reached:
+    0.0-0.4 ms) and their 95th percentiles by less than a sample (reached: at most 0.2 ms).
+    The start is a median 0.8-1.0 ms after the 5%-of-peak crossing, the end 1.3 ms before it
+    (the 30 deg/s levels), white or filtered."""
+    drift = matched_timing(*eye_recording(rate=500, noise=0.05, filtered=filtered,
+                                          n_saccades=150, seed=5))
+    chase = matched_timing(*eye_recording(rate=500, noise=0.05, filtered=filtered,
+                                          pursuit=True, n_saccades=150, seed=5))
+    for a, b in zip(drift, chase, strict=True):
+        assert len(b) >= 0.9 * 150
+        assert abs(np.median(b) - np.median(a)) <= 0.001
+        assert np.quantile(np.abs(b), 0.95) <= np.quantile(np.abs(a), 0.95) + 0.002

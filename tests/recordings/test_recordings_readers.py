@@ -5,7 +5,7 @@ import pytest
 
 from rapidmove.cli import main
 from rapidmove.errors import DataError, ParameterError
-from rapidmove.recordings import read_eyelink, read_recording, read_table_recording
+from rapidmove.recordings import read_eyelink, read_recording, read_table_recording, segment
 
 
 def write(tmp_path, name, text):
@@ -256,10 +256,14 @@ def test_tablet_trial_ending_with_a_pen_lift(tmp_path, capsys):
     out = tmp_path / "seg.csv"
     args = ["segment", str(path), "--no-header", "--columns", "2,3", "--position-unit", "mm",
             "--out", str(out)]
-    assert main(args) == 0
+    assert main([*args, "--end-of-data", "gap"]) == 0
     assert pd.read_csv(out)["status"].tolist() == ["gap"]
+    assert main(args) == 0  # hand default: measured to its last sample, not fitted
+    (row,) = pd.read_csv(out).itertuples()
+    assert row.status == "end_of_data" and not row.terminated
+    assert row.amplitude == pytest.approx(x[keep][-1] - row.start_x, rel=1e-3)
     assert main([*args, "--end-of-data-terminates"]) == 0
-    assert "1 of them at the end of the data" in capsys.readouterr().out
+    assert "(1 terminated, 1 cut by the end of the data (terminated))" in capsys.readouterr().out
     row = pd.read_csv(out).iloc[0]
     assert row["status"] == "end_of_data" and row["terminated"]
     assert row["termination_time"] == pytest.approx(t[keep][-1], abs=1e-3)
@@ -294,3 +298,56 @@ def test_c3d_marker_through_ezc3d(tmp_path, capsys):
     assert row["amplitude"] == pytest.approx(200, rel=0.02)
     assert main(["segment", path, "--marker", "foot", "--out", str(out)]) == 2
     assert "no marker 'foot'; the markers are hand, elbow" in capsys.readouterr().err
+
+
+def _tablet_file(tmp_path, pen_name="pressure"):
+    """Two strokes at 200 Hz (mm), the pen lifted for 50 ms in the middle of the first while
+    the tablet still reports the hovering pen."""
+    import pandas as pd
+
+    rate, rng = 200, np.random.default_rng(1)
+    t = np.arange(0, 2, 1 / rate)
+
+    def stroke(t0, d, a):
+        s = np.clip((t - t0) / d, 0, 1)
+        return a * (10 * s**3 - 15 * s**4 + 6 * s**5)
+
+    x = stroke(0.3, 0.5, 40) + rng.normal(0, 0.01, t.size)
+    y = stroke(1.2, 0.4, 30) + rng.normal(0, 0.01, t.size)
+    up = (t >= 0.6) & (t < 0.65)
+    pen = np.where(up, 0.0, 0.5 + 0.1 * rng.random(t.size))
+    path = tmp_path / "tablet.csv"
+    pd.DataFrame({"t_ms": t * 1000, "x_mm": x, "y_mm": y, pen_name: pen}).to_csv(path,
+                                                                                index=False)
+    return path, t, x, up
+
+
+def test_a_pen_lift_is_a_gap_never_bridged(tmp_path):
+    path, t, x, up = _tablet_file(tmp_path)
+    rec = read_recording(path)  # the pressure column found by its name
+    assert rec.columns == ("x", "y") and rec.position_unit == "mm"
+    assert np.array_equal(~rec.valid, up)
+    assert np.flatnonzero(rec.block_start).tolist() == [int(np.argmax(t >= 0.65))]
+    assert "1 pen lift" in rec.notes[0]
+    table = segment(rec)  # the hand default bridges 1 s, but never a pen lift
+    assert table["status"].tolist() == ["end_of_data", "starts_at_gap", "terminated"]
+    first, _, second = table.itertuples()
+    assert first.termination_time == pytest.approx(0.595, abs=1e-9)  # the last pen-down sample
+    assert first.amplitude == pytest.approx(x[t < 0.6][-1] - x[0], abs=0.05)
+    assert second.amplitude == pytest.approx(30, rel=0.01) and second.unseen_time == 0
+    # a column of another name is named; a position column cannot be the pen
+    other, *_ = _tablet_file(tmp_path, pen_name="tip")
+    assert read_recording(other).valid.all() and read_recording(other).columns == ("x", "y")
+    assert not read_recording(other, pen_column="tip").valid.all()
+    with pytest.raises(ParameterError, match="pen_column.*'x_mm'.*position"):
+        read_recording(other, pen_column="x_mm", position_columns=["x_mm", "y_mm"])
+
+
+def test_pen_column_flag(tmp_path, capsys):
+    path, *_ = _tablet_file(tmp_path, pen_name="tip")
+    out = tmp_path / "seg.csv"
+    assert main(["segment", str(path), "--pen-column", "tip", "--out", str(out)]) == 0
+    assert "1 pen lift" in capsys.readouterr().out
+    assert main(["segment", str(path), "--pen-column", "nib", "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "no column 'nib'" in err and "Traceback" not in err

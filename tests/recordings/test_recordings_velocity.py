@@ -98,3 +98,60 @@ def test_noise_gain_sigma_and_cutoff_choice():
         assert s * noise_gain(fc, 1000.0) <= 0.003 < s * noise_gain(fc / 0.9, 1000.0)
     with pytest.raises(ParameterError, match="method: got 'spline'"):
         differentiate(_rec(t, x), method="spline")
+
+
+@pytest.mark.parametrize(("rate", "cutoff"), [(500.0, 37.1), (300.0, 40.0), (1000.0, None),
+                                              (85.0, None), (1000.0, 120.0)])
+def test_velocity_noise_reads_the_velocitys_own_noise(rate, cutoff):
+    """Against the sample standard deviation of the velocity of pure noise, white and through a
+    tracker's low-pass at a quarter of the rate, with a constant pursuit added that must not
+    count. Reached: white within 1.3%, coloured within 4.5% (unfiltered: the differentiator
+    passes more than the tracker's filter, so the white calibration is not exact); the
+    positions' white-noise estimate gives a third to a half of the coloured noise's."""
+    from scipy.signal import butter, sosfilt
+
+    from rapidmove.recordings.lowpass import lowpass_derivative, noise_gain, noise_sigma, velocity_noise
+
+    rng = np.random.default_rng(int(rate))
+    t = np.arange(60000) / rate
+    white = rng.normal(0, 1, (t.size, 2))
+    coloured = sosfilt(butter(2, 0.5, output="sos"), rng.normal(0, 1, (t.size + 500, 2)),
+                       axis=0)[500:]
+    for noise, tol in ((white, 0.03), (coloured, 0.06)):
+        v = lowpass_derivative(noise, t, cutoff=cutoff)
+        true = v[200:-200].std(axis=0).max()
+        pursuit = lowpass_derivative(noise + np.outer(t, [12.0, -5.0]), t, cutoff=cutoff)
+        assert velocity_noise(pursuit, [(0, t.size)], cutoff, rate) == pytest.approx(true,
+                                                                                   rel=tol)
+    assert noise_sigma(noise, [(0, t.size)]) * noise_gain(cutoff, rate) < 0.5 * true
+    assert np.isnan(velocity_noise(v[:3], [(0, 3)], cutoff, rate))
+
+
+def test_eye_cutoff_is_lowered_when_the_trackers_filter_colours_the_noise():
+    from scipy.signal import butter, sosfilt
+
+    from rapidmove.recordings import SegmentOptions
+    from rapidmove.recordings.lowpass import choose_cutoff, noise_sigma, velocity_noise
+    from rapidmove.recordings.velocity import MEASURED_SLACK, velocity_for
+
+    rate, rng = 500.0, np.random.default_rng(4)
+    t = np.arange(30000) / rate
+    options = SegmentOptions.for_unit("deg")
+    for filtered in (False, True):
+        noise = rng.normal(0, 0.1, (t.size + 500, 2))
+        if filtered:
+            noise = sosfilt(butter(2, 0.5, output="sos"), noise, axis=0)
+            noise *= 0.1 / noise.std(axis=0)
+        rec = Recording(t=t, position=noise[500:], valid=np.ones(t.size, bool),
+                        position_unit="deg", columns=("x", "y"))
+        runs = [(0, t.size)]
+        white = choose_cutoff(rec.sample_rate, noise_sigma(rec.position, runs),
+                              options.noise_budget, max_cutoff=options.max_cutoff)
+        vel, cutoff = velocity_for(rec, options, runs)
+        measured = velocity_noise(vel, runs, cutoff, rec.sample_rate)
+        if filtered:  # reached: 70 Hz from the positions, 41 Hz measured
+            assert cutoff < 0.7 * white and measured <= MEASURED_SLACK * options.noise_budget
+        else:
+            assert cutoff == white
+        # the fixed thresholds' rule keeps the white-noise cutoff
+        assert velocity_for(rec, options.with_(thresholds="fixed"), runs)[1] == white

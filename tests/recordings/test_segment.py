@@ -6,6 +6,7 @@ import pytest
 import rapidmove
 from rapidmove.errors import ParameterError
 from rapidmove.recordings import Recording, SegmentOptions, segment
+from rapidmove.recordings.segment import PAPER_END
 
 RATE = 500.0
 NOISE = 5e-6  # m, a good motion-capture system
@@ -38,7 +39,7 @@ def recording_of(movements, *, rest=0.3, noise=NOISE, seed=0, direction=None):
 
 # onset just above the noise, termination at the paper's 0.005 m/s: the model's own rule
 PAPER = SegmentOptions.for_unit("m", onset_threshold=0.01, termination_threshold=0.005,
-                               window=0.02)
+                               window=0.02).with_(**PAPER_END)
 
 
 def test_segment_recovers_simulated_metrics():
@@ -93,11 +94,15 @@ def test_no_segment_spans_a_gap():
     i = int(np.searchsorted(rec.t, onsets[0] + 0.08))
     valid[i:i + 10] = False  # a 20 ms dropout in mid-movement
     cut = Recording(t=rec.t, position=rec.position, valid=valid, position_unit="m")
-    table = segment(cut, PAPER)
+    table = segment(cut, PAPER.with_(max_bridge=0.0, end_of_data="gap"))
     assert table.status.tolist() == ["gap", "starts_at_gap"]
     assert not table.terminated.any()
     assert np.isnan(table.amplitude).all() and np.isnan(table.duration.iloc[0])
     assert table.onset_time.iloc[1] >= rec.t[i + 10] - 1e-12
+    # the hand default bridges the dropout (up to 1 s) and reports the 20 ms it did not see
+    (row,) = segment(cut, PAPER.with_(max_bridge=1.0)).itertuples()
+    assert row.status == "terminated" and row.unseen_time == pytest.approx(0.022, abs=1e-9)
+    assert row.amplitude == pytest.approx(m.amplitude, rel=0.01)
 
 
 def test_noise_at_rest_is_not_a_movement():

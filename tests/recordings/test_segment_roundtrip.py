@@ -11,6 +11,7 @@ import pytest
 
 from rapidmove import Plant, PulseStep, simulate
 from rapidmove.recordings import Recording, SegmentOptions, segment
+from rapidmove.recordings.segment import PAPER_END
 from rapidmove.recordings.synthetic import chained_recording, scaled_model
 
 POWER = Plant(mass=1, damping=4, stiffness=60, exponent=0.2)  # the paper's plant
@@ -29,6 +30,11 @@ HAND_TOLERANCE = {100: (0.01, 0.025, 0.004), 200: (0.01, 0.015, 0.0035),
                   500: (0.01, 0.01, 0.002), 1000: (0.01, 0.01, 0.002)}
 
 
+def paper(rec):
+    """The recording's defaults with the paper's end rule, the one the simulator's truth uses."""
+    return segment(rec, SegmentOptions.for_unit(rec.position_unit).with_(**PAPER_END))
+
+
 def errors(table, truth):
     """Relative amplitude and peak velocity errors, onset errors (s), of matched rows."""
     assert len(table) == len(truth), table[["onset_time", "status"]]
@@ -40,7 +46,7 @@ def errors(table, truth):
 
 
 def hand_errors(rate, noise=20e-6, seeds=range(4), movements=HAND, **kw):
-    out = [errors(segment(rec), truth) for rec, truth in (
+    out = [errors(paper(rec), truth) for rec, truth in (
         chained_recording(movements, rate=rate, noise=noise, seed=s, **kw) for s in seeds)]
     return [np.concatenate(parts) for parts in zip(*out, strict=True)]
 
@@ -86,7 +92,7 @@ def test_two_dimensional_movements_in_random_directions(rate):
     angles = rng.uniform(0, 2 * np.pi, len(HAND))
     directions = np.column_stack([np.cos(angles), np.sin(angles)])
     rec, truth = chained_recording(HAND, rate=rate, noise=20e-6, seed=3, directions=directions)
-    table = segment(rec)
+    table = paper(rec)
     truth["amplitude"] = truth.amplitude.abs()
     amp, pv, onset = errors(table, truth)
     tol_amp, tol_pv, tol_onset = HAND_TOLERANCE[rate]
@@ -189,7 +195,7 @@ def test_measured_row_equals_simulated_row(xp):
     rec, truth = chained_recording([(cmd, POWER, THRESHOLD)], rate=1000, noise=1e-6, rest=1.0)
     options = SegmentOptions.for_unit("m", termination_threshold=THRESHOLD,
                                       start_threshold=THRESHOLD, onset_threshold=0.02,
-                                      min_still=0.2)
+                                      min_still=0.2).with_(**PAPER_END)
     table = segment(rec, options)
     assert len(table) == 1
     row = table.iloc[0]

@@ -5,6 +5,8 @@ and cut it into movements the same way (:func:`rapidmove.recordings.read_eyes`,
 :meth:`rapidmove.recordings.SegmentOptions.for_unit`).
 """
 
+import argparse
+
 from ..recordings import SegmentOptions
 from ..recordings.geometry import ScreenGeometry
 from ..recordings.many import read_eyes
@@ -39,6 +41,10 @@ def add_reading_flags(parser):
     cols.add_argument("--no-header", action="store_true",
                       help="the table has no header row: its columns are named by position, "
                       "1, 2, ... (time: column 1 unless --time-column; e.g. --columns 2,3)")
+    cols.add_argument("--pen-column", metavar="NAME",
+                      help="a pen tablet's pen state or pressure column: where it is 0 or less "
+                      "the pen is up, a gap never bridged (default: the column named pen, "
+                      "pen_down, pen_state, pressure or button, if any)")
     mocap = parser.add_argument_group("motion capture (.c3d, needs ezc3d)")
     mocap.add_argument("--marker", metavar="NAME",
                        help="the marker to segment (default: the only one)")
@@ -94,27 +100,51 @@ def add_segment_flags(parser, title="segmentation (defaults by position unit: de
                      help="the levels: the fixed ones raised to the recording's noise "
                      "(adaptive: Nystrom-Holmqvist on the speed, eye default; white: the "
                      "positions' white noise, hand default) or fixed alone")
-    seg.add_argument("--end-fraction", type=real(low=0, low_open=True),
+    seg.add_argument("--end-fraction", type=_or_none(real(low=0, low_open=True)),
                      metavar="F", help="a movement also ends where its speed falls below F "
-                     "times its own peak (reach studies' 5-10%%; default: none, the paper's "
-                     "absolute threshold)")
-    seg.add_argument("--split-back", type=real(low=0, low_open=True),
+                     "times its own peak (reach studies' 5-10%%), or none: the paper's "
+                     "absolute threshold alone (default: hand 0.075, eye none)")
+    seg.add_argument("--split-back", type=_or_none(real(low=0, low_open=True)),
                      metavar="F", help="a movement that comes back by more than F of its "
                      "distance ends where it turned (status reversed; a reach and its return "
-                     "are two movements; default: none)")
+                     "are two movements), or none (default: hand 0.5, eye none)")
     seg.add_argument("--end-of-data", choices=("gap", "measured", "terminates"),
                      help="a movement cut by a gap or the end of the recording: not measured "
-                     "(gap, default), measured to its last sample (measured, status "
-                     "end_of_data), or also fitted (terminates)")
+                     "(gap, eye default), measured to its last sample (measured, status "
+                     "end_of_data, hand default), or also fitted (terminates)")
     seg.add_argument("--max-bridge", type=real(low=0), metavar="S",
                      help="bridge gaps (occluded frames, dropped intervals) up to S s by "
-                     "linear interpolation, reported as unseen_time (default 0: never)")
+                     "linear interpolation, reported as unseen_time (0: never; default: "
+                     "hand 1 s, eye 0)")
     return seg
 
 
+#: The value of a flag that turns an optional rule off.
+NONE = "none"
+
+
+def _or_none(parse):
+    """An argparse type: ``none`` (the rule off), or what ``parse`` accepts."""
+
+    def parse_or_none(text):
+        if text.strip().lower() == NONE:
+            return NONE
+        try:
+            return parse(text)
+        except argparse.ArgumentTypeError as exc:
+            raise argparse.ArgumentTypeError(f"{exc}, or {NONE}") from None
+
+    parse_or_none.__name__ = parse.__name__
+    return parse_or_none
+
+
 def segment_options(args, position_unit):
-    """The SegmentOptions of the flags, defaults by ``position_unit``."""
-    return SegmentOptions.for_unit(position_unit, **{n: getattr(args, n) for n in SEGMENT_FLAGS})
+    """The SegmentOptions of the flags, defaults by ``position_unit``; ``none`` turns a rule off."""
+    given = {n: getattr(args, n) for n in SEGMENT_FLAGS}
+    off = {n: None for n, v in given.items() if v == NONE}
+    options = SegmentOptions.for_unit(position_unit,
+                                      **{n: v for n, v in given.items() if n not in off})
+    return options.with_(**off) if off else options
 
 
 def read_items(args, files):
@@ -183,7 +213,8 @@ def _table_options(args, files):
                                 ("--time-unit", args.time_unit),
                                 ("--position-unit", args.position_unit),
                                 ("--delimiter", args.delimiter),
-                                ("--no-header", args.no_header or None)) if v is not None]
+                                ("--no-header", args.no_header or None),
+                                ("--pen-column", args.pen_column)) if v is not None]
         if given:
             raise ValueError(f"{given[0]}: only for .csv/.tsv recordings, not EyeLink .asc "
                              "or C3D")
@@ -207,4 +238,5 @@ def _table_options(args, files):
         "position_unit": args.position_unit,
         "delimiter": args.delimiter,
         "header": False if args.no_header else None,
+        "pen_column": args.pen_column,
     }

@@ -97,12 +97,16 @@ def _segment_and_write(args, items, options, out, tracker, bids):
                 firsts.setdefault(extra.get("trial", 1), float(one.t[0]))
             write_bids_events(table, [firsts[k] for k in sorted(firsts)], stage.file(bids))
     lines = []
-    for extra, one in items:
-        info = one.summary(gap_factor=options.gap_factor)
+    for (extra, one), frames in zip(items, table.attrs["frames_each"], strict=True):
+        info = one.summary(gap_factor=options.gap_factor, runs=frames["runs"],
+                           gap_interval=frames["gap_interval_s"])
         eye = f" ({extra['eye']} eye)" if "eye" in extra else ""
         notes = "".join(f"; {n}" for n in one.notes)
-        bridged = ("never bridged" if options.max_bridge == 0
-                   else f"those up to {options.max_bridge:g} s bridged")
+        bridged = ("gaps never bridged" if options.max_bridge == 0 else
+                   f"{count(frames['bridged_gaps'], 'gap')} of up to {options.max_bridge:g} s "
+                   "bridged")
+        if frames["edge_artefacts"]:
+            notes += (f"; {count(frames['edge_artefacts'], 'stale frame')} at an edge dropped")
         lines.append(
             f"{info['source']}{eye}: {count(info['samples'], 'sample')} at "
             f"{info['sample_rate_hz']:.4g} Hz (from the {info['sample_rate_source']}), "
@@ -110,8 +114,7 @@ def _segment_and_write(args, items, options, out, tracker, bids):
             f"({bridged}){notes}\n")
     unit = items[0][1].position_unit or "unit"
     ok = int(table["terminated"].sum())
-    pen = int((table["status"] == "end_of_data").sum())
-    ended = f", {pen} of them at the end of the data" if pen else ""
+    ended = _statuses_text(table)
     extra_files = "".join(f", {p}" for p in (tracker, bids) if p is not None)
     flagged = ""
     if saccades is not None:
@@ -119,13 +122,31 @@ def _segment_and_write(args, items, options, out, tracker, bids):
                    "flagged as blink pseudo-saccades or placeholders")
     sys.stdout.write(
         "".join(lines)
-        + f"{count(len(table), 'movement')} ({ok} terminated{ended}, {len(table) - ok} cut by a gap or "
-        f"flagged) -> {out}"
+        + f"{count(len(table), 'movement')} ({ok} terminated{ended}) -> {out}"
         f"{extra_files}{flagged}\n"
         f"units: amplitude {unit}, peak_velocity {unit}/s, times s (also in "
         f"{out.stem}.units.json); {_levels_text(table, options, unit)}\n"
     )
     return 0
+
+
+#: How the summary line names each status but "terminated".
+_STATUS_WORDS = {"end_of_data": "cut by the end of the data", "reversed": "ended where it turned",
+                 "gap": "cut by a gap", "starts_at_gap": "starting at a gap",
+                 "start_unseen": "starting unseen", "end_unseen": "ending unseen",
+                 "artefact": "artefacts"}
+
+
+def _statuses_text(table):
+    """``, 1 cut by the end of the data (terminated), 2 cut by a gap``: the movements by status."""
+    status, terminated = table["status"].astype(str), table["terminated"].astype(bool)
+    parts = []
+    for name, n in status[status != "terminated"].value_counts(sort=False).items():
+        fitted = int(terminated[status == name].sum())
+        word = _STATUS_WORDS.get(name, name.replace("_", " "))
+        parts.append(f"{n} {word}" + (" (terminated)" if fitted == n else
+                                      f" ({fitted} terminated)" if fitted else ""))
+    return "".join(f", {p}" for p in parts)
 
 
 def _levels_text(table, options, unit):

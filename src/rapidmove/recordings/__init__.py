@@ -1,6 +1,11 @@
 """Measured movements: read recordings, differentiate them, cut them into rapid movements.
 
-    recording (CSV/TSV, EyeLink ASC) --> differentiate --> segment --> movement table --> fit
+    recording (CSV/TSV, EyeLink ASC, C3D) --> frames (runs, stale frames, bridged gaps)
+      --> velocity --> thresholds (from the noise) --> cut --> movement table --> fit
+
+Scored against movements coded by hand with :mod:`~rapidmove.recordings.scoring`; synthetic
+eye-tracker and reach recordings of known truth are in
+:mod:`~rapidmove.recordings.synthetic_eye` and :mod:`~rapidmove.recordings.synthetic_reach`.
 
 The movement table has the same ``amplitude``, ``peak_velocity``, ``duration``, ``terminated``
 and ``reversals`` columns as a simulated one, so the fits and figures treat both alike.

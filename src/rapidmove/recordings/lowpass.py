@@ -13,7 +13,13 @@ the noise requires:
    (never above 0.4 of the sampling rate) at which the velocity noise the pipeline leaves,
    sigma times its noise gain, is at most ``noise_budget`` (unit/s); when ``max_cutoff`` is at or
    above 0.4 of the rate, "no filter" (the central difference alone, whose own response falls
-   to half power near 0.22 of the rate) is tried first.
+   to half power near 0.22 of the rate) is tried first;
+3. for eye data (the adaptive thresholds, whose recordings are mostly fixation) the noise is
+   then also measured on the velocity itself (:func:`velocity_noise`), and the cutoff lowered
+   while it exceeds the budget by half (:func:`~rapidmove.recordings.velocity.velocity_for`):
+   a tracker's own low-pass colours the noise, and the second differences of step 1 then read
+   a third of it (a 500 Hz tracker filtering at 125 Hz: 70 Hz from the positions, 41 Hz
+   measured).
 
 Why these numbers. Bahill, Clark & Stark (1981) recommend 60-100 Hz for saccades. A model
 movement's speed has a corner at its peak (the command jumps at t = d), and a low-pass of cutoff
@@ -35,7 +41,7 @@ import numpy as np
 from .._checks import check_real
 
 __all__ = ["MAX_CUTOFF", "NYQUIST_FRACTION", "noise_sigma", "noise_gain", "choose_cutoff",
-           "lowpass_derivative"]
+           "cutoff_ladder", "lowpass_derivative", "noise_lag", "velocity_noise"]
 
 #: Highest cutoff chosen automatically, Hz (Bahill et al. 1981: 60-100 Hz for saccades).
 MAX_CUTOFF = 80.0
@@ -83,15 +89,67 @@ def lowpass_derivative(position, t, *, cutoff: float | None, deriv: int = 1) -> 
     return x
 
 
-def noise_gain(cutoff: float | None, rate: float) -> float:
-    """Standard deviation of the velocity (unit/s) that the pipeline makes of white position
-    noise of standard deviation 1 (unit) sampled at ``rate`` Hz."""
+def _impulse_response(cutoff: float | None, rate: float) -> np.ndarray:
+    """The pipeline's velocity response (1/s) to a unit position impulse at ``rate`` Hz."""
     n = int(min(20000, 8 * rate / (cutoff or rate) + 64)) | 1
     impulse = np.zeros(n)
     impulse[n // 2] = 1.0
-    t = np.arange(n) / rate
-    h = lowpass_derivative(impulse, t, cutoff=cutoff)
+    return lowpass_derivative(impulse, np.arange(n) / rate, cutoff=cutoff)
+
+
+def noise_gain(cutoff: float | None, rate: float) -> float:
+    """Standard deviation of the velocity (unit/s) that the pipeline makes of white position
+    noise of standard deviation 1 (unit) sampled at ``rate`` Hz."""
+    h = _impulse_response(cutoff, rate)
     return float(np.sqrt(np.sum(h * h)))
+
+
+def noise_lag(cutoff: float | None, rate: float) -> int:
+    """Lag, samples, of the velocity differences :func:`velocity_noise` reads: one period of
+    the cutoff (of 0.22 of the rate, the central difference's half power, unfiltered)."""
+    return max(2, math.ceil(rate / (cutoff or 0.22 * rate)))
+
+
+def velocity_noise(velocity, runs, cutoff: float | None, rate: float) -> float:
+    """Robust standard deviation of the noise in a velocity of the pipeline, unit/s.
+
+    Read where the signal cancels, whatever the colour of the noise: the second differences
+    v[i+L] - 2 v[i] + v[i-L] at the lag L of :func:`noise_lag` cancel a constant velocity
+    (smooth pursuit) and nearly a slow drift, and their median absolute deviation ignores the
+    saccades while fixations dominate. Their variance is the velocity noise variance times
+    (6 R(0) - 8 R(L) + 2 R(2L)) / R(0), R the autocorrelation of the pipeline's impulse
+    response, for white position noise; that factor calibrates the estimate, so that white
+    noise gives :func:`noise_gain` times its standard deviation, and noise coloured by a
+    tracker's own low-pass (which the second differences of the positions underrate) gives
+    more. The largest over the coordinates; NaN when no run is long enough.
+
+    Parameters
+    ----------
+    velocity : ndarray, shape (n, d)
+        Velocity, unit/s (NaN outside the runs).
+    runs : sequence of (int, int)
+        The runs of valid samples, [start, stop).
+    cutoff : float or None
+        The cutoff the velocity was made with, Hz (None: no filter).
+    rate : float
+        Sampling rate, Hz.
+    """
+    lag = noise_lag(cutoff, rate)
+    h = _impulse_response(cutoff, rate)
+    r = np.correlate(h, h, mode="full")[h.size - 1:]
+    r = np.r_[r, np.zeros(max(0, 2 * lag + 1 - r.size))]
+    factor = (6 * r[0] - 8 * r[lag] + 2 * r[2 * lag]) / r[0]
+    v = np.asarray(velocity, dtype=float).reshape(len(velocity), -1)
+    out = float("nan")
+    for c in range(v.shape[1]):
+        parts = [x[2 * lag:] - 2 * x[lag:-lag] + x[:-2 * lag]
+                 for x in (v[a:b, c] for a, b in runs) if x.size > 2 * lag]
+        d = np.concatenate(parts or [np.empty(0)])
+        d = d[np.isfinite(d)]
+        if d.size:
+            sd = 1.4826 * float(np.median(np.abs(d - np.median(d)))) / math.sqrt(factor)
+            out = sd if not out >= sd else out
+    return out
 
 
 def noise_sigma(position, runs) -> float:
@@ -138,8 +196,21 @@ def choose_cutoff(rate: float, sigma: float, noise_budget: float, *,
     >>> choose_cutoff(200.0, 20e-6, 0.0033) is None  # 20 um at 200 Hz: 2.8 mm/s unfiltered
     True
     """
-    rate = check_real("sample_rate", rate, low=0, low_open=True)
     budget = check_real("noise_budget", noise_budget, low=0, low_open=True)
+    candidates = cutoff_ladder(rate, max_cutoff)
+    if not (sigma > 0):  # NaN or no noise at all
+        return candidates[0]
+    for fc in candidates:
+        if sigma * noise_gain(fc, rate) <= budget:
+            return fc
+    return candidates[-1]
+
+
+def cutoff_ladder(rate: float, max_cutoff: float = MAX_CUTOFF) -> list[float | None]:
+    """The cutoffs tried, Hz, highest first: None (no filter) when ``max_cutoff`` reaches 0.4
+    of the rate, then the lower of the two and 0.9 times each in turn down to 2 Hz (or the
+    lower of the two alone, if below 2 Hz)."""
+    rate = check_real("sample_rate", rate, low=0, low_open=True)
     top = min(check_real("max_cutoff", max_cutoff, low=0, low_open=True),
               NYQUIST_FRACTION * rate)
     candidates: list[float | None] = [None] if max_cutoff >= NYQUIST_FRACTION * rate else []
@@ -147,11 +218,4 @@ def choose_cutoff(rate: float, sigma: float, noise_budget: float, *,
     while fc >= MIN_CUTOFF:
         candidates.append(fc)
         fc *= 0.9
-    if not candidates:
-        return top
-    if not (sigma > 0):  # NaN or no noise at all
-        return candidates[0]
-    for fc in candidates:
-        if sigma * noise_gain(fc, rate) <= budget:
-            return fc
-    return candidates[-1]
+    return candidates or [top]

@@ -103,7 +103,8 @@ def segment_many(items: "Sequence[tuple[dict[str, Any], Recording]]", options: "
     -------
     pandas.DataFrame
         The rows of :func:`~rapidmove.recordings.segment.segment` for every recording, in
-        order, the extra columns inserted after ``segment``; ``attrs`` of the first table.
+        order, the extra columns inserted after ``segment``; ``attrs`` of the first table,
+        with ``attrs["frames_each"]`` the ``attrs["frames"]`` of each recording.
     """
     import pandas as pd
 
@@ -120,7 +121,7 @@ def segment_many(items: "Sequence[tuple[dict[str, Any], Recording]]", options: "
         for k, (col, value) in enumerate(extra.items()):
             table.insert(2 + k, col, value)
         tables.append(table)
-    attrs = dict(tables[0].attrs)
+    attrs = dict(tables[0].attrs, frames_each=[t.attrs["frames"] for t in tables])
     table = pd.concat(tables, ignore_index=True) if len(tables) > 1 else tables[0]
     table.attrs = attrs
     return table

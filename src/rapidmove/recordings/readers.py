@@ -42,6 +42,7 @@ RECORDING_SUFFIXES = (".csv", ".tsv", ".txt", ".asc", ".c3d")
 
 _TIME_NAMES = ("t", "time", "timestamp", "times")
 _POSITION_NAMES = ("x", "y", "z")
+_PEN_NAMES = ("pen", "pen_down", "pendown", "pen_state", "pressure", "button")
 _UNIT_PATTERN = re.compile(r"^(?P<base>.*?)\s*(?:[_ ]|\(|\[)\s*(?P<unit>[A-Za-z]+)\s*[)\]]?$")
 
 
@@ -74,7 +75,8 @@ def split_unit(name: str) -> tuple[str, str]:
 def read_table_recording(path: str | os.PathLike[str], *, time_column: str | None = None,
                          position_columns: list[str] | tuple[str, ...] | None = None,
                          time_unit: str | None = None, position_unit: str | None = None,
-                         delimiter: str | None = None, header: bool | None = True) -> Recording:
+                         delimiter: str | None = None, header: bool | None = True,
+                         pen_column: str | None = None) -> Recording:
     """Read a recording from a CSV/TSV table.
 
     Parameters
@@ -99,12 +101,17 @@ def read_table_recording(path: str | os.PathLike[str], *, time_column: str | Non
         True (or None): the first row names the columns. False: the file has no header row;
         its columns are named by position, ``"1"``, ``"2"``, ... (so ``time_column="1",
         position_columns=["2", "3"]``).
+    pen_column : str, optional
+        A pen tablet's pen state or pressure: where it is 0 or less (or missing) the pen is up,
+        the samples are invalid, and the next pen-down starts a new block (a gap that is never
+        bridged, :attr:`Recording.block_start`). Default: the column named pen, pen_down,
+        pen_state, pressure or button, if there is one and it is not a position.
 
     Returns
     -------
     Recording
         Times converted to s; positions as written, in ``position_unit``; ``notes`` says what
-        was inferred.
+        was inferred (and how many pen lifts there were).
 
     Raises
     ------
@@ -135,8 +142,11 @@ def read_table_recording(path: str | os.PathLike[str], *, time_column: str | Non
     if len(set(names)) != len(names):
         dup = next(n for n in names if names.count(n) > 1)
         raise DataError(f"{name}: line {head.lineno}: column {show(dup)} appears twice")
-    tcol, pcols = _choose_columns(name, names, time_column, position_columns)
+    pen = _pen_column(name, names, pen_column, time_column, position_columns)
+    tcol, pcols = _choose_columns(name, [h for h in names if h != pen], time_column,
+                                  position_columns)
     index = [names.index(tcol)] + [names.index(c) for c in pcols]
+    index += [names.index(pen)] if pen is not None else []
     data = read_numbers(path, name, head, len(names), index, names, skip_head=header)
     if data.shape[0] == 0:
         raise DataError(f"{name}: no samples after the header")
@@ -153,6 +163,16 @@ def read_table_recording(path: str | os.PathLike[str], *, time_column: str | Non
                 f"'{split_unit(tcol)[0]}_ms')")
         notes.append(f"time unit {t_unit} inferred from the {_median_step(data[:, 0]):g} "
                      "median interval")
+    valid = np.all(np.isfinite(data[:, :1 + len(pcols)]), axis=1)
+    block_start = None
+    if pen is not None:
+        down = data[:, -1] > 0  # NaN (missing) compares False: up
+        data = data[:, :-1]
+        valid &= down
+        block_start = np.r_[False, down[1:] & ~down[:-1]]
+        lifts = int(block_start.sum()) + int(not down[-1])
+        notes.append(f"pen column {pen!r}: {lifts} pen lift{'s' * (lifts != 1)} (the pen "
+                     "is up where it is 0 or less: no samples, never bridged)")
     p_unit = position_unit
     if p_unit is None:
         units = {split_unit(c)[1] for c in pcols}
@@ -163,12 +183,28 @@ def read_table_recording(path: str | os.PathLike[str], *, time_column: str | Non
     return Recording(
         t=data[:, 0] * TIME_UNITS[t_unit],
         position=data[:, 1:],
-        valid=np.all(np.isfinite(data), axis=1),
+        valid=valid,
         position_unit=p_unit,
         source=name,
         columns=tuple(split_unit(c)[0] if header else "xyz"[m] for m, c in enumerate(pcols)),
+        block_start=block_start,
         notes=tuple(notes),
     )
+
+
+def _pen_column(name: str, header: list[str], pen_column: str | None, time_column: str | None,
+                position_columns: Sequence[str] | None) -> str | None:
+    """The pen column: the one given, else the only one named as a pen's, unless it is used."""
+    used = {time_column, *(position_columns or ())}
+    if pen_column is not None:
+        if pen_column not in header:
+            raise DataError(f"{name}: no column {pen_column!r} (columns: {', '.join(header)})")
+        if pen_column in used:
+            raise ParameterError(f"pen_column (--pen-column): got {pen_column!r}; it is also "
+                                 "the time or a position column")
+        return pen_column
+    found = [h for h in header if split_unit(h)[0].lower() in _PEN_NAMES and h not in used]
+    return found[0] if len(found) == 1 else None
 
 
 def _median_step(t: np.ndarray) -> float:
@@ -271,7 +307,8 @@ def read_recording(path: str | os.PathLike[str], *, pixels_per_degree: float | N
         The marker of a C3D file (``.c3d`` only); default its only or first one.
     **table_options
         Options of :func:`read_table_recording` (tables only): ``time_column``,
-        ``position_columns``, ``time_unit``, ``position_unit``, ``delimiter``, ``header``.
+        ``position_columns``, ``time_unit``, ``position_unit``, ``delimiter``, ``header``,
+        ``pen_column``.
 
     Returns
     -------

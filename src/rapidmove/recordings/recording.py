@@ -234,13 +234,17 @@ class Recording:
             stops.append(int(min(nxt, first_bad)))
         return [(int(a), b) for a, b in zip(start_idx, stops, strict=True)]
 
-    def summary(self, *, gap_factor: float = DEFAULT_GAP_FACTOR) -> dict[str, Any]:
+    def summary(self, *, gap_factor: float = DEFAULT_GAP_FACTOR, runs: int | None = None,
+                gap_interval: float | None = None) -> dict[str, Any]:
         """Counts that say what was not bridged: samples, invalid samples, runs, clock breaks.
 
         Parameters
         ----------
         gap_factor : float, optional
             An interval longer than this many nominal sample intervals (> 1) is a gap.
+        runs, gap_interval : optional
+            The number of runs and the longest interval that is not a gap (s), if found
+            already (a segmented table's ``attrs["frames"]``); default: found here.
 
         Returns
         -------
@@ -252,12 +256,14 @@ class Recording:
         dt = np.diff(self.t)
         with np.errstate(invalid="ignore"):
             backwards = int(np.sum(dt <= 0))
-            long_gaps = int(np.sum(dt > self.gap_interval(gap_factor=gap_factor)))
+            if gap_interval is None:
+                gap_interval = self.gap_interval(gap_factor=gap_factor)
+            long_gaps = int(np.sum(dt > gap_interval))
         return {
             "source": self.source,
             "samples": self.n,
             "invalid_samples": int(np.sum(~self.valid)),
-            "runs": len(self.runs(gap_factor=gap_factor)),
+            "runs": len(self.runs(gap_factor=gap_factor)) if runs is None else int(runs),
             "time_not_increasing": backwards,
             "long_intervals": long_gaps,
             "sample_rate_hz": self.sample_rate,

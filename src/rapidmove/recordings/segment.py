@@ -15,17 +15,27 @@ The rule is the paper's termination rule made robust to noise, with hysteresis:
   where it reverses). For eye data (``pso``) the *saccade* ends at the first downward crossing
   after its peak (``termination_time``), where the post-saccadic oscillation begins; the end
   by the paper's rule is kept as ``pso_end_time``;
+  Hand defaults add two ends (``end_fraction``, ``split_back``): where the speed falls below
+  7.5% of the movement's own largest speed so far, and, for a movement that comes back
+  towards its start by more than half its distance, where it turned (status ``reversed``):
+  on a marker the absolute rule rarely holds during a hold, so reach, hold and return would
+  be one movement (:mod:`~rapidmove.recordings.cut`);
 - **amplitude** is start-to-end; a movement faster than ``max_velocity`` is an ``artefact``;
 - **peak velocity**: the largest sampled speed; for hand data (``peak_window``) the peak of a
   least-squares fit of the positions within 0.09 s (at most 3/4 of the time to peak) of it, a
   cubic on each side of a possible corner (the model's speed has one where the pulse ends, which
   the low-pass and the sampling round off; a smooth peak is the case without a corner).
 
-Nothing is joined across a gap: a movement that runs into a blink, a missing sample or the end
-of the recording is kept with ``terminated`` False, and so is one already moving at the first
-sample after a gap. The velocity is the zero-phase low-pass differentiator of
-:mod:`~rapidmove.recordings.lowpass` (cutoff chosen from the sampling rate and the noise, at most
-``max_cutoff``, velocity noise at most ``noise_budget``).
+The frames are prepared once (:mod:`~rapidmove.recordings.frames`): runs between gaps, stale
+edge frames dropped, gaps up to ``max_bridge`` bridged (hand default 1 s; the movement's
+``unseen_time``). A movement that runs into a gap that is not bridged (a blink, a pen lift) or
+the end of the recording is kept with ``terminated`` False (status ``gap``; hand default
+``end_of_data``, measured to its last sample), and so is one already moving at the first sample
+after a gap. The thresholds are floors raised to the recording's noise
+(:mod:`~rapidmove.recordings.thresholds`). The velocity is the zero-phase low-pass
+differentiator of :mod:`~rapidmove.recordings.lowpass` (cutoff chosen from the sampling rate and
+the noise, at most ``max_cutoff``, velocity noise at most ``noise_budget``; for eye data also
+measured on the velocity, :func:`~rapidmove.recordings.velocity.velocity_for`).
 
 Defaults per kind of data (``SegmentOptions.for_unit``):
 
@@ -55,8 +65,9 @@ start (where the speed leaves rest, as the simulated T_t is from the command ons
 ``reversals`` the sign changes of the velocity before the end (a simulated movement counts every
 one before T_t; a measured one ignores swings whose speed stays below the termination threshold,
 so the two differ only for a slow swing followed by a faster one, which none of the pulse-step
-movements tested shows). With ``termination_threshold`` equal to the model's threshold and the
-hand start rule the rows agree (``tests/recordings/test_segment_roundtrip.py``): durations within
+movements tested shows). With ``termination_threshold`` equal to the model's threshold, the
+hand start rule and the paper's end (:data:`PAPER_END`: no end relative to the peak, no split)
+the rows agree (``tests/recordings/test_segment_roundtrip.py``): durations within
 3 ms, amplitudes within 1%, peak velocities within 1.5% at 1000 Hz, reversals equal (0, 1 and 2).
 """
 
@@ -71,7 +82,7 @@ from .._checks import check_choice, check_int, check_real
 from ..errors import ParameterError
 from .cut import cut_run
 from .frames import Frames, prepare_frames
-from .lowpass import MAX_CUTOFF, choose_cutoff, noise_gain, noise_sigma
+from .lowpass import MAX_CUTOFF, noise_gain, noise_sigma
 from .recording import DEFAULT_GAP_FACTOR, Recording
 from .thresholds import THRESHOLD_RULES, levels_for
 from .velocity import (
@@ -79,8 +90,8 @@ from .velocity import (
     EYE_WINDOW,
     HAND_WINDOW,
     METHODS,
-    differentiate,
     tangential_speed,
+    velocity_for,
 )
 
 if TYPE_CHECKING:
@@ -95,10 +106,6 @@ SEGMENT_COLUMNS = (
     "peak_velocity", "time_to_peak", "reversals", "terminated", "status", "pso_end_time",
     "artefact", "unseen_time",
 )
-
-#: The automatic cutoff keeps the velocity noise below this fraction of the termination
-#: threshold (standard deviation).
-NOISE_BUDGET = 1.0 / 3.0
 
 #: Half-width of the hand peak fit, s (``peak_window``).
 HAND_PEAK_WINDOW = 0.09
@@ -287,7 +294,8 @@ class SegmentOptions:
             base = dict(onset_threshold=0.05 * s, termination_threshold=0.01 * s,
                         start_threshold=0.01 * s, min_still=0.05, min_duration=0.05,
                         window=HAND_WINDOW, extrapolate_onset=True, noise_budget=0.003 * s,
-                        fit_onset=True, peak_window=HAND_PEAK_WINDOW, thresholds="white")
+                        fit_onset=True, peak_window=HAND_PEAK_WINDOW, thresholds="white",
+                        **HAND)
         else:
             missing = [k for k in ("onset_threshold", "termination_threshold", "min_still")
                        if k not in overrides]
@@ -324,9 +332,18 @@ class SegmentOptions:
         return replace(self, **changes)
 
 
-#: Hand defaults beyond the thresholds: the end level's fraction of the peak speed, the longest
-#: gap bridged (s).
-HAND = {"end_fraction": 0.075, "max_bridge": 1.0, "split_back": 0.5}
+#: Hand defaults beyond the thresholds, tuned on the odd trials of a reach-to-grasp set and on
+#: synthetic reaches (:mod:`~rapidmove.recordings.synthetic_reach`): the end level's fraction of
+#: the movement's peak speed, the share of its distance a movement may come back before it is
+#: split, the longest gap bridged (s), a movement cut by the end of the data measured to its
+#: last sample.
+HAND = {"end_fraction": 0.075, "split_back": 0.5, "max_bridge": 1.0, "end_of_data": "measured"}
+#: The paper's end rule for hand data, to measure a model movement as the simulator does: the
+#: end where the speed stays below the absolute termination threshold for ``min_still``, no end
+#: relative to the peak, no split where a movement turns back (an overshoot is one movement
+#: with its reversals). ``SegmentOptions.for_unit("m").with_(**PAPER_END)``; in the CLI
+#: ``--end-fraction none --split-back none``.
+PAPER_END = {"end_fraction": None, "split_back": None}
 #: ``end_of_data`` choices: a movement cut by a gap or the end of the recording is not measured
 #: ("gap"), measured to its last sample ("measured"), or also taken as terminated and fitted
 #: ("terminates").
@@ -369,30 +386,6 @@ def segment_units(position_unit: str, columns: Sequence[str] = ()) -> dict[str, 
         units[f"start_{c}"] = u
         units[f"end_{c}"] = u
     return units
-
-
-def velocity_for(recording: Recording, options: SegmentOptions,
-                 runs: "list[tuple[int, int]] | None" = None, *,
-                 sigma: float | None = None) -> tuple[np.ndarray, float | None]:
-    """The velocity (n, d), unit/s, that :func:`segment` uses, and the cutoff (Hz; None: no
-    filter or ``savgol``); ``runs`` default: the recording's own; ``sigma`` the position
-    noise (:func:`~rapidmove.recordings.lowpass.noise_sigma` of the runs) if known."""
-    if runs is None:
-        runs = recording.runs(gap_factor=options.gap_factor)
-    if options.differentiator == "savgol":
-        return differentiate(recording, window=options.window, polyorder=options.polyorder,
-                             runs=runs), None
-    cutoff = options.cutoff
-    if cutoff is None:
-        if sigma is None:
-            sigma = noise_sigma(recording.position, runs)
-        budget = options.noise_budget
-        if budget is None:
-            budget = NOISE_BUDGET * options.termination_threshold
-        cutoff = choose_cutoff(recording.sample_rate, sigma, budget,
-                               max_cutoff=options.max_cutoff)
-    vel = differentiate(recording, method="lowpass", cutoff=cutoff, runs=runs)
-    return vel, cutoff
 
 
 def segment(recording: Recording, options: SegmentOptions | None = None) -> "pd.DataFrame":

@@ -29,15 +29,22 @@ NaN velocity.
 """
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from .._checks import check_choice, check_int, check_real
-from .lowpass import lowpass_derivative
+from .lowpass import choose_cutoff, cutoff_ladder, lowpass_derivative, noise_sigma, velocity_noise
 from .recording import DEFAULT_GAP_FACTOR, Recording
 
+if TYPE_CHECKING:
+    from .segment import SegmentOptions
+
 __all__ = [
+    "NOISE_BUDGET",
+    "MEASURED_SLACK",
+    "velocity_for",
     "EYE_WINDOW",
     "HAND_WINDOW",
     "DEFAULT_POLYORDER",
@@ -202,3 +209,71 @@ def tangential_speed(velocity: ArrayLike) -> np.ndarray:
     if v.ndim == 1:
         return np.abs(v)
     return np.sqrt(np.sum(v * v, axis=1))
+
+
+#: The automatic cutoff keeps the velocity noise below this fraction of the termination
+#: threshold (standard deviation).
+NOISE_BUDGET = 1.0 / 3.0
+#: The velocity noise measured on an eye recording may exceed the noise budget by this factor
+#: before the cutoff is lowered: the measurement also reads the saccades and the drift (about
+#: +10% on white noise), and each lower rung costs the saccades their timing (on the synthetic
+#: eye benchmark, 500 Hz, 0.1 deg noise through a tracker's low-pass: at 37 Hz durations within
+#: 1 ms and 1-2 deg saccades all found, at 25 Hz durations +6 ms).
+MEASURED_SLACK = 1.5
+
+
+def velocity_for(recording: Recording, options: "SegmentOptions",
+                 runs: "list[tuple[int, int]] | None" = None, *,
+                 sigma: float | None = None) -> tuple[np.ndarray, float | None]:
+    """The velocity (n, d), unit/s, that :func:`~rapidmove.recordings.segment.segment` uses,
+    and the cutoff (Hz; None: no filter or ``savgol``); ``runs`` default: the recording's own;
+    ``sigma`` the position noise (:func:`~rapidmove.recordings.lowpass.noise_sigma` of the
+    runs) if known. The automatic cutoff is
+    :func:`~rapidmove.recordings.lowpass.choose_cutoff`'s; with the adaptive thresholds (eye
+    data) it is then lowered while the noise measured on the velocity exceeds the budget
+    (``_measured_cutoff``)."""
+    if runs is None:
+        runs = recording.runs(gap_factor=options.gap_factor)
+    if options.differentiator == "savgol":
+        return differentiate(recording, window=options.window, polyorder=options.polyorder,
+                             runs=runs), None
+    cutoff = options.cutoff
+    if cutoff is None:
+        if sigma is None:
+            sigma = noise_sigma(recording.position, runs)
+        budget = options.noise_budget
+        if budget is None:
+            budget = NOISE_BUDGET * options.termination_threshold
+        cutoff = choose_cutoff(recording.sample_rate, sigma, budget,
+                               max_cutoff=options.max_cutoff)
+        if options.thresholds == "adaptive":
+            return _measured_cutoff(recording, runs, cutoff, budget, options.max_cutoff)
+    vel = differentiate(recording, method="lowpass", cutoff=cutoff, runs=runs)
+    return vel, cutoff
+
+
+def _measured_cutoff(recording, runs, cutoff, budget, max_cutoff):
+    """The velocity and cutoff once the velocity noise measured on it is within ``budget``.
+
+    The cutoff from the positions' white noise is lowered while the noise measured on the
+    velocity (:func:`~rapidmove.recordings.lowpass.velocity_noise`: a tracker's own filter
+    colours the noise, and the positions' second differences then underrate it) exceeds the
+    budget: first to the rung of the ladder where noise proportional to cutoff^1.5 would meet
+    it, then one rung at a time. The measured noise may exceed the budget by
+    :data:`MEASURED_SLACK` before the cutoff is lowered. Recordings dominated by fixations
+    only (the adaptive rule's premise): a movement that fills the recording would count as
+    noise.
+    """
+    rate = recording.sample_rate
+    ladder = cutoff_ladder(rate, max_cutoff)
+    i = ladder.index(cutoff)
+    budget = MEASURED_SLACK * budget
+    while True:
+        vel = differentiate(recording, method="lowpass", cutoff=cutoff, runs=runs)
+        noise = velocity_noise(vel, runs, cutoff, rate)
+        if not noise > budget or i + 1 == len(ladder):
+            return vel, cutoff
+        guess = (cutoff or 0.22 * rate) * (budget / noise) ** (2 / 3)
+        below = [j for j in range(i + 1, len(ladder)) if ladder[j] <= guess]
+        i = below[0] if below else len(ladder) - 1
+        cutoff = ladder[i]
