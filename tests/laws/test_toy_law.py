@@ -154,8 +154,11 @@ def test_fit_model_recovers_the_plant(toy, tmp_path, capsys):
     path = tmp_path / "toy.csv"
     pd.DataFrame({"t_s": recording.t, "x_m": recording.position[:, 0]}).to_csv(path, index=False)
     out = tmp_path / "fits"
+    # the paper's end: the hand defaults would split the linear plant's overshoot and return
+    # (status reversed) from the movement the model makes of them together
     assert main(["fit-model", str(path), "--model", NAME, "--no-profile", "--jobs", "1",
-                 "--quiet", "--out", str(out)]) == 0
+                 "--end-fraction", "none", "--split-back", "none", "--quiet",
+                 "--out", str(out)]) == 0
     fits = pd.read_csv(out / "fits.csv")
     units = json.loads((out / "fits.units.json").read_text())
     assert units["toy_viscosity"] == "1/s"

@@ -263,7 +263,7 @@ def test_tablet_trial_ending_with_a_pen_lift(tmp_path, capsys):
     assert row.status == "end_of_data" and not row.terminated
     assert row.amplitude == pytest.approx(x[keep][-1] - row.start_x, rel=1e-3)
     assert main([*args, "--end-of-data-terminates"]) == 0
-    assert "(1 terminated, 1 cut by the end of the data (terminated))" in capsys.readouterr().out
+    assert "(1 terminated, 1 of them cut by the end of the data)" in capsys.readouterr().out
     row = pd.read_csv(out).iloc[0]
     assert row["status"] == "end_of_data" and row["terminated"]
     assert row["termination_time"] == pytest.approx(t[keep][-1], abs=1e-3)
@@ -341,6 +341,26 @@ def test_a_pen_lift_is_a_gap_never_bridged(tmp_path):
     assert not read_recording(other, pen_column="tip").valid.all()
     with pytest.raises(ParameterError, match="pen_column.*'x_mm'.*position"):
         read_recording(other, pen_column="x_mm", position_columns=["x_mm", "y_mm"])
+    with pytest.raises(ParameterError, match="pen_column.*'x_mm'.*position"):
+        read_recording(other, pen_column="x_mm")  # x_mm is a default position column
+
+
+def test_pen_lifts_counted_and_bad_pen_columns(tmp_path):
+    t = np.arange(200) / 100
+    lines = ["t_s,x_mm,y_mm,pen,pressure"] + [
+        f"{a:.2f},{a:.3f},0,1,{int(0.3 < a < 1.5)}" for a in t]
+    path = write(tmp_path, "strokes.csv", "\n".join(lines) + "\n")
+    with pytest.raises(DataError, match="'pen', 'pressure' could each be the pen's"):
+        read_recording(path)
+    # lifted at the start and at the end, down in between: one lift (down, then up)
+    rec = read_recording(path, pen_column="pressure")
+    assert rec.notes[-1].startswith("pen column 'pressure': 1 pen lift ")
+    assert rec.valid.sum() == int(np.sum((t > 0.3) & (t < 1.5)))
+    assert read_recording(path, pen_column="pen").valid.all()  # always down: no lift
+    assert "0 pen lifts" in read_recording(path, pen_column="pen").notes[-1]
+    up = write(tmp_path, "up.csv", "t_s,x_mm,pressure\n0,0,0\n0.01,1,0\n0.02,2,0\n")
+    with pytest.raises(DataError, match="pen column 'pressure'.*never down"):
+        read_recording(up)
 
 
 def test_pen_column_flag(tmp_path, capsys):

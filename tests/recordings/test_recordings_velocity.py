@@ -131,7 +131,7 @@ def test_eye_cutoff_is_lowered_when_the_trackers_filter_colours_the_noise():
     from scipy.signal import butter, sosfilt
 
     from rapidmove.recordings import SegmentOptions
-    from rapidmove.recordings.lowpass import choose_cutoff, noise_sigma, velocity_noise
+    from rapidmove.recordings.lowpass import choose_cutoff, cutoff_ladder, noise_sigma
     from rapidmove.recordings.velocity import MEASURED_SLACK, velocity_for
 
     rate, rng = 500.0, np.random.default_rng(4)
@@ -148,9 +148,14 @@ def test_eye_cutoff_is_lowered_when_the_trackers_filter_colours_the_noise():
         white = choose_cutoff(rec.sample_rate, noise_sigma(rec.position, runs),
                               options.noise_budget, max_cutoff=options.max_cutoff)
         vel, cutoff = velocity_for(rec, options, runs)
-        measured = velocity_noise(vel, runs, cutoff, rec.sample_rate)
-        if filtered:  # reached: 70 Hz from the positions, 41 Hz measured
-            assert cutoff < 0.7 * white and measured <= MEASURED_SLACK * options.noise_budget
+        true = vel[100:-100].std(axis=0).max()  # the velocity is the noise's alone
+        if filtered:  # reached: 70 Hz from the positions, 41 Hz, 7.4 deg/s, measured
+            assert cutoff < 0.7 * white and true <= MEASURED_SLACK * options.noise_budget
+            # the rung above would have been too noisy: the highest that meets the budget
+            ladder = cutoff_ladder(rec.sample_rate, options.max_cutoff)
+            above = ladder[ladder.index(cutoff) - 1]
+            v = velocity_for(rec, options.with_(cutoff=above), runs)[0]
+            assert v[100:-100].std(axis=0).max() > MEASURED_SLACK * options.noise_budget
         else:
             assert cutoff == white
         # the fixed thresholds' rule keeps the white-noise cutoff

@@ -3,7 +3,7 @@
 import argparse
 import math
 
-from .._checks import check_int
+from .._checks import check_int, check_real
 from ..distributed.cluster import parse_cluster
 from ..laws import DEFAULT_LAW, LAWS, law_parameters
 from ..model.columns import model_parameters
@@ -20,8 +20,9 @@ COMMAND_PARAMETERS = tuple(dict.fromkeys(n for cls in SHAPES.values() for n in c
 _TYPICAL = {k: v for shape in ("ramp", "triphasic", "pulse-step") for k, v in SHAPES[shape].TYPICAL.items()}
 
 
-def real(spec=None, *, low=None, low_open=False):
-    """An argparse type: a float in the valid range of ``spec`` (or > / >= ``low``)."""
+def real(spec=None, *, low=None, low_open=False, high=None, high_open=False):
+    """An argparse type: a float in the valid range of ``spec`` (or > / >= ``low``, and
+    < / <= ``high``)."""
 
     def parse(text):
         try:
@@ -34,9 +35,9 @@ def real(spec=None, *, low=None, low_open=False):
         try:
             if spec is not None:
                 spec.check(value)
-            elif low is not None and (value < low or (low_open and value == low)):
-                relation = ">" if low_open else ">="
-                raise ValueError(f"x: got {value!r}; expected a number {relation} {low:g}")
+            else:  # the package's one range message
+                check_real("x", value, low=low, high=high, low_open=low_open,
+                           high_open=high_open)
         except ValueError as exc:
             raise argparse.ArgumentTypeError(f"got {text!r};{str(exc).split(';', 1)[1]}") from None
         return value

@@ -100,11 +100,12 @@ def add_segment_flags(parser, title="segmentation (defaults by position unit: de
                      help="the levels: the fixed ones raised to the recording's noise "
                      "(adaptive: Nystrom-Holmqvist on the speed, eye default; white: the "
                      "positions' white noise, hand default) or fixed alone")
-    seg.add_argument("--end-fraction", type=_or_none(real(low=0, low_open=True)),
+    fraction = _or_none(real(low=0, high=1, low_open=True, high_open=True))
+    seg.add_argument("--end-fraction", type=fraction,
                      metavar="F", help="a movement also ends where its speed falls below F "
                      "times its own peak (reach studies' 5-10%%), or none: the paper's "
                      "absolute threshold alone (default: hand 0.075, eye none)")
-    seg.add_argument("--split-back", type=_or_none(real(low=0, low_open=True)),
+    seg.add_argument("--split-back", type=fraction,
                      metavar="F", help="a movement that comes back by more than F of its "
                      "distance ends where it turned (status reversed; a reach and its return "
                      "are two movements), or none (default: hand 0.5, eye none)")

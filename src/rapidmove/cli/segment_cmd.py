@@ -125,28 +125,42 @@ def _segment_and_write(args, items, options, out, tracker, bids):
         + f"{count(len(table), 'movement')} ({ok} terminated{ended}) -> {out}"
         f"{extra_files}{flagged}\n"
         f"units: amplitude {unit}, peak_velocity {unit}/s, times s (also in "
-        f"{out.stem}.units.json); {_levels_text(table, options, unit)}\n"
+        f"{_units_place(out)}); {_levels_text(table, options, unit)}\n"
     )
     return 0
 
 
-#: How the summary line names each status but "terminated".
+#: How the summary line names each status but "terminated", in this order.
 _STATUS_WORDS = {"end_of_data": "cut by the end of the data", "reversed": "ended where it turned",
                  "gap": "cut by a gap", "starts_at_gap": "starting at a gap",
                  "start_unseen": "starting unseen", "end_unseen": "ending unseen",
-                 "artefact": "artefacts"}
+                 "artefact": ("artefact", "artefacts")}
 
 
 def _statuses_text(table):
-    """``, 1 cut by the end of the data (terminated), 2 cut by a gap``: the movements by status."""
+    """``, 1 of them cut by the end of the data, 2 cut by a gap``: the movements by status
+    after the terminated count (``of them`` for a status whose movements all terminated)."""
     status, terminated = table["status"].astype(str), table["terminated"].astype(bool)
+    names = [*_STATUS_WORDS, *sorted(set(status) - set(_STATUS_WORDS) - {"terminated"})]
     parts = []
-    for name, n in status[status != "terminated"].value_counts(sort=False).items():
-        fitted = int(terminated[status == name].sum())
+    for name in names:
+        mask = status == name
+        n, fitted = int(mask.sum()), int(terminated[mask].sum())
+        if n == 0:
+            continue
         word = _STATUS_WORDS.get(name, name.replace("_", " "))
-        parts.append(f"{n} {word}" + (" (terminated)" if fitted == n else
-                                      f" ({fitted} terminated)" if fitted else ""))
-    return "".join(f", {p}" for p in parts)
+        if isinstance(word, tuple):
+            word = word[n != 1]
+        parts.append(f"{n} of them {word}" if fitted == n else
+                     f"{n} {word}" + (f" ({fitted} terminated)" if fitted else ""))
+    return "".join(f", {p}" for p in sorted(parts, key=lambda p: " of them " not in p))
+
+
+def _units_place(out):
+    """Where the table's units are written: a CSV's sidecar, a Parquet file's metadata."""
+    if out.suffix.lower() == ".parquet":
+        return "the Parquet metadata"
+    return f"{out.stem}.units.json"
 
 
 def _levels_text(table, options, unit):
@@ -155,7 +169,9 @@ def _levels_text(table, options, unit):
     onset = lv.get("onset_threshold", options.onset_threshold)
     end = lv.get("termination_threshold", options.termination_threshold)
     rule = lv.get("rule", "fixed")
-    why = "fixed" if rule == "fixed" else f"{rule}: fixed levels raised to the noise"
+    raised = (onset > options.onset_threshold or end > options.termination_threshold)
+    why = ("fixed" if rule == "fixed" else f"{rule}: fixed levels raised to the noise" if raised
+           else f"{rule}: the fixed levels, above the noise")
     fraction = (f" or {options.end_fraction:g} of its peak" if options.end_fraction else "")
     return (f"onset > {onset:.3g} {unit}/s, end < {end:.3g} {unit}/s{fraction} for "
             f"{options.min_still:g} s ({why})")

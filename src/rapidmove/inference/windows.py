@@ -66,7 +66,8 @@ class MovementWindow:
 
 
 def movement_windows(recording: "Recording", table: "pd.DataFrame", *,
-                     pad: float | None = None) -> tuple[list[MovementWindow], dict[int, str]]:
+                     pad: float | None = None, runs: "list[tuple[int, int]] | None" = None,
+                     ) -> tuple[list[MovementWindow], dict[int, str]]:
     """The :class:`MovementWindow` of each terminated movement of ``table``, and the reasons
     the others were left out.
 
@@ -81,6 +82,9 @@ def movement_windows(recording: "Recording", table: "pd.DataFrame", *,
     pad : float, optional
         Rest either side, s (> 0); default max(:data:`MIN_PAD`, :data:`PAD_FRACTION` x
         duration) per movement.
+    runs : list of (int, int), optional
+        The runs of valid samples, [start, stop) (the segmentation's prepared frames,
+        :func:`~rapidmove.recordings.frames.prepare_frames`); default the recording's own.
 
     Returns
     -------
@@ -115,7 +119,8 @@ def movement_windows(recording: "Recording", table: "pd.DataFrame", *,
         if need:
             raise ParameterError(f"movements: missing column {need[0]!r}; expected the start "
                                  f"and end positions of a {recording.ndim}-D recording")
-    runs = recording.runs()
+    if runs is None:
+        runs = recording.runs()
     run_of = np.full(recording.n, -1)
     for i, (a, b) in enumerate(runs):
         run_of[a:b] = i
@@ -127,6 +132,9 @@ def movement_windows(recording: "Recording", table: "pd.DataFrame", *,
         seg = int(row["segment"])
         if not bool(row["terminated"]) or not (np.isfinite(onsets[i]) and np.isfinite(ends[i])):
             skipped[seg] = "not terminated (ran into a gap or the end of the recording)"
+            continue
+        if float(row.get("unseen_time", 0.0) or 0.0) > 0:
+            skipped[seg] = "partly unseen (it spans a bridged gap, whose positions are guessed)"
             continue
         duration = ends[i] - onsets[i]
         margin = pad if pad is not None else max(MIN_PAD, PAD_FRACTION * duration)

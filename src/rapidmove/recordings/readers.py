@@ -168,9 +168,13 @@ def read_table_recording(path: str | os.PathLike[str], *, time_column: str | Non
     if pen is not None:
         down = data[:, -1] > 0  # NaN (missing) compares False: up
         data = data[:, :-1]
+        if not down.any():
+            raise DataError(f"{name}: pen column {pen!r} is 0 or less (or missing) in every "
+                            "row: the pen is never down (another column: pen_column, "
+                            "--pen-column)")
         valid &= down
         block_start = np.r_[False, down[1:] & ~down[:-1]]
-        lifts = int(block_start.sum()) + int(not down[-1])
+        lifts = int(np.sum(down[:-1] & ~down[1:]))
         notes.append(f"pen column {pen!r}: {lifts} pen lift{'s' * (lifts != 1)} (the pen "
                      "is up where it is 0 or less: no samples, never bridged)")
     p_unit = position_unit
@@ -199,12 +203,17 @@ def _pen_column(name: str, header: list[str], pen_column: str | None, time_colum
     if pen_column is not None:
         if pen_column not in header:
             raise DataError(f"{name}: no column {pen_column!r} (columns: {', '.join(header)})")
-        if pen_column in used:
-            raise ParameterError(f"pen_column (--pen-column): got {pen_column!r}; it is also "
-                                 "the time or a position column")
+        base = split_unit(pen_column)[0].lower()  # a default time or position column too?
+        if (pen_column in used or (base in _TIME_NAMES and time_column is None)
+                or (base in _POSITION_NAMES and position_columns is None)):
+            raise ParameterError(f"pen_column (--pen-column): got {pen_column!r}; it is the "
+                                 "time or a position column")
         return pen_column
     found = [h for h in header if split_unit(h)[0].lower() in _PEN_NAMES and h not in used]
-    return found[0] if len(found) == 1 else None
+    if len(found) > 1:
+        raise DataError(f"{name}: columns {', '.join(map(repr, found))} could each be the pen's; "
+                        "give pen_column (--pen-column)")
+    return found[0] if found else None
 
 
 def _median_step(t: np.ndarray) -> float:

@@ -18,6 +18,8 @@ The rule, as eye-movement event-detection studies score detectors against a huma
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import numpy.typing as npt
+from numpy.typing import ArrayLike
 
 from .._checks import check_real
 
@@ -27,7 +29,7 @@ if TYPE_CHECKING:
 __all__ = ["match_greedy", "score_segments"]
 
 
-def match_greedy(found_onsets, coded_onsets, *, tolerance: float = 0.008) -> np.ndarray:
+def match_greedy(found_onsets: ArrayLike, coded_onsets: ArrayLike, *, tolerance: float = 0.008) -> np.ndarray:
     """One-to-one matching by the smallest onset difference, within ``tolerance`` s.
 
     Parameters
@@ -124,7 +126,7 @@ def score_segments(found: "pd.DataFrame", coded: "pd.DataFrame", *, tolerance: f
     n_found = int(scored.sum())
     unmatched = int(np.sum(scored & ~taken))
 
-    def median(x):
+    def median(x: npt.NDArray[np.float64]) -> float:
         return float(np.median(x)) if x.size else float("nan")
 
     return {

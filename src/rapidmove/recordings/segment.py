@@ -46,11 +46,14 @@ deg   eye   40 deg/s  30 deg/s   30 deg/s   0.012 s   0.008 s   250 Hz      5 de
                                  (saccade                                               deg/s
                                  end, PSO)
 m     hand  0.05 m/s  0.01 m/s   0.01 m/s   0.05 s    0.05 s    80 Hz       0.003 m/s   none
-                      (to zero
-                      speed)
+                      (to zero   or 7.5%
+                      speed)     of peak
 ====  ====  ========  =========  =========  ========  ========  ==========  ==========  =======
 
 (mm and cm scale the hand thresholds; pixels need ``pixels_per_degree`` or explicit thresholds.)
+Hand data also split a reach from its return (``split_back`` 0.5), bridge gaps up to 1 s
+(``max_bridge``) and measure a movement cut by the end of the data (``end_of_data``
+"measured"); eye data do none of these (:data:`HAND`).
 Why: the hand start threshold is a fifth of the onset, three times the velocity noise budget;
 the eye start is the 30 deg/s crossing trackers and coders use (on the 250 Hz EyeLink recording
 of ``shared/data`` it comes a median 4 ms before the tracker's own saccade start); the eye onset
@@ -167,7 +170,7 @@ class SegmentOptions:
     peak_window : float, optional
         Measure the peak velocity by a fit of the positions within this many seconds of the
         sampled peak (a cubic on each side of a corner, so a sharp peak as the model's is not
-        rounded off), s, > 0; None: the largest sampled speed. Hand default 0.05 s.
+        rounded off), s, > 0; None: the largest sampled speed. Hand default 0.09 s.
     thresholds : {"adaptive", "white", "fixed"}
         The levels used: the fixed ones raised to the recording's noise ("adaptive", eye
         default: Nystrom & Holmqvist's iteration on the speed; "white", hand default: the
@@ -176,19 +179,21 @@ class SegmentOptions:
     end_fraction : float, optional
         A movement also ends where its speed falls below this fraction of its own largest
         speed so far (reach studies' 5-10%), in (0, 1); and a run that begins creeping starts
-        where the speed rose through it. None (default): the paper's absolute threshold alone.
+        where the speed rose through it. None (eye default; :data:`PAPER_END`): the paper's
+        absolute threshold alone. Hand default 0.075.
     end_of_data : {"gap", "measured", "terminates"}
-        A movement cut by a gap or the end of the recording: not measured ("gap", default),
-        measured to its last sample (status ``end_of_data``, not fitted), or also taken as
-        terminated ("terminates", as ``--end-of-data-terminates``).
+        A movement cut by a gap or the end of the recording: not measured ("gap", eye
+        default), measured to its last sample (status ``end_of_data``, not fitted; hand
+        default), or also taken as terminated ("terminates", as ``--end-of-data-terminates``).
     max_bridge : float
         Bridge gaps up to this long (s, >= 0; occluded frames, dropped intervals) by linear
         interpolation (:mod:`~rapidmove.recordings.frames`); the unobserved time inside a
-        movement is its ``unseen_time``. 0 (default): never.
+        movement is its ``unseen_time``. 0 (eye default): never. Hand default 1 s.
     split_back : float, optional
         A movement that comes back towards its start by more than this fraction of its
         distance, in (0, 1), ends at its farthest point (status ``reversed``, measured, not
-        fitted): a reach and its return are two movements. None (default): no split.
+        fitted): a reach and its return are two movements. None (eye default): no split. Hand
+        default 0.5.
 
     Examples
     --------

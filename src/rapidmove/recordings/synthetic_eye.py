@@ -39,9 +39,12 @@ score). ``truth.attrs`` holds the blink intervals and the model's settings.
 """
 
 import math
-from typing import TYPE_CHECKING
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import numpy.typing as npt
+from numpy.typing import ArrayLike
 
 from .._checks import check_int, check_real
 from .recording import Recording
@@ -60,13 +63,14 @@ BLINK_EVERY, BLINK_RANGE, BLINK_NEAR = 10.0, (0.1, 0.3), 0.02  # s
 LIMIT = 20.0  # deg: gaze stays within +-LIMIT of the centre (planned within 18 deg)
 
 
-def main_sequence(amplitude):
+def main_sequence(amplitude: ArrayLike) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
     """Peak velocity (deg/s) and duration (s, between the 5% crossings) of ``amplitude`` deg."""
     a = np.asarray(amplitude, dtype=float)
     return V_MAX * -np.expm1(-a / V_SCALE), D_SLOPE * a + D_ZERO
 
 
-def _root(f, lo, hi, steps=20):
+def _root(f: Callable[[npt.NDArray[np.float64]], npt.NDArray[np.float64]], lo: npt.NDArray[np.float64],
+          hi: npt.NDArray[np.float64], steps: int = 20) -> npt.NDArray[np.float64]:
     """Roots of the vectorised ``f`` bracketed by ``lo`` and ``hi`` (arrays): regula falsi,
     Illinois variant (superlinear; 20 steps reach the rounding error here)."""
     flo, fhi, side = f(lo), f(hi), np.zeros(lo.shape)
@@ -84,13 +88,16 @@ def _root(f, lo, hi, steps=20):
     return x
 
 
-def _shape(m, c):
+def _shape(m: npt.NDArray[np.float64], c: npt.NDArray[np.float64]) -> tuple[
+        npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64],
+        npt.NDArray[np.float64], npt.NDArray[np.float64]]:
     """Beta(a, b) with mode ``m`` and concentration ``c``: a, b, 5% crossings, peak density."""
     from scipy.special import betaln
 
     a, b = 1 + m * c, 1 + (1 - m) * c
 
-    def g(x):  # log(density / peak density) - log(CROSSING)
+    def g(x: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+        # log(density / peak density) - log(CROSSING)
         return (a - 1) * np.log(x / m) + (b - 1) * (np.log1p(-x) - np.log1p(-m)) - math.log(CROSSING)
 
     lo = _root(g, np.full_like(m, 1e-12), m.copy())
@@ -99,7 +106,7 @@ def _shape(m, c):
     return a, b, lo, hi, peak
 
 
-def saccade_shapes(amplitude):
+def saccade_shapes(amplitude: ArrayLike) -> dict[str, npt.NDArray[np.float64]]:
     """Waveform of saccades of ``amplitude`` deg (array): a dict of arrays.
 
     ``a``, ``b`` (the Beta velocity profile), ``support`` (s, from where the velocity leaves 0
@@ -111,7 +118,8 @@ def saccade_shapes(amplitude):
     q = vpk * dur / amp  # peak / mean velocity over the 5% window
     m = np.clip(0.5 - 3.6 * (dur - main_sequence(1.0)[1]), 0.3, 0.5)
 
-    def excess(log_c):  # peak / mean velocity of the 5% window, less the target
+    def excess(log_c: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+        # peak / mean velocity of the 5% window, less the target
         _a, _b, lo, hi, peak = _shape(m, np.exp(log_c))
         return peak * (hi - lo) - q
 
@@ -121,7 +129,7 @@ def saccade_shapes(amplitude):
             "peak_velocity": vpk, "duration": dur}
 
 
-def _drift(rng, n, h, speed):
+def _drift(rng: np.random.Generator, n: int, h: float, speed: float) -> npt.NDArray[np.float64]:
     """Integrated OU velocity at n samples h s apart, mean 2-D speed ``speed`` deg/s: (n, 2)."""
     from scipy.signal import lfilter
 
@@ -139,11 +147,12 @@ def _drift(rng, n, h, speed):
     return np.vstack([np.zeros((1, 2)), np.cumsum(v[:-1] * ((1 - phi) / theta) + ex[1:], axis=0)])
 
 
-def _inside(p, limit):
+def _inside(p: npt.NDArray[np.float64], limit: float) -> bool:
     return bool(np.all(np.abs(p) <= limit))
 
 
-def _heading(rng, start, step, limit):
+def _heading(rng: np.random.Generator, start: npt.NDArray[np.float64], step: float,
+             limit: float) -> npt.NDArray[np.float64]:
     """A random unit direction u with start + step u within +-limit, else towards the centre."""
     for _ in range(50):
         ang = rng.uniform(0, 2 * math.pi)
@@ -154,7 +163,8 @@ def _heading(rng, start, step, limit):
     return -start / r if r > 0 else np.array([1.0, 0.0])
 
 
-def _model(rate, n_saccades, pursuit, blinks, seed, duration_per_saccade):
+def _model(rate: float, n_saccades: int, pursuit: bool, blinks: bool, seed: int,
+           duration_per_saccade: float) -> dict[str, Any]:
     """The noise-free recording: a dict of ``t``, ``clean``, ``saccades``, ``pursuit``,
     ``drift`` (each (n, 2), deg), ``valid``, the truth rows, the blinks and the noise RNG."""
     from scipy.special import betainc
@@ -162,7 +172,7 @@ def _model(rate, n_saccades, pursuit, blinks, seed, duration_per_saccade):
     r_plan, r_drift, r_blink, r_noise = (np.random.default_rng(s)
                                           for s in np.random.SeedSequence(seed).spawn(4))
     n = n_saccades
-    amp = np.exp(r_plan.uniform(*np.log(A_RANGE), n))
+    amp = np.exp(r_plan.uniform(*np.log(A_RANGE), n))  # type: ignore[call-overload]
     shape = saccade_shapes(amp)
     support = shape["support"]
     fix = r_plan.uniform(*FIX_RANGE, n + 1) * duration_per_saccade
@@ -189,11 +199,11 @@ def _model(rate, n_saccades, pursuit, blinks, seed, duration_per_saccade):
     jump = np.vstack([np.zeros((1, 2)), np.cumsum(amp[:, None] * unit, axis=0)])
     ramp = np.vstack([np.zeros((1, 2)), np.cumsum(vel[:-1] * span[:-1, None], axis=0)])
 
-    k = np.searchsorted(s_start, t, side="right") - 1  # last saccade begun by t
-    sacc = jump[k + 1].copy()
-    x = (t - s_start[k]) / support[k]
-    moving = (k >= 0) & (x < 1)
-    kk = k[moving]
+    ks = np.searchsorted(s_start, t, side="right") - 1  # last saccade begun by t
+    sacc = jump[ks + 1].copy()
+    x = (t - s_start[ks]) / support[ks]
+    moving = (ks >= 0) & (x < 1)
+    kk = ks[moving]
     done = amp[kk] * betainc(shape["a"][kk], shape["b"][kk], x[moving])
     sacc[moving] = jump[kk] + done[:, None] * unit[kk]
     j = np.searchsorted(fix_start, t, side="right") - 1
@@ -224,7 +234,8 @@ def _model(rate, n_saccades, pursuit, blinks, seed, duration_per_saccade):
             "valid": valid, "truth": truth, "blinks": spans, "rng": r_noise}
 
 
-def _noise(rng, n, noise, rate, filtered):
+def _noise(rng: np.random.Generator, n: int, noise: float, rate: float,
+           filtered: bool) -> npt.NDArray[np.float64]:
     """Tracker noise, (n, 2) deg: white, or causally low-passed at rate / 4, SD ``noise``."""
     from scipy.signal import butter, lfilter
 

@@ -124,9 +124,11 @@ the clock and the settings.
 """
 
 import math
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any, Literal, overload
 
 import numpy as np
+import numpy.typing as npt
+from numpy.typing import ArrayLike
 
 from .._checks import check_int, check_real
 from ..errors import ParameterError
@@ -161,29 +163,29 @@ OCCLUSION_LENGTH, OCCLUSION_TRIES = (0.02, 0.9), 20  # s (log-uniform), draws pe
 STALE_RANGE, TILT = (0.015, 0.085), 0.35  # m; SD of the perpendicular tilt
 
 
-def min_jerk(s):
+def min_jerk(s: ArrayLike) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
     """Minimum-jerk position and its derivative at normalised times ``s`` (clipped to [0, 1]):
     10 s^3 - 15 s^4 + 6 s^5 and 30 s^2 (1 - s)^2 (Flash & Hogan 1985)."""
     s = np.clip(np.asarray(s, dtype=float), 0.0, 1.0)
     return s**3 * (10 - 15 * s + 6 * s**2), 30 * s**2 * (1 - s) ** 2
 
 
-def _unit(v):
+def _unit(v: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
     return v / np.linalg.norm(v)
 
 
-def _tilted(rng, u, sd):
+def _tilted(rng: np.random.Generator, u: npt.NDArray[np.float64], sd: float) -> npt.NDArray[np.float64]:
     """``u`` tilted by a random perpendicular vector of SD ``sd`` per coordinate, normalised."""
     v = sd * rng.standard_normal(3)
     return _unit(u + v - (v @ u) * u)
 
 
-def _perpendicular(v, u):
+def _perpendicular(v: npt.NDArray[np.float64], u: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
     """The unit vector along ``v`` less its component along the unit vector ``u``."""
     return _unit(v - (v @ u) * u)
 
 
-def beta_profile(s, a):
+def beta_profile(s: ArrayLike, a: float) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
     """Position and its derivative at normalised times ``s`` (clipped to [0, 1]) of a
     movement whose speed is the Beta(a, 6 - a) density, 1 < a < 5: the regularised incomplete
     beta function and the density. a = 3 is the minimum jerk (Beta(3, 3) density = 30 s^2
@@ -204,34 +206,37 @@ class _Path:
     pieces (start time, duration, share, a) each a :func:`beta_profile`; positions and
     velocities at times t."""
 
-    def __init__(self, start, vector, w, bow, pieces):
+    def __init__(self, start: ArrayLike, vector: npt.NDArray[np.float64], w: npt.NDArray[np.float64],
+                 bow: float,
+                 pieces: list[tuple[float, float, float | npt.NDArray[np.float64], float]]) -> None:
         self.start, self.amp = np.asarray(start, float), float(np.linalg.norm(vector))
         self.u, self.w, self.bow, self.pieces = _unit(vector), w, bow, pieces
         self.support = (min(p[0] for p in pieces), max(p[0] + p[1] for p in pieces))
 
-    def _progress(self, t):
+    def _progress(self, t: ArrayLike) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
         p, dp = np.zeros(np.shape(t)), np.zeros(np.shape(t))
         for t0, dur, share, a in self.pieces:
             x, dx = beta_profile((np.asarray(t) - t0) / dur, a)
             p, dp = p + share * x, dp + share * dx / dur
         return p, dp
 
-    def position(self, t):
+    def position(self, t: ArrayLike) -> npt.NDArray[np.float64]:
         p, _ = self._progress(t)
         return self.start + self.amp * (np.multiply.outer(p, self.u)
                                          + np.multiply.outer(4 * self.bow * p * (1 - p), self.w))
 
-    def velocity(self, t):
+    def velocity(self, t: ArrayLike) -> npt.NDArray[np.float64]:
         p, dp = self._progress(t)
         return self.amp * (np.multiply.outer(dp, self.u)
                            + np.multiply.outer(4 * self.bow * (1 - 2 * p) * dp, self.w))
 
-    def displacement(self, t):
+    def displacement(self, t: ArrayLike) -> npt.NDArray[np.float64]:
         """Position at ``t`` less the start (the movement's own, without the others)."""
         return self.position(t) - self.start
 
 
-def _crossings(path, until=None, step=1e-4):
+def _crossings(path: _Path, until: float | None = None,
+               step: float = 1e-4) -> tuple[float, float, float, float]:
     """Peak speed, its time, and the first and last crossings of CROSSING x peak (s),
     interpolated on a grid of ``step`` s over the support (up to ``until``)."""
     s0, s1 = path.support
@@ -247,7 +252,8 @@ def _crossings(path, until=None, step=1e-4):
     return float(speed[k]), float(t[k]), float(onset), float(term)
 
 
-def _clock(rng, duration, jitter, jitter_sd, slow_clock):
+def _clock(rng: np.random.Generator, duration: float, jitter: bool, jitter_sd: float,
+           slow_clock: bool) -> tuple[npt.NDArray[np.float64], dict[str, float]]:
     """Sample times from a first one (uniform on T0_RANGE) for ``duration`` s: the 85 Hz grid,
     optionally every other frame for a slow stretch after a long first interval, plus
     time-stamp jitter; and the clock's settings."""
@@ -268,7 +274,8 @@ def _clock(rng, duration, jitter, jitter_sd, slow_clock):
                     "t0": t0}
 
 
-def _ou(rng, t, sd, tau):
+def _ou(rng: np.random.Generator, t: npt.NDArray[np.float64], sd: float,
+        tau: float) -> npt.NDArray[np.float64]:
     """An Ornstein-Uhlenbeck process of stationary SD ``sd`` per coordinate and time constant
     ``tau`` (0: white) at times ``t``, each transition exact: (n, 3)."""
     z = rng.standard_normal((t.size, 3))
@@ -283,7 +290,15 @@ def _ou(rng, t, sd, tau):
     return out
 
 
-def _check_bool(name, value, none=False):
+@overload
+def _check_bool(name: str, value: object, none: Literal[False] = False) -> bool: ...
+
+
+@overload
+def _check_bool(name: str, value: object, none: Literal[True]) -> bool | None: ...
+
+
+def _check_bool(name: str, value: object, none: bool = False) -> bool | None:
     if value is None and none:
         return None
     if not isinstance(value, (bool, np.bool_)):
@@ -292,7 +307,7 @@ def _check_bool(name, value, none=False):
     return bool(value)
 
 
-def _check_range(name, value, low):
+def _check_range(name: str, value: tuple[float, float], low: float) -> tuple[float, float]:
     try:
         lo, hi = value
     except (TypeError, ValueError):
@@ -305,9 +320,10 @@ def _check_range(name, value, low):
     return lo, hi
 
 
-def _model(*, seed, amplitude=AMPLITUDE, rest=None, curvature=True, creep=True,
-           cut_return=None, jitter=True, jitter_sd=JITTER_SD, slow_clock=True,
-           occlusions=True, stale_first=True):
+def _model(*, seed: int | None, amplitude: tuple[float, float] = AMPLITUDE, rest: float | None = None,
+           curvature: bool = True, creep: bool = True, cut_return: bool | None = None,
+           jitter: bool = True, jitter_sd: float = JITTER_SD, slow_clock: bool = True,
+           occlusions: bool = True, stale_first: bool = True) -> dict[str, Any]:
     """The noise-free trial: a dict of ``t``, ``clean`` (n, 3), ``valid``, the movements
     (:class:`_Path`), the truth rows, the attrs and the noise RNG. Checked arguments."""
     seq = np.random.SeedSequence(seed)
@@ -365,7 +381,7 @@ def _model(*, seed, amplitude=AMPLITUDE, rest=None, curvature=True, creep=True,
 
     # occlusions (plan time), never over the last 0.05 s
     n_occ = int(r_occl.choice(OCCLUSION_COUNTS, p=OCCLUSION_P))
-    spans = []
+    spans: list[tuple[float, float]] = []
     for _ in range(n_occ * OCCLUSION_TRIES):  # apart by two frames, as the real runs are
         length = math.exp(r_occl.uniform(*np.log(OCCLUSION_LENGTH)))
         b0 = r_occl.uniform(max(h0 - 0.2, h1 - 1.4), min(h1 + 0.5, tp[-1] - 0.1))

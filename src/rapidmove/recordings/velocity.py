@@ -252,7 +252,8 @@ def velocity_for(recording: Recording, options: "SegmentOptions",
     return vel, cutoff
 
 
-def _measured_cutoff(recording, runs, cutoff, budget, max_cutoff):
+def _measured_cutoff(recording: Recording, runs: "list[tuple[int, int]]", cutoff: float | None,
+                     budget: float, max_cutoff: float) -> tuple[np.ndarray, float | None]:
     """The velocity and cutoff once the velocity noise measured on it is within ``budget``.
 
     The cutoff from the positions' white noise is lowered while the noise measured on the

@@ -36,6 +36,7 @@ from ..model import Plant
 from ..plots.fit_model import plot_fit_samples, plot_parameters
 from ..plots.save import save_figure
 from ..recordings import SegmentOptions, segment
+from ..recordings.frames import prepare_frames
 from ..recordings.tables import write_movement_table
 
 if TYPE_CHECKING:
@@ -231,10 +232,12 @@ def fit_models(recording: "Recording", movements: "pd.DataFrame | None" = None, 
         raise ParameterError(f"pooled: got True with models {', '.join(names)}; expected a plant "
                              f"model ({', '.join(PLANT_LAWS)}) among them")
     given = movements is not None
+    options = segment_options or SegmentOptions.for_unit(recording.position_unit)
     if movements is None:
-        options = segment_options or SegmentOptions.for_unit(recording.position_unit)
         movements = segment(recording, options)
-    windows, skipped = movement_windows(recording, movements)
+    # the samples the segmentation saw: stale edge frames dropped, no gap bridged
+    frames = prepare_frames(recording, gap_factor=options.gap_factor)
+    windows, skipped = movement_windows(frames.recording, movements, runs=frames.runs)
     if not windows:
         raise _no_window(recording, movements, skipped, given)
     rows = _map(_fit_chunk, windows, (names, profile), jobs=jobs, progress=progress,
