@@ -142,7 +142,7 @@ def _statuses_text(table):
     after the terminated count (``of them`` for a status whose movements all terminated)."""
     status, terminated = table["status"].astype(str), table["terminated"].astype(bool)
     names = [*_STATUS_WORDS, *sorted(set(status) - set(_STATUS_WORDS) - {"terminated"})]
-    parts = []
+    among, others = [], []  # among the terminated ones; the others
     for name in names:
         mask = status == name
         n, fitted = int(mask.sum()), int(terminated[mask].sum())
@@ -151,9 +151,11 @@ def _statuses_text(table):
         word = _STATUS_WORDS.get(name, name.replace("_", " "))
         if isinstance(word, tuple):
             word = word[n != 1]
-        parts.append(f"{n} of them {word}" if fitted == n else
-                     f"{n} {word}" + (f" ({fitted} terminated)" if fitted else ""))
-    return "".join(f", {p}" for p in sorted(parts, key=lambda p: " of them " not in p))
+        if fitted == n:
+            among.append(f"{n} of them {word}")
+        else:
+            others.append(f"{n} {word}" + (f" ({fitted} terminated)" if fitted else ""))
+    return "".join(f", {p}" for p in among + others)
 
 
 def _units_place(out):

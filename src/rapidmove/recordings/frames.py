@@ -143,7 +143,8 @@ def prepare_frames(recording: Recording, *, gap_factor: float,
     -------
     Frames
     """
-    runs = recording.runs(gap_factor=gap_factor)
+    limit = recording.gap_interval(gap_factor=gap_factor)  # the clock's: found once
+    runs = recording.runs(gap_factor=gap_factor, gap_interval=limit)
     # per coordinate: a coordinate that never changes must not hide another's noise
     spread = max(noise_sigma(recording.position[:, [c]], runs)
                  for c in range(recording.ndim)) * np.sqrt(6.0)
@@ -153,10 +154,9 @@ def prepare_frames(recording: Recording, *, gap_factor: float,
         valid = recording.valid.copy()
         valid[dropped] = False
         rec = replace(recording, valid=valid)
-        runs = rec.runs(gap_factor=gap_factor)
+        runs = rec.runs(gap_factor=gap_factor, gap_interval=limit)
     unseen = np.zeros(rec.n, dtype=bool)
     bridged = 0
     if max_bridge > 0 and len(runs) > 1:
         rec, runs, unseen, bridged = _bridge(rec, runs, max_bridge)
-    return Frames(rec, runs, unseen, len(dropped), bridged,
-                  recording.gap_interval(gap_factor=gap_factor))
+    return Frames(rec, runs, unseen, len(dropped), bridged, limit)

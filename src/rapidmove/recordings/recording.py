@@ -6,6 +6,7 @@ dropped sample, a jump of the clock or a new recording block splits the recordin
 """
 
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -109,7 +110,7 @@ class Recording:
         """Number of position coordinates (1, 2 or 3)."""
         return int(self.position.shape[1])
 
-    @property
+    @cached_property  # a median over every interval, read in every run's cut
     def sample_interval(self) -> float:
         """Nominal sample interval, s: 1 / :attr:`nominal_rate` when the file declares its rate,
         else the median of the positive intervals between samples."""
@@ -182,13 +183,17 @@ class Recording:
             limit = gap_factor * clock + JITTER_ALLOWANCE * jitter
         return limit
 
-    def breaks(self, *, gap_factor: float = DEFAULT_GAP_FACTOR) -> np.ndarray:
+    def breaks(self, *, gap_factor: float = DEFAULT_GAP_FACTOR,
+               gap_interval: float | None = None) -> np.ndarray:
         """Where the recording must not be joined to the previous sample.
 
         Parameters
         ----------
         gap_factor : float, optional
             An interval longer than this many nominal sample intervals (> 1) is a gap.
+        gap_interval : float, optional
+            :meth:`gap_interval` for ``gap_factor``, s, if found already (it depends on the
+            clock alone); default: found here.
 
         Returns
         -------
@@ -198,7 +203,8 @@ class Recording:
             gap in time, never a late sample of a jittery clock), or a new block starts there.
             Sample 0 is always True.
         """
-        longest = self.gap_interval(gap_factor=gap_factor)
+        longest = (self.gap_interval(gap_factor=gap_factor) if gap_interval is None
+                   else gap_interval)
         out = np.ones(self.n, dtype=bool)
         if self.n > 1:
             dt = np.diff(self.t)
@@ -207,13 +213,16 @@ class Recording:
             out[1:] = ~ok
         return out | self.block_start
 
-    def runs(self, *, gap_factor: float = DEFAULT_GAP_FACTOR) -> list[tuple[int, int]]:
+    def runs(self, *, gap_factor: float = DEFAULT_GAP_FACTOR,
+             gap_interval: float | None = None) -> list[tuple[int, int]]:
         """Maximal stretches of valid, evenly sampled samples.
 
         Parameters
         ----------
         gap_factor : float, optional
             An interval longer than this many nominal sample intervals (> 1) is a gap.
+        gap_interval : float, optional
+            As for :meth:`breaks`.
 
         Returns
         -------
@@ -222,7 +231,8 @@ class Recording:
             an invalid sample or a break (:meth:`breaks`).
         """
         good = self.valid
-        starts = good & (self.breaks(gap_factor=gap_factor) | ~np.r_[False, good[:-1]])
+        starts = good & (self.breaks(gap_factor=gap_factor, gap_interval=gap_interval)
+                         | ~np.r_[False, good[:-1]])
         start_idx = np.flatnonzero(starts)
         # a run ends at the next start or at the first invalid sample after it
         bad_idx = np.flatnonzero(~good)
