@@ -18,6 +18,7 @@ import ast
 import dataclasses
 import enum
 import fnmatch
+import functools
 import importlib
 import inspect
 import re
@@ -104,6 +105,8 @@ def _members(cls):
             continue
         if isinstance(attr, property):
             out.append((name, "property", attr.fget))
+        elif isinstance(attr, functools.cached_property):
+            out.append((name, "property", attr.func))
         elif isinstance(attr, classmethod | staticmethod):
             out.append((name, type(attr).__name__, attr.__func__))
         elif inspect.isfunction(attr):
