@@ -13,7 +13,9 @@ brute-force "remains below" to the horizon), in worker processes.
 A movement whose swing only grazes the threshold (a peak of |v| within
 ``rapidmove.solver.guarantee.GRAZE`` of it, relative, on either side; the batch engine's
 ``grazing`` column) is flagged, not hidden: there T_t and the reversal count jump with the
-parameters, and no finite precision decides them. Its errors are reported apart.
+parameters, and no finite precision decides them. Its errors are reported apart. The primary
+movement's end, position and reason (``primary_*`` columns) are compared too, apart where a
+minimum or maximum of |v| grazes the threshold (``primary_grazing``).
 
 Run from the repository root (``pip install -e .[test]``)::
 
@@ -46,6 +48,11 @@ THRESHOLD = 0.005
 #: settled here too: the same convention on both sides.
 HORIZON = 10.0
 METRICS = ("peak_velocity", "termination_time", "termination_position")
+#: The primary movement's metrics (to the first downward crossing), held to the tolerances of
+#: the termination's (``PRIMARY_OF``); movements flagged ``primary_grazing`` are apart.
+PRIMARY_METRICS = ("primary_end_time", "primary_amplitude")
+PRIMARY_OF = {"primary_end_time": "termination_time",
+              "primary_amplitude": "termination_position"}
 
 
 def _log_uniform(rng, low, high):
@@ -193,6 +200,11 @@ def grazing_flags(rows):
     return [bool(row["grazing"]) for row in rows]
 
 
+def _reason(value):
+    """A primary end reason as text (None where undecided)."""
+    return None if value is None or (isinstance(value, float) and math.isnan(value)) else str(value)
+
+
 def tolerances(plant, times_values, rtol=DEFAULT_RTOL):
     """The guaranteed tolerances of one movement (``rapidmove.solver.guarantee``): V_m
     relative, T_t (s), X_t (m)."""
@@ -219,7 +231,13 @@ def compare(movements, rows, refs, flags):
         rec["reversals_match"] = (not ref["terminated"]) or (
             rec["status_match"] and int(row["reversals"]) == ref["reversals"])
         tol = tolerances(plant, command_breakpoints(shape, cmd))
-        for name in METRICS:
+        tol.update({name: tol[of] for name, of in PRIMARY_OF.items()})
+        rec["primary_grazing"] = bool(row["primary_grazing"])
+        rec["primary_end_reason"] = _reason(row["primary_end_reason"])
+        rec["ref_primary_end_reason"] = _reason(ref.get("primary_end_reason"))
+        rec["reason_match"] = (status != "terminated" or not rec["status_match"]
+                               or rec["primary_end_reason"] == rec["ref_primary_end_reason"])
+        for name in METRICS + PRIMARY_METRICS:
             got = float(row[name])
             want = ref.get(name, math.nan)
             if not (math.isfinite(got) and want is not None and math.isfinite(want)
@@ -267,6 +285,25 @@ def summary_table(records):
     return "\n".join(lines)
 
 
+def primary_summary(records):
+    """One paragraph on the primary movement's columns: worst errors against their
+    tolerances, reason mismatches and the movements flagged ``primary_grazing`` (apart)."""
+    clean = [r for r in records if not r["primary_grazing"] and not r["timed_out"]]
+    compared = sum(math.isfinite(r["err_primary_end_time"]) for r in clean)
+    reasons = {}
+    for r in clean:
+        if math.isfinite(r["err_primary_end_time"]):
+            reasons[r["primary_end_reason"]] = reasons.get(r["primary_end_reason"], 0) + 1
+    return (f"primary movement: {compared} compared ("
+            + ", ".join(f"{k} {v}" for k, v in sorted(reasons.items(), key=str))
+            + f"); worst error primary_end_time {_worst(clean, 'err_primary_end_time'):.2g} s "
+            f"({_worst(clean, 'over_primary_end_time'):.2g} of its tolerance), "
+            f"primary_amplitude {_worst(clean, 'err_primary_amplitude'):.2g} m "
+            f"({_worst(clean, 'over_primary_amplitude'):.2g}); reason mismatches "
+            f"{sum(not r['reason_match'] for r in clean)}; flagged primary_grazing "
+            f"{sum(r['primary_grazing'] for r in records)} (apart)")
+
+
 def out_of_tolerance(records):
     """Movements not flagged whose error exceeds the tolerance, or that mismatch."""
     bad = []
@@ -274,6 +311,9 @@ def out_of_tolerance(records):
         if r["grazing"] or r["timed_out"]:
             continue
         over = [n for n in METRICS if r["over_" + n] > 1.0]
+        if not r["primary_grazing"]:
+            over += [n for n in PRIMARY_METRICS if r["over_" + n] > 1.0]
+            over += [] if r["reason_match"] else ["primary_end_reason"]
         if over or not r["status_match"] or not r["reversals_match"]:
             bad.append(r)
     return bad
@@ -317,6 +357,7 @@ def main(argv=None) -> int:
     print()
     print(f"not flagged and out of tolerance or mismatched: {len(bad)}; worst error / tolerance: "
           + ", ".join(f"{n} {_worst(records, 'over_' + n):.2g}" for n in METRICS))
+    print(primary_summary(records))
     for r in bad[:20]:
         print("  ", {k: r[k] for k in r if k not in ("ref_cpu",)})
     if args.out:

@@ -70,7 +70,7 @@ SUBPACKAGES = ["laws", "model", "solver", "batch", "analysis", "recordings", "in
 #: module of workflows and plots (their subpackages export little themselves), and the reader
 #: and writer of movement tables with their units (``table.attrs["units"]``), the scorer and
 #: the synthetic recordings of known truth.
-SUBMODULES = {"workflows": None, "plots": None,
+SUBMODULES = {"workflows": None, "plots": None, "model": ["measures"],
               "recordings": ["tables", "scoring", "synthetic_eye", "synthetic_reach"]}
 
 

@@ -57,6 +57,17 @@ def params(**overrides):
     return out
 
 
+def load_script(relative, name=None):
+    """A script of the repository (``benchmarks/...``, ``tools/...``) imported as a module."""
+    import importlib.util
+
+    path = REPO / relative
+    spec = importlib.util.spec_from_file_location(name or path.stem, path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
 def tree(folder):
     """Every file under ``folder`` (hidden ones too) -> its bytes; every folder -> None."""
     out = {}

@@ -45,7 +45,7 @@ def reference_metrics(params, *, horizon, rtol=1e-13):
 
     segments = [(xp, 0.0, d), (xs, d, horizon)] if d > 0 else [(xs, 0.0, horizon)]
     y = np.array([0.0, 0.0])
-    crossings = []  # (time, +1 upward / -1 downward)
+    crossings = []  # (time, +1 upward / -1 downward, the sign of v)
     reversal_times = []
     peak = 0.0
     pieces = []
@@ -104,7 +104,8 @@ def reference_metrics(params, *, horizon, rtol=1e-13):
                     vv = sol.sol(t)[1]
                     slope = rhs(t, sol.sol(t))[1]
                     # |v| rising through thr is upward
-                    crossings.append((t0 + t, 1 if slope * np.sign(vv) > 0 else -1))
+                    crossings.append((t0 + t, 1 if slope * np.sign(vv) > 0 else -1,
+                                      float(np.sign(vv))))
             extrema = sol.t_events[3] if method == "DOP853" else []
             for t in list(extrema) + [tau0, sol.t[-1]]:
                 peak = max(peak, abs(sol.sol(t)[1]))
@@ -279,7 +280,7 @@ def reference_movement(law, plant, times, values, *, threshold, horizon, rtol=1e
     max_step = 3.0 / max(omega, slope(0.5 * thr) / m)
 
     y = np.array([0.0, 0.0])
-    crossings = []  # (time, +1 upward / -1 downward) of |v| through thr
+    crossings = []  # (time, +1 upward / -1 downward, the sign of v) of |v| through thr
     reversal_times = []
     peak = 0.0
     dense = []  # (t0, tau0, tau1, sol) for ``state``
@@ -485,7 +486,8 @@ def reference_movement(law, plant, times, values, *, threshold, horizon, rtol=1e
                         if not (start_at_rest and t - tau0 < 1e-12 * (1.0 + tau0)):
                             reversal_times.append(t0 + t)
                     elif ev.role in ("up", "down"):
-                        crossings.append((t0 + t, 1 if ev.role == "up" else -1))
+                        crossings.append((t0 + t, 1 if ev.role == "up" else -1,
+                                          float(np.sign(sol.sol(t)[1]))))
                     elif ev.role == "extremum":
                         candidates.append(t)
                 if ev.terminal and len(times_) and times_[-1] == sol.t[-1]:
@@ -540,11 +542,12 @@ def _verdict(peak, crossings, reversal_times, v_end, thr, horizon, state, *, mer
     crossings.sort()
     if merge_reversals:
         reversal_times = _net_reversals(reversal_times)
-    downs = [t for t, direction in crossings if direction < 0]
+    downs = [t for t, direction, _sign in crossings if direction < 0]
     if peak <= thr:
         return {"terminated": False, "status": "below_threshold"}
+    primary = _primary(crossings, state)
     if not downs or v_end >= thr or (crossings and crossings[-1][1] > 0):
-        return {"terminated": False, "status": "not_settled", "peak_velocity": peak}
+        return {"terminated": False, "status": "not_settled", "peak_velocity": peak, **primary}
     t_t = downs[-1]
     if t_t > 0.5 * horizon:
         return {"terminated": False, "status": "not_settled", "peak_velocity": peak}
@@ -555,4 +558,21 @@ def _verdict(peak, crossings, reversal_times, v_end, thr, horizon, state, *, mer
         "termination_time": t_t,
         "termination_position": float(state(t_t)[0]),
         "reversals": sum(1 for t in reversal_times if t < t_t),
+        **primary,
+        "primary_end_reason": primary.get("primary_end_reason", "stop"),
     }
+
+
+def _primary(crossings, state):
+    """The primary end (the first downward crossing), its position and, where an upward
+    crossing follows, its reason: ``reversal`` if that crossing's motion runs the other way,
+    ``re-acceleration`` if the same way (none here: a ``stop`` once the movement settles)."""
+    i = next((j for j, (_t, direction, _s) in enumerate(crossings) if direction < 0), None)
+    if i is None:
+        return {}
+    t, _direction, sign = crossings[i]
+    out = {"primary_end_time": t, "primary_amplitude": float(state(t)[0])}
+    later = next((c for c in crossings[i + 1:] if c[1] > 0), None)
+    if later is not None:
+        out["primary_end_reason"] = "re-acceleration" if later[2] == sign else "reversal"
+    return out

@@ -74,10 +74,14 @@ def _assert_agree(a, b):
     assert list(a["status"]) == list(b["status"])
     assert (a["terminated"].to_numpy() == b["terminated"].to_numpy()).all()
     assert a["reversals"].equals(b["reversals"])
+    assert a["primary_end_reason"].equals(b["primary_end_reason"])
+    assert (a["primary_grazing"].to_numpy() == b["primary_grazing"].to_numpy()).all()
     for col, tol, relative in [("peak_velocity", PEAK_RTOL, True),
                                ("peak_time", TIME_ATOL, False),
                                ("termination_time", TIME_ATOL, False),
-                               ("termination_position", POSITION_ATOL, False)]:
+                               ("termination_position", POSITION_ATOL, False),
+                               ("primary_end_time", TIME_ATOL, False),
+                               ("primary_amplitude", POSITION_ATOL, False)]:
         x = a[col].to_numpy(float)
         y = b[col].to_numpy(float)
         assert (np.isnan(x) == np.isnan(y)).all(), col
@@ -173,6 +177,7 @@ def test_batch_memory_grows_with_the_batch_only():
 
     from rapidmove.batch.inputs import kernel_inputs, movement_parameters
     from rapidmove.solver.compiled import run_compiled
+    from rapidmove.solver.kernel_types import RAW_FIELDS
 
     rng = np.random.default_rng(11)
     n = 200_000
@@ -187,7 +192,7 @@ def test_batch_memory_grows_with_the_batch_only():
         _, peak = tracemalloc.get_traced_memory()
     finally:
         tracemalloc.stop()
-    outputs = 7 * 8 * n
+    outputs = len(RAW_FIELDS) * 8 * n  # every field an 8-byte number
     assert peak < outputs + 1_000_000, peak
 
 
@@ -288,3 +293,22 @@ def test_every_law_kernel_loaded_from_the_cache_runs_its_own_law(fresh_cache):
         got = json.loads(child.stdout)
         for law in argv:
             assert got[law] == pytest.approx(expected[law], rel=1e-14), (argv, law)
+
+
+def test_engines_agree_on_the_relative_duration_measure():
+    """Both engines integrate each movement twice (at the threshold, then at 5% of its peak)
+    and agree; the progress runs over both passes to the total, never backwards."""
+    rng = np.random.default_rng(5)
+    params = _regimes(rng, 6)
+    seen = []
+    batch = run_movements(params, engine="batch", jobs=2, duration_measure="relative",
+                          progress=lambda done, total: seen.append((done, total)))
+    reference = run_movements(params, engine="reference", jobs=2, duration_measure="relative")
+    _assert_agree(batch, reference)
+    level = batch["duration_threshold"].to_numpy()
+    np.testing.assert_allclose(level, reference["duration_threshold"].to_numpy(), rtol=1e-9)
+    started = (batch["status"] == "terminated").to_numpy()
+    assert started.sum() > 30 and np.isnan(level[~started]).all()
+    np.testing.assert_allclose(level[started], 0.05 * batch["peak_velocity"][started], rtol=1e-7)
+    done = [d for d, _t in seen]
+    assert done == sorted(done) and seen[-1][0] == seen[-1][1] == 2 * len(batch)

@@ -9,6 +9,7 @@ from conftest import DEFAULT_PLANT, DEFAULT_THRESHOLD, PARAMETER_NAMES, REPO
 
 from rapidmove import ParameterError, Plant, PulseStep
 from rapidmove.model import PARAMETERS, check_parameter
+from rapidmove.model.columns import COLUMNS
 from rapidmove.solver import PARAMETER_COLUMNS, RESULT_COLUMNS, UNITS, simulate
 
 
@@ -121,8 +122,8 @@ def test_parameter_table():
 def test_result_columns_and_units():
     movement = simulate(PulseStep(0.1, 0.1, 0.02))
     assert tuple(movement.metrics()) == RESULT_COLUMNS
-    for name in RESULT_COLUMNS[:-3]:
-        assert name in UNITS
+    for name in RESULT_COLUMNS:  # the units of the table's columns; flags and labels none
+        assert UNITS.get(name) == COLUMNS[name].unit, name
     out = movement.to_dict()
     assert set(out) == set(RESULT_COLUMNS) | {"status_message", "peak_time", "parameters"}
     assert tuple(out["parameters"]) == PARAMETER_COLUMNS

@@ -1,6 +1,8 @@
 """Real data: segmenting a 250 Hz EyeLink recording finds the saccades the tracker found."""
 
 
+import json
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -59,7 +61,9 @@ def test_cli_segment_then_fit_and_plot(tmp_path, capsys):
     table = pd.read_csv(out)
     assert {"source", "segment", "onset_time", "termination_time", "duration", "amplitude",
             "peak_velocity", "time_to_peak", "reversals", "terminated"} <= set(table.columns)
-    assert (tmp_path / "movements.units.json").read_text().count('"deg/s"') == 1
+    units = json.loads((tmp_path / "movements.units.json").read_text())
+    assert sorted(c for c, u in units.items() if u == "deg/s") == ["duration_threshold",
+                                                                  "peak_velocity"]
     capsys.readouterr()
     assert main(["fit", str(out), "--format", "json"]) == 0
     assert '"linear"' in capsys.readouterr().out

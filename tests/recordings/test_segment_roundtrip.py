@@ -209,3 +209,35 @@ def test_measured_row_equals_simulated_row(xp):
     assert row.peak_velocity == pytest.approx(mv.peak_velocity, rel=0.015)
     assert row.time_to_peak == pytest.approx(mv.peak_time, abs=0.003)
     assert row.pso_end_time == row.termination_time and not row.artefact
+
+
+#: Direct and overshooting movements (X_p 0.08-0.3 m: net amplitudes 20 mm to 3 mm after the
+#: overshoot and return, primary ones 20-158 mm).
+OVERSHOOTS = [(PulseStep(xp, 0.1, 0.02), POWER, THRESHOLD) for xp in (0.08, 0.15, 0.2, 0.3)]
+
+
+@pytest.mark.parametrize("rate", [200, 500, 1000])
+def test_primary_movement_round_trip(rate):
+    """The segmenter's primary columns against the simulator's (the same measures module): the
+    reason exactly, the primary amplitude within 0.5% (reached: 0.2%), the primary duration
+    and end within 4 ms plus a sample (reached: 5.1 ms at 200 Hz, 3.9 ms at 1000 Hz; the hand
+    end level is 0.01 m/s, the truth's 0.005 m/s, and the onset is found within a sample). The
+    net amplitude of an overshoot that comes back to 3 mm is a small difference of large ones;
+    the primary one is measured as well as a direct movement's."""
+    for seed in range(3):
+        rec, truth = chained_recording(OVERSHOOTS, rate=rate, noise=20e-6, seed=seed)
+        table = paper(rec)
+        assert len(table) == len(truth) and table.terminated.all()
+        assert table.primary_end_reason.astype(str).tolist() == truth.primary_end_reason.tolist()
+        amp = table.primary_amplitude.to_numpy() / truth.primary_amplitude.to_numpy() - 1
+        assert np.abs(amp).max() <= 0.005
+        dur = table.primary_duration.to_numpy() - truth.primary_duration.to_numpy()
+        assert np.abs(dur).max() <= 0.004 + 1 / rate
+        end = table.primary_end_time.to_numpy() - truth.primary_end_time.to_numpy()
+        assert np.abs(end).max() <= 0.004 + 1 / rate
+        # a direct movement's primary end is its end
+        stop = (table.primary_end_reason == "stop").to_numpy()
+        assert stop.sum() == 1
+        assert (table.primary_duration[stop] == table.duration[stop]).all()
+        levels = table.attrs["thresholds"]
+        np.testing.assert_allclose(table.duration_threshold, levels["termination_threshold"])

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from rapidmove import Plant, PulseStep, simulate
+from rapidmove import Plant, PulseStep, Triphasic, simulate
 from rapidmove.batch import run_movements
 from rapidmove.solver.guarantee import GRAZE
 
@@ -86,3 +86,34 @@ def test_movement_reports_the_flag():
     movement = simulate(PulseStep(0.1, 0.1, 0.02))
     assert movement.grazing is False
     assert movement.metrics()["grazing"] is False
+
+
+def _reason(brake_duration):
+    return simulate(Triphasic(0.05, 0.1, 0.0, brake_duration, 0.1)).primary_end_reason
+
+
+def test_a_grazing_minimum_flags_the_primary_end():
+    """A triphasic command whose brake lets the object slow towards the threshold before the
+    step moves it on: where the slowest speed of the dip passes through the threshold, the
+    primary end jumps from the end of the whole movement (``stop``) to the dip
+    (``re-acceleration``). There, and only there, ``primary_grazing`` is set, by ``simulate``
+    and by both engines; ``grazing`` (a maximum) is not."""
+    lo, hi = 0.02, 0.05
+    assert (_reason(lo), _reason(hi)) == ("stop", "re-acceleration")
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        if _reason(mid) == "stop":
+            lo = mid
+        else:
+            hi = mid
+    near = [simulate(Triphasic(0.05, 0.1, 0.0, b, 0.1)) for b in (lo, hi)]
+    assert [m.primary_grazing for m in near] == [True, True]
+    assert not any(m.grazing for m in near)
+    assert near[1].primary_end_time < 0.5 * near[0].primary_end_time  # the jump
+    away = [lo - 0.002, hi + 0.002]
+    assert not any(simulate(Triphasic(0.05, 0.1, 0.0, b, 0.1)).primary_grazing for b in away)
+    cols = {"pulse_amplitude": 0.05, "pulse_duration": 0.1, "brake_amplitude": 0.0,
+            "brake_duration": np.array([lo, hi, *away]), "step_amplitude": 0.1}
+    for engine in ("batch", "reference"):
+        table = run_movements(cols, command="triphasic", engine=engine, jobs=1)
+        assert table["primary_grazing"].tolist() == [True, True, False, False], engine

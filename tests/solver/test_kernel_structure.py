@@ -3,16 +3,25 @@ same named result from both engines."""
 
 import ast
 import inspect
+import math
 
 import pytest
 
 from rapidmove import Plant, PulseStep
 from rapidmove.laws import LAWS, ROLES
+from rapidmove.model.measures import REASON_REACCELERATION, REASON_REVERSAL, REASON_UNDECIDED
 from rapidmove.solver import build as build_module
 from rapidmove.solver.engines import ENGINES
 from rapidmove.solver.inputs import movement_inputs
 from rapidmove.solver.kernel_types import KernelResult, Metrics
-from rapidmove.solver.metrics import with_down, with_graze, with_motion, with_peak
+from rapidmove.solver.metrics import (
+    with_down,
+    with_graze,
+    with_min_graze,
+    with_motion,
+    with_peak,
+    with_up,
+)
 
 #: "About 80 lines" at most for a kernel function (the generated DOP853 steps excepted).
 MAX_LINES = 90
@@ -52,21 +61,39 @@ def test_both_engines_return_the_same_named_result():
                        for e in ("reference", "batch")]
     for r in (plain, compiled):
         assert isinstance(r, KernelResult) and r.status == 0 and r.reversals >= 0
-    assert (plain.status, plain.reversals) == (compiled.status, compiled.reversals)
-    for name in ("peak_velocity", "peak_time", "termination_time", "termination_position"):
+    assert (plain.status, plain.reversals, plain.primary_reason) == (
+        compiled.status, compiled.reversals, compiled.primary_reason)
+    for name in ("peak_velocity", "peak_time", "termination_time", "termination_position",
+                 "primary_time", "primary_position"):
         assert getattr(compiled, name) == pytest.approx(getattr(plain, name), rel=1e-9), name
 
 
 def test_metrics_updates_change_their_fields_only():
-    m = Metrics(0.3, 0.1, 0.5, 0.04, 1, 2, -1.0, 1e-12, 1e-10, 0.7)
+    m = Metrics(0.3, 0.1, 0.5, 0.04, 1, 2, -1.0, 1e-12, 1e-10, 0.7, math.nan, math.nan,
+                math.nan, 0.0, REASON_UNDECIDED, 0.9)
+    first = with_down(m, 0.6, 0.05, 3e-10, -1.0)  # the first downward crossing: primary end
     changed = {
         "peak": (with_peak(m, 0.4, 0.2, 2e-12), {"peak": 0.4, "t_peak": 0.2, "e_peak": 2e-12}),
-        "down": (with_down(m, 0.6, 0.05, 3e-10),
-                 {"t_down": 0.6, "x_down": 0.05, "rev_down": 2, "e_down": 3e-10}),
+        "down": (first, {"t_down": 0.6, "x_down": 0.05, "rev_down": 2, "e_down": 3e-10,
+                         "t_prim": 0.6, "x_prim": 0.05, "e_prim": 3e-10, "prim_sign": -1.0}),
         "motion": (with_motion(m, 3, 1.0), {"reversals": 3, "last_sign": 1.0}),
         "graze": (with_graze(m, 0.0051, 0.005), {"graze": pytest.approx(0.02)}),
+        "min graze": (with_min_graze(m, 0.0049, 0.005), {"prim_graze": pytest.approx(0.02)}),
     }
     for kind, (new, fields) in changed.items():
         for name in Metrics._fields:
-            assert getattr(new, name) == fields.get(name, getattr(m, name)), (kind, name)
+            expected, got = fields.get(name, getattr(m, name)), getattr(new, name)
+            same_nan = expected != expected and got != got
+            assert got == expected or same_nan, (kind, name)
     assert with_graze(m, 0.9, 0.005).graze == 0.7  # the least margin is kept
+    # a later crossing moves the last one only; the first upward one after the primary end
+    # decides its reason, by the direction of the motion there
+    later = with_down(first, 0.9, 0.045, 4e-10, 1.0)
+    assert (later.t_down, later.t_prim, later.prim_sign) == (0.9, 0.6, -1.0)
+    assert with_up(m, 1.0) == m  # no primary end yet: nothing to decide
+    assert with_up(first, 1.0).prim_reason == REASON_REVERSAL
+    assert with_up(first, -1.0).prim_reason == REASON_REACCELERATION
+    assert with_up(with_up(first, 1.0), -1.0).prim_reason == REASON_REVERSAL  # decided once
+    # minima of |v| count only once the level was exceeded and while the reason is open
+    assert with_min_graze(m._replace(peak=0.004), 0.0049, 0.005).prim_graze == 0.9
+    assert with_min_graze(with_up(first, 1.0), 0.0049, 0.005).prim_graze == 0.9

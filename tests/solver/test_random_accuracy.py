@@ -9,29 +9,19 @@ reference gives.
 """
 
 import hashlib
-import importlib.util
 import json
 import math
 from pathlib import Path
 
 import pytest
-from conftest import REPO
+from conftest import load_script
 from reference import command_breakpoints
 
-ROOT = REPO
 STORED = Path(__file__).resolve().parent / "random_accuracy_reference.json"
 N = 500
 
 
-def _bench():
-    spec = importlib.util.spec_from_file_location(
-        "bench_random_accuracy", ROOT / "benchmarks" / "bench_random_accuracy.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-bench = _bench()
+bench = load_script("benchmarks/bench_random_accuracy.py")
 
 
 def _draw_hash(movements):
@@ -94,6 +84,21 @@ def test_within_the_guaranteed_tolerances(sample):
 def test_flagged_movements_are_rare(sample):
     _movements, _refs, records = sample
     assert sum(r["grazing"] for r in records) <= 0.01 * N
+    assert sum(r["primary_grazing"] for r in records) <= 0.01 * N
+
+
+def test_primary_movement_is_compared(sample):
+    """The primary end's time, position and reason are compared on most movements (within
+    tolerance: ``test_within_the_guaranteed_tolerances``), and the reasons all occur."""
+    _movements, _refs, records = sample
+    compared = [r for r in records if not r["primary_grazing"]
+                and math.isfinite(r["err_primary_end_time"])]
+    assert len(compared) >= 0.8 * N
+    assert {r["primary_end_reason"] for r in compared} >= {"stop", "reversal"}
+    # not trivially: the primary end differs from the termination where the movement reverses
+    moved = [r for r in compared if r["primary_end_reason"] != "stop"]
+    assert len(moved) >= 0.2 * N
+    assert 1e-13 < max(r["err_primary_end_time"] for r in compared)
 
 
 @pytest.mark.parametrize("index", [0, 4, 8, 137, 499])
@@ -107,9 +112,11 @@ def test_stored_reference_is_the_reference(index):
     fresh = bench.reference_one(movement)
     assert fresh["status"] == stored["status"]
     assert fresh.get("reversals") == stored.get("reversals")
+    assert fresh.get("primary_end_reason") == stored.get("primary_end_reason")
     _law, shape, plant, cmd = movement
     tolerance = bench.tolerances(plant, command_breakpoints(shape, cmd))
-    for name in ("peak_velocity", "termination_time", "termination_position"):
+    tolerance.update({name: tolerance[of] for name, of in bench.PRIMARY_OF.items()})
+    for name in bench.METRICS + bench.PRIMARY_METRICS:
         if name in stored:
             err = abs(fresh[name] - stored[name])
             if name == "peak_velocity":
@@ -127,6 +134,7 @@ def test_compiled_graze_is_the_plain_kernels():
     from rapidmove.solver import DEFAULT_RTOL
     from rapidmove.solver.build import build
     from rapidmove.solver.compiled import compiled_kernel
+    from rapidmove.solver.kernel_types import RAW_FIELDS, raw_arrays
 
     movements = [m for m in bench.draw(N, 0) if m[:2] == ("power", "pulse-step")][:20]
     cols = movement_parameters(
@@ -135,8 +143,7 @@ def test_compiled_graze_is_the_plain_kernels():
                    "pulse_duration", "step_amplitude", "threshold")})
     inp = kernel_inputs(cols)
     n = len(movements)
-    out = [np.empty(n) for _ in range(4)] + [np.empty(n, np.int64), np.empty(n, np.int64),
-                                             np.empty(n)]
+    out = raw_arrays(n)
     compiled_kernel("power")["run_chunk"](
         inp.prm, inp.seg_t, inp.seg_c, inp.seg_s, inp.n_seg, inp.threshold, DEFAULT_RTOL,
         2 * bench.HORIZON, 2_000_000, 0, n, *out)
@@ -147,9 +154,13 @@ def test_compiled_graze_is_the_plain_kernels():
         r = plain(tuple(inp.prm[i].tolist()), inp.seg_t[i, :k], inp.seg_c[i, :k],
                   inp.seg_s[i, :k], k, bench.THRESHOLD, DEFAULT_RTOL, 2 * bench.HORIZON,
                   2_000_000, empty, empty, empty)
-        assert out[6][i] == pytest.approx(r.graze, rel=1e-6)
-        assert out[5][i] == r.status and out[4][i] == r.reversals
-        assert out[2][i] == pytest.approx(r.termination_time, rel=1e-9, nan_ok=True)
+        got = dict(zip(RAW_FIELDS, (a[i] for a in out), strict=True))
+        for name in ("graze", "primary_graze"):
+            assert got[name] == pytest.approx(getattr(r, name), rel=1e-6), name
+        for name in ("status", "reversals", "primary_reason"):
+            assert got[name] == getattr(r, name), name
+        for name in ("termination_time", "primary_time", "primary_position"):
+            assert got[name] == pytest.approx(getattr(r, name), rel=1e-9, nan_ok=True), name
     tables = [run_movements(cols, engine=e, horizon=2 * bench.HORIZON, jobs=1)
               for e in ("batch", "reference")]
     assert (tables[0]["grazing"] == tables[1]["grazing"]).all()

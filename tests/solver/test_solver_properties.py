@@ -61,7 +61,8 @@ def _robust(p):
         assume(abs(movement.peak_velocity / thr - 1.0) > 0.02)
     for factor in (0.98, 1.02):
         other = run(dict(p, threshold=thr * factor))
-        assume(other.status is movement.status and other.reversals == movement.reversals)
+        assume(other.status is movement.status and other.reversals == movement.reversals
+               and other.primary_end_reason == movement.primary_end_reason)
     event(f"{movement.status.value}, {movement.reversals} reversals")
     return movement
 
@@ -81,6 +82,9 @@ def test_mirror(p):
     assert mirrored.termination_time == pytest.approx(movement.termination_time, abs=1e-12)
     assert mirrored.termination_position == pytest.approx(-movement.termination_position,
                                                           abs=1e-14)
+    assert mirrored.primary_end_reason == movement.primary_end_reason
+    assert mirrored.primary_end_time == pytest.approx(movement.primary_end_time, abs=1e-12)
+    assert mirrored.primary_amplitude == pytest.approx(-movement.primary_amplitude, abs=1e-14)
     a = run(p, sample_interval=0.01).trajectory
     b = run(q, sample_interval=0.01).trajectory
     np.testing.assert_array_equal(a.t, b.t)
@@ -89,33 +93,76 @@ def test_mirror(p):
     np.testing.assert_array_equal(b.x_eq, -a.x_eq)
 
 
+def _scaled(p, alpha, beta):
+    """The parameters of y(s) = alpha x(s / beta), the threshold left as it is."""
+    e = p["exponent"]
+    return dict(p, mass=p["mass"] * beta**2, damping=p["damping"] * alpha ** (1 - e) * beta**e,
+                pulse_amplitude=alpha * p["pulse_amplitude"],
+                pulse_duration=beta * p["pulse_duration"],
+                step_amplitude=alpha * p["step_amplitude"])
+
+
 @_SETTINGS
 @given(movements(), st.floats(0.1, 10.0), st.floats(0.25, 4.0))
 def test_scaling(p, alpha, beta):
     """y(s) = alpha x(s / beta) solves the movement with
     (m beta^2, b alpha^(1-p) beta^p, k, p, alpha X_p, beta d, alpha X_s, threshold alpha/beta)."""
     movement = _robust(p)
-    e = p["exponent"]
-    q = dict(
-        p,
-        mass=p["mass"] * beta**2,
-        damping=p["damping"] * alpha ** (1 - e) * beta**e,
-        pulse_amplitude=alpha * p["pulse_amplitude"],
-        pulse_duration=beta * p["pulse_duration"],
-        step_amplitude=alpha * p["step_amplitude"],
-        threshold=p["threshold"] * alpha / beta,
-    )
-    scaled = run(q)
+    scaled = run(dict(_scaled(p, alpha, beta), threshold=p["threshold"] * alpha / beta))
     assert scaled.status is movement.status
     assert scaled.reversals == movement.reversals
     if not movement.terminated:
         return
     assert scaled.peak_velocity == pytest.approx(
         movement.peak_velocity * alpha / beta, rel=TOLERANCE["peak_velocity"])
-    assert scaled.termination_time == pytest.approx(
-        movement.termination_time * beta, abs=TOLERANCE["termination_time"] * beta)
-    assert scaled.termination_position == pytest.approx(
-        movement.termination_position * alpha, abs=TOLERANCE["termination_position"] * alpha)
+    assert scaled.primary_end_reason == movement.primary_end_reason
+    _assert_scales(movement, scaled, alpha, beta)
+
+
+def _assert_scales(a, b, alpha, beta):
+    """``b`` is ``a`` stretched by alpha in space and beta in time: its ends and amplitudes,
+    within the guaranteed tolerances."""
+    for name, factor, tolerance in (("termination_time", beta, "termination_time"),
+                                    ("termination_position", alpha, "termination_position"),
+                                    ("primary_end_time", beta, "termination_time"),
+                                    ("primary_amplitude", alpha, "termination_position")):
+        assert getattr(b, name) == pytest.approx(getattr(a, name) * factor,
+                                                 abs=TOLERANCE[tolerance] * factor), name
+
+
+@_SETTINGS
+@given(movements())
+def test_a_primary_end_that_stops_is_the_termination(p):
+    """The primary end is the first downward crossing; when nothing follows it (``stop``) it
+    is the last one too, T_t itself, bit for bit. Otherwise it comes before T_t."""
+    movement = run(p)
+    assume(movement.terminated)
+    event(str(movement.primary_end_reason))
+    if movement.primary_end_reason == "stop":
+        assert movement.primary_end_time == movement.termination_time
+        assert movement.primary_amplitude == movement.termination_position
+    else:
+        assert movement.primary_end_reason in ("reversal", "re-acceleration")
+        assert movement.primary_end_time < movement.termination_time
+    assert movement.duration_threshold == p["threshold"]
+
+
+@_SETTINGS
+@given(movements(), st.floats(0.5, 4.0), st.floats(0.5, 2.0))
+def test_a_relative_level_scales_with_the_movement(p, alpha, beta):
+    """A level relative to the peak velocity scales with the movement: under the scaling of
+    ``test_scaling`` the durations scale by beta although the threshold is left as it is (it
+    only decides that the movement started)."""
+    movement = _robust(p)
+    assume(movement.terminated and movement.peak_velocity * min(alpha / beta, 1.0)
+           > 1.5 * p["threshold"])
+    a = run(p, duration_measure="relative")
+    b = run(_scaled(p, alpha, beta), duration_measure="relative")
+    assume(not (a.grazing or a.primary_grazing))  # knife edges at the level, flagged
+    assert b.status is a.status is Status.TERMINATED
+    assert (b.primary_end_reason, b.reversals) == (a.primary_end_reason, a.reversals)
+    assert b.duration_threshold == pytest.approx(a.duration_threshold * alpha / beta, rel=1e-9)
+    _assert_scales(a, b, alpha, beta)
 
 
 @_SETTINGS

@@ -173,7 +173,8 @@ def test_output_larger_than_the_free_space_is_refused(tmp_path, capsys, monkeypa
     code, err = _cli(capsys, "sweep", "--pulse-amplitude", "0.1:0.2:100000", "--out",
                      str(tmp_path / "s.csv"))
     assert code == 2 and len(err.splitlines()) == 1
-    assert err.startswith("error: --out: a table of 100000 movements needs about 0.03 GB")
+    # 480 bytes a row of 25 columns estimated (measured: 305)
+    assert err.startswith("error: --out: a table of 100000 movements needs about 0.048 GB")
     assert "0.001 GB free" in err
     assert list(tmp_path.iterdir()) == []
     with pytest.raises(OutputError, match="^out: a table of 100000 movements"):

@@ -17,6 +17,7 @@ from .._checks import check_choice, check_int, check_real
 from ..batch import run_movements
 from ..errors import ParameterError
 from ..laws import DEFAULT_LAW, check_law, law_parameters
+from ..model.measures import measured_table
 from ..model.parameters import PARAMETERS
 from .families import family_commands, get_family
 from .forms import PAPER_FORMS, compare_forms
@@ -153,7 +154,7 @@ def masked_lines(x, y, mask):
     return slope, intercept, r2
 
 
-def fit_cells(movements, *, criteria=None, rows="direct", forms=False):
+def fit_cells(movements, *, criteria=None, rows="direct", forms=False, amplitude_measure="net"):
     """Fit both main-sequence relations in every cell of :func:`simulate_cells`' table.
 
     Parameters
@@ -166,6 +167,11 @@ def fit_cells(movements, *, criteria=None, rows="direct", forms=False):
     forms : bool
         Also compare the competing forms (:func:`rapidmove.analysis.forms.compare_forms`) in
         each testable cell: slower (a few ms per cell).
+    amplitude_measure : {"net", "primary"}
+        Fit the net amplitude and duration (the paper's, default) or the primary movement's
+        (:func:`rapidmove.model.measures.measured_table`). A primary movement is direct by its
+        definition (it ends at its first stop or reversal), so under ``primary`` the rows
+        ``direct`` and ``terminated`` are the same: every terminated movement's.
 
     Returns
     -------
@@ -182,6 +188,7 @@ def fit_cells(movements, *, criteria=None, rows="direct", forms=False):
 
     criteria = criteria or MapCriteria()
     check_choice("rows", rows, ROWS)
+    movements = measured_table(movements, amplitude_measure)
     cell = movements["cell"].to_numpy()
     n_cells = int(cell.max()) + 1 if cell.size else 0
     if n_cells == 0:
@@ -196,7 +203,9 @@ def fit_cells(movements, *, criteria=None, rows="direct", forms=False):
     amp = np.abs(grid("amplitude"))
     vel, dur = grid("peak_velocity"), grid("duration")
     keep = grid("terminated", bool) & np.isfinite(amp) & (amp > 0) & np.isfinite(vel)
-    if rows == "direct":
+    if rows == "direct" and amplitude_measure == "net":
+        # a primary movement is direct by its definition (it ends at its first stop or
+        # reversal): under that measure every terminated movement's is fitted
         keep &= grid("reversals") == 0
     n_fit = keep.sum(axis=1)
     with np.errstate(invalid="ignore"):

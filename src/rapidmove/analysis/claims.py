@@ -19,6 +19,7 @@ import numpy as np
 
 from ..laws import DEFAULT_LAW, LAWS, LawDerived
 from ..model import Plant
+from ..model.measures import measured_table
 from ..model.parameters import PARAMETERS
 from .cells import MapCriteria, fit_cells, simulate_cells
 from .families import get_family
@@ -205,7 +206,7 @@ def _none_if_nan(value):
 
 
 def claims_table(models=None, families=None, *, threshold=0.005, profile_samples=256,
-                 engine="batch", jobs=None, **solver_options):
+                 engine="batch", jobs=None, amplitude_measure="net", **solver_options):
     """Every model under every command family, summarised.
 
     Parameters
@@ -218,6 +219,12 @@ def claims_table(models=None, families=None, *, threshold=0.005, profile_samples
         m/s.
     profile_samples : int
         Samples per movement of the trajectories from which the profile shapes are measured.
+    amplitude_measure : {"net", "primary"}
+        The amplitude and duration the relations are fitted to
+        (:func:`rapidmove.model.measures.measured_table`); the movements table keeps both.
+    engine, jobs, **solver_options
+        As for :func:`rapidmove.batch.run_movements` (``duration_measure`` and
+        ``threshold_fraction`` among them).
 
     Returns
     -------
@@ -243,10 +250,13 @@ def claims_table(models=None, families=None, *, threshold=0.005, profile_samples
                                  **solver_options)
         shapes = profile_shapes(table, samples=profile_samples)
         table = pd.concat([table, shapes], axis=1)
-        fit_all = fit_cells(table, criteria=loose, rows="terminated")
-        fit_direct = fit_cells(table, criteria=loose, rows="direct")
+        fit_all = fit_cells(table, criteria=loose, rows="terminated",
+                            amplitude_measure=amplitude_measure)
+        fit_direct = fit_cells(table, criteria=loose, rows="direct",
+                               amplitude_measure=amplitude_measure)
+        view = measured_table(table, amplitude_measure)
         for i, name in enumerate(models):
-            rows = table[table["cell"] == i]
+            rows = view[view["cell"] == i]
             entry = {"model": name, "damping_law": models[name].plant.damping_law,
                      "family": spec.family, "range": spec.range_text}
             fits[name, spec.family] = ranked_forms(rows)

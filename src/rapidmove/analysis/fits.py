@@ -13,6 +13,7 @@ from numpy.typing import ArrayLike
 
 from .._checks import check_int
 from ..errors import DataError
+from ..model.measures import measured_table
 from ..solver.simulate import MAX_STEPS_LIMIT
 
 if TYPE_CHECKING:
@@ -239,7 +240,8 @@ def require_rows(table: "pd.DataFrame", need: int, *, max_reversals: int | None 
     return keep, n
 
 
-def fit_main_sequence(table: "pd.DataFrame", *, max_reversals: int | None = None) -> dict[str, Any]:
+def fit_main_sequence(table: "pd.DataFrame", *, max_reversals: int | None = None,
+                      amplitude_measure: str = "net") -> dict[str, Any]:
     """Fit both main-sequence relations to a movement table.
 
     Parameters
@@ -249,6 +251,10 @@ def fit_main_sequence(table: "pd.DataFrame", *, max_reversals: int | None = None
         optionally, ``terminated`` and ``reversals``.
     max_reversals : int, optional
         Keep only rows with at most this many reversals.
+    amplitude_measure : {"net", "primary"}
+        Fit the net amplitude and duration (the paper's, default) or the primary movement's
+        (``primary_amplitude`` and ``primary_duration``;
+        :func:`rapidmove.model.measures.measured_table`).
 
     Returns
     -------
@@ -266,6 +272,8 @@ def fit_main_sequence(table: "pd.DataFrame", *, max_reversals: int | None = None
         Fewer than 3 usable rows, all at one amplitude, or a column that is not numeric (the
         message names it, and the file when ``table.attrs["source"]`` holds it).
     """
+    _check_table(table)
+    table = measured_table(table, amplitude_measure)
     keep, n = require_rows(table, MIN_ROWS, max_reversals=max_reversals)
     amp = np.abs(numeric_column(table, "amplitude")[keep])
     vel = numeric_column(table, "peak_velocity")[keep]

@@ -135,7 +135,7 @@ def plant_summary(plant: Plant, threshold: float) -> dict:
 
 def family_map(family, axes, values, *, plant=None, damping_law=None, threshold=0.005,
                criteria=None, rows="direct", forms=False, engine="batch", jobs=None,
-               progress=None, **solver_options):
+               progress=None, amplitude_measure="net", **solver_options):
     """Fit the relations in every cell of a grid of a command family's fixed parameters.
 
     Parameters
@@ -153,8 +153,11 @@ def family_map(family, axes, values, *, plant=None, damping_law=None, threshold=
         Default the plant's law (the paper's power law).
     threshold : float
         m/s.
-    criteria, rows, forms
+    criteria, rows, forms, amplitude_measure
         As for :func:`rapidmove.analysis.cells.fit_cells`.
+    engine, jobs, progress, **solver_options
+        As for :func:`rapidmove.batch.run_movements` (``duration_measure`` and
+        ``threshold_fraction`` among them).
 
     Returns
     -------
@@ -169,7 +172,8 @@ def family_map(family, axes, values, *, plant=None, damping_law=None, threshold=
     cells_in = dict(grid, **plant.parameters(), threshold=threshold)
     movements = simulate_cells(fam, cells_in, values, damping_law=plant.damping_law, engine=engine,
                                jobs=jobs, progress=progress, **solver_options)
-    fitted = fit_cells(movements, criteria=criteria, rows=rows, forms=forms)
+    fitted = fit_cells(movements, criteria=criteria, rows=rows, forms=forms,
+                       amplitude_measure=amplitude_measure)
     for i, (name, column) in enumerate(grid.items()):
         fitted.insert(i, name, column)
     return fitted.drop(columns="cell"), movements
@@ -177,7 +181,7 @@ def family_map(family, axes, values, *, plant=None, damping_law=None, threshold=
 
 def main_sequence_map(pulse_durations, step_amplitudes, pulse_amplitudes, *, criteria=None,
                       plant=None, damping_law=None, threshold=0.005, engine="batch", jobs=None,
-                      progress=None, forms=False, **solver_options):
+                      progress=None, forms=False, amplitude_measure="net", **solver_options):
     """The map of the pulse-amplitude family over (d, X_s) cells.
 
     Parameters
@@ -191,6 +195,8 @@ def main_sequence_map(pulse_durations, step_amplitudes, pulse_amplitudes, *, cri
         The plant or its parameters (defaults: the paper's plant); see :func:`resolve_plant`.
     damping_law : {"power", "hill", "power-linear"}, optional
         Default the plant's law (the paper's power law).
+    amplitude_measure, **solver_options
+        As for :func:`family_map`.
 
     Returns
     -------
@@ -206,7 +212,8 @@ def main_sequence_map(pulse_durations, step_amplitudes, pulse_amplitudes, *, cri
     cells, movements = family_map(
         "pulse-amplitude", {"pulse_duration": pulse_durations, "step_amplitude": step_amplitudes},
         pulse_amplitudes, plant=plant, threshold=threshold, criteria=criteria, forms=forms,
-        engine=engine, jobs=jobs, progress=progress, **solver_options)
+        engine=engine, jobs=jobs, progress=progress, amplitude_measure=amplitude_measure,
+        **solver_options)
     cells.insert(2, "xs_over_dstar", cells["step_amplitude"] / sticking_distance(plant, threshold))
     return cells.rename(columns={"n_fitted": "n_direct"}), movements
 

@@ -437,7 +437,8 @@ class SensitivityResult:
 
 def main_sequence_sensitivity(*, ranges=None, n=256, pulse_amplitudes=None, seed=0, scale="log",
                               engine="batch", jobs=None, progress=None, criteria=None, conf_level=0.95,
-                              num_resamples=100, simulate=None, **solver_options) -> SensitivityResult:
+                              num_resamples=100, simulate=None, amplitude_measure="net",
+                              **solver_options) -> SensitivityResult:
     """Sobol indices of the six main-sequence outputs, and of ``fittable``, to the parameters.
 
     Every sample is one cell of the ``pulse-amplitude`` family: its plant, threshold, d and X_s,
@@ -463,9 +464,13 @@ def main_sequence_sensitivity(*, ranges=None, n=256, pulse_amplitudes=None, seed
     scale : {"log", "linear"}
         Log-uniform (default) or uniform sampling of the ranges.
     engine, jobs, progress, **solver_options
-        As for :func:`rapidmove.batch.run_movements`; ``progress(done, total)`` counts movements.
+        As for :func:`rapidmove.batch.run_movements`; ``progress(done, total)`` counts movements
+        (``duration_measure`` and ``threshold_fraction`` among the options).
     criteria : MapCriteria, optional
         When a sample is fittable (default: 8 direct movements over a 3:1 range of amplitudes).
+    amplitude_measure : {"net", "primary"}
+        The amplitude and duration the outputs are fitted to
+        (:func:`rapidmove.analysis.cells.fit_cells`).
     conf_level, num_resamples
         Of the bootstrap confidence intervals.
     simulate : callable, optional
@@ -504,7 +509,7 @@ def main_sequence_sensitivity(*, ranges=None, n=256, pulse_amplitudes=None, seed
         cells.update(fixed)
         movements = (simulate or simulate_cells)("pulse-amplitude", cells, amps, engine=engine,
                                                  jobs=jobs, progress=progress, **solver_options)
-        fits = fit_cells(movements, criteria=criteria)
+        fits = fit_cells(movements, criteria=criteria, amplitude_measure=amplitude_measure)
         store["fits"] = fits
         store["values"] = values
         store["n_movements"] = len(movements)
@@ -532,7 +537,7 @@ def main_sequence_sensitivity(*, ranges=None, n=256, pulse_amplitudes=None, seed
 
 def one_at_a_time(*, baseline=None, factors=(0.5, 2.0), parameters=None, pulse_amplitudes=None,
                   engine="batch", jobs=None, progress=None, criteria=None, simulate=None,
-                  **solver_options):
+                  amplitude_measure="net", **solver_options):
     """The main sequence at a baseline and with each parameter scaled by each factor in turn.
 
     Parameters
@@ -546,7 +551,7 @@ def one_at_a_time(*, baseline=None, factors=(0.5, 2.0), parameters=None, pulse_a
         The parameters perturbed (default all of :data:`SENSITIVITY_PARAMETERS`).
     pulse_amplitudes : array-like, optional
         X_p swept in each row, m (default as for :func:`main_sequence_sensitivity`).
-    engine, jobs, progress, criteria, simulate, **solver_options
+    engine, jobs, progress, criteria, simulate, amplitude_measure, **solver_options
         As for :func:`main_sequence_sensitivity`; all rows go through one
         :func:`~rapidmove.analysis.cells.simulate_cells` (or ``simulate``) call.
 
@@ -585,7 +590,7 @@ def one_at_a_time(*, baseline=None, factors=(0.5, 2.0), parameters=None, pulse_a
     cells = {name: np.array([r["cells"][name] for r in rows]) for name in SENSITIVITY_PARAMETERS}
     movements = (simulate or simulate_cells)("pulse-amplitude", cells, amps, engine=engine,
                                              jobs=jobs, progress=progress, **solver_options)
-    fits = fit_cells(movements, criteria=criteria)
+    fits = fit_cells(movements, criteria=criteria, amplitude_measure=amplitude_measure)
     table = pd.DataFrame([{k: v for k, v in r.items() if k != "cells"} for r in rows])
     table["n_fitted"] = fits["n_fitted"].to_numpy()
     table["testable"] = fits["testable"].to_numpy()

@@ -20,6 +20,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..model.parameters import LIMIT_NOTE
+from ..solver.kernel_types import RAW_FIELDS, raw_arrays
 from .reference import run_reference
 
 __all__ = ["run_blocks", "arithmetic_error", "BLOCK"]
@@ -39,6 +40,7 @@ MIN_BLOCK = 512
 BLOCK_SECONDS = 0.25
 
 _UNSET = -1  # status of a movement not written (status codes are 0..3)
+_STATUS = RAW_FIELDS.index("status")
 
 
 def arithmetic_error(exc, row=None):
@@ -50,7 +52,7 @@ def arithmetic_error(exc, row=None):
 
 
 def run_blocks(inputs, *, rtol, horizon, max_steps, jobs, progress=None):
-    """Raw result arrays (peak, t_peak, T_t, X_t, reversals, status, graze) for ``inputs``
+    """Raw result arrays (:data:`~rapidmove.solver.kernel_types.RAW_FIELDS`) for ``inputs``
     (:class:`~rapidmove.solver.inputs.KernelInputs`), on ``jobs`` threads, in calls of
     :data:`MIN_BLOCK` to :data:`BLOCK` movements sized to take :data:`BLOCK_SECONDS` each;
     ``progress(done, n)`` after every call."""
@@ -62,8 +64,8 @@ def run_blocks(inputs, *, rtol, horizon, max_steps, jobs, progress=None):
     # the previous block's write and this block's preparation without a progress update.
     block = min(largest, MIN_BLOCK)
     n = inputs.threshold.shape[0]
-    out = (np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n, dtype=np.int64),
-           np.full(n, _UNSET, dtype=np.int64), np.empty(n))
+    out = raw_arrays(n)
+    out[_STATUS][:] = _UNSET
     options = (float(rtol), float(horizon), int(max_steps))
 
     def call(start, stop):
@@ -82,9 +84,9 @@ def run_blocks(inputs, *, rtol, horizon, max_steps, jobs, progress=None):
         while start < n:
             stop = min(n, start + block)
             began = time.perf_counter()
-            if not call(start, stop) or (out[5][start:stop] == _UNSET).any():
+            if not call(start, stop) or (out[_STATUS][start:stop] == _UNSET).any():
                 numba.set_num_threads(1)  # one thread: an exception is never lost
-                for i in start + np.flatnonzero(out[5][start:stop] == _UNSET):
+                for i in start + np.flatnonzero(out[_STATUS][start:stop] == _UNSET):
                     if not call(int(i), int(i) + 1):
                         _run_reference_one(inputs, int(i), out, options)
                 numba.set_num_threads(threads)

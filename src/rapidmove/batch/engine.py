@@ -17,7 +17,11 @@ from numpy.typing import ArrayLike
 from .._checks import check_choice, check_int
 from ..laws import DEFAULT_LAW, check_law
 from ..model.columns import COLUMNS, check_shape, is_paper_model, model_parameters
+from ..model.measures import DEFAULT_THRESHOLD_FRACTION, check_measures
 from ..solver.guarantee import GRAZE
+from ..solver.inputs import KernelInputs
+from ..solver.kernel_types import RAW_FIELDS
+from ..solver.progress import TERMINATED
 from ..solver.result import Status
 from ..solver.simulate import DEFAULT_HORIZON, DEFAULT_MAX_STEPS, DEFAULT_RTOL, check_solver_options
 from .blocks import arithmetic_error, run_blocks
@@ -27,7 +31,7 @@ from .reference import run_reference
 if TYPE_CHECKING:
     import pandas as pd
 
-__all__ = ["run_movements", "ENGINES", "results_frame"]
+__all__ = ["run_movements", "ENGINES", "results_frame", "relative_levels"]
 
 ENGINES = ("batch", "reference")
 #: Most worker threads or processes (each reference worker is a Python process of ~50 MB).
@@ -44,6 +48,8 @@ def run_movements(
     max_steps: int = DEFAULT_MAX_STEPS,
     jobs: int | None = None,
     progress: Callable[[int, int], object] | None = None,
+    duration_measure: str = "absolute",
+    threshold_fraction: float = DEFAULT_THRESHOLD_FRACTION,
 ) -> "pd.DataFrame":
     """Simulate many movements; return one row of parameters and results per movement.
 
@@ -67,6 +73,14 @@ def run_movements(
         engine's worker processes end with the caller (SIGTERM, SIGKILL, Ctrl-C).
     progress : callable, optional
         Called as ``progress(done, total)`` as movements complete.
+    duration_measure : {"absolute", "relative"}
+        The level at which durations end (:mod:`rapidmove.model.measures`): ``absolute``, the
+        ``threshold`` column (the paper's); ``relative``, ``threshold_fraction`` times each
+        movement's own peak velocity. A relative level is found by simulating each movement
+        twice: once at ``threshold`` (which still decides whether it moved at all: status
+        ``below_threshold``), then at the level.
+    threshold_fraction : float
+        The relative level as a fraction of the peak velocity, in (0, 1); default 0.05.
 
     Returns
     -------
@@ -75,8 +89,14 @@ def run_movements(
         paper's), the parameters, ``peak_velocity`` (m/s), ``peak_time`` (s),
         ``termination_time`` (s), ``termination_position`` (m), ``amplitude`` (m),
         ``duration`` (s), ``reversals`` (nullable int), ``terminated`` (bool), ``status``,
-        ``grazing`` (bool: a swing only grazes the threshold, as ``Movement.grazing``; the
-        accuracy guarantee does not cover those rows).
+        ``grazing`` (bool: a swing only grazes the level, as ``Movement.grazing``; the
+        accuracy guarantee does not cover those rows), then the primary movement's
+        (:mod:`rapidmove.model.measures`): ``primary_end_time`` (s), ``primary_amplitude``
+        (m), ``primary_duration`` (s), ``primary_end_reason`` (categorical: stop, reversal,
+        re-acceleration), ``primary_grazing`` (bool), ``primary_time_to_peak_fraction`` (peak
+        time over primary duration), and ``duration_threshold`` (m/s: the level the durations
+        and ends were measured at; under ``relative``, NaN where the first integration did not
+        terminate, and the primary columns with it). Times are from the command onset, t = 0.
 
     Examples
     --------
@@ -94,29 +114,62 @@ def run_movements(
     if progress is not None and not callable(progress):
         raise TypeError(f"progress: expected a callable progress(done, total), got "
                         f"{type(progress).__name__}")
+    _amplitude, duration_measure, threshold_fraction = check_measures(
+        "net", duration_measure, threshold_fraction)
     cols = movement_parameters(params, damping_law=damping_law, command=command)
     inputs = kernel_inputs(cols, damping_law=damping_law, command=command)
-    options = dict(rtol=rtol, horizon=horizon, max_steps=max_steps)
-    if engine == "batch":
-        raw = run_blocks(inputs, jobs=jobs, progress=progress, **options)
-    else:
+    options = dict(rtol=rtol, horizon=horizon, max_steps=max_steps, jobs=jobs)
+
+    def run(part: KernelInputs, report: Callable[[int, int], object] | None) -> tuple:
+        if engine == "batch":
+            return run_blocks(part, progress=report, **options)
         try:
-            raw = run_reference(inputs, jobs=jobs, progress=progress, **options)
+            return run_reference(part, progress=report, **options)
         except ArithmeticError as exc:
             raise arithmetic_error(exc) from None
-    return results_frame(cols, *raw, damping_law=damping_law, command=command)
+
+    if duration_measure == "absolute":
+        raw = run(inputs, progress)
+        return results_frame(cols, raw, inputs.threshold, damping_law=damping_law,
+                             command=command)
+    n = inputs.n
+    half = None if progress is None else (lambda done, _total: progress(done, 2 * n))
+    raw = run(inputs, half)
+    level, redo = relative_levels(raw, threshold_fraction)
+    # where there is no relative level, there is no primary movement measured at it either
+    for name, missing in (("primary_time", np.nan), ("primary_position", np.nan),
+                          ("primary_reason", -1), ("primary_graze", np.inf)):
+        raw[RAW_FIELDS.index(name)][~redo] = missing
+    if redo.any():
+        rows = np.flatnonzero(redo)
+        part = inputs.take(rows, level[rows])
+        rest = None if progress is None else (
+            lambda done, total: progress(n + (n * done) // max(total, 1), 2 * n))
+        for dest, src in zip(raw, run(part, rest), strict=True):
+            dest[rows] = src
+    elif progress is not None:
+        progress(2 * n, 2 * n)
+    return results_frame(cols, raw, level, damping_law=damping_law, command=command)
 
 
-def results_frame(cols: Mapping[str, np.ndarray], peak: np.ndarray, t_peak: np.ndarray,
-                  t_term: np.ndarray, x_term: np.ndarray, reversals: np.ndarray,
-                  status: np.ndarray, graze: np.ndarray, *, damping_law: str = DEFAULT_LAW,
-                  command: str = "pulse-step") -> "pd.DataFrame":
-    """Assemble the movement table from the parameter columns and the raw result arrays
-    (those of :func:`rapidmove.solver.compiled.run_compiled`)."""
+def relative_levels(raw: tuple, fraction: float) -> tuple[np.ndarray, np.ndarray]:
+    """The relative duration level of each movement from a first run's raw results (those of
+    :data:`~rapidmove.solver.kernel_types.RAW_FIELDS`): ``fraction`` times its peak velocity where
+    it terminated, NaN elsewhere; and which movements are to run again at it."""
+    peak = raw[RAW_FIELDS.index("peak_velocity")]
+    redo = raw[RAW_FIELDS.index("status")] == TERMINATED
+    return np.where(redo, fraction * peak, np.nan), redo
+
+
+def results_frame(cols: Mapping[str, np.ndarray], raw: tuple, level: np.ndarray, *,
+                  damping_law: str = DEFAULT_LAW, command: str = "pulse-step") -> "pd.DataFrame":
+    """Assemble the movement table from the parameter columns, the raw result arrays (those
+    of :data:`~rapidmove.solver.kernel_types.RAW_FIELDS`) and the level each movement's duration
+    was measured at (m/s)."""
     import pandas as pd
 
-
-    status = np.asarray(status)
+    r = dict(zip(RAW_FIELDS, raw, strict=True))
+    status = np.asarray(r["status"])
     terminated = status == 0
     # the documented categories of every table (rapidmove.model.columns), so that a table in
     # memory has the dtypes of the same table read from a file; the status codes are the
@@ -130,21 +183,34 @@ def results_frame(cols: Mapping[str, np.ndarray], peak: np.ndarray, t_peak: np.n
             cats = list(COLUMNS[name].categories)
             data[name] = pd.Categorical.from_codes(np.full(n, cats.index(value), np.int8), cats)
     data.update({name: cols[name] for name in model_parameters(damping_law, command)})
+    grazing = np.asarray(r["graze"]) <= GRAZE
+    reason = np.asarray(r["primary_reason"])
+    t_prim = r["primary_time"]
     data.update(
-        peak_velocity=peak,
-        peak_time=t_peak,
-        termination_time=t_term,
-        termination_position=x_term,
-        amplitude=x_term,  # the object starts at x = 0
-        duration=t_term,  # measured from command onset
+        peak_velocity=r["peak_velocity"],
+        peak_time=r["peak_time"],
+        termination_time=r["termination_time"],
+        termination_position=r["termination_position"],
+        amplitude=r["termination_position"],  # the object starts at x = 0
+        duration=r["termination_time"],  # measured from command onset
         # undefined unless terminated: a masked (nullable) integer column
         reversals=pd.arrays.IntegerArray(
-            np.where(terminated, reversals, 0).astype(np.int64), ~terminated
+            np.where(terminated, r["reversals"], 0).astype(np.int64), ~terminated
         ),
         terminated=terminated,
         status=pd.Categorical.from_codes(status.astype(np.int8), categories=names),
         # a swing within GRAZE of the threshold: T_t, reversals and status not guaranteed
-        grazing=np.asarray(graze) <= GRAZE,
+        grazing=grazing,
+        primary_end_time=t_prim,
+        primary_amplitude=r["primary_position"],
+        primary_duration=t_prim,
+        # -1 (undecided: the integration gave up first) is a missing value
+        primary_end_reason=pd.Categorical.from_codes(
+            reason.astype(np.int8), categories=list(COLUMNS["primary_end_reason"].categories)),
+        # a maximum of |v| near the level moves the reason, a minimum the end itself
+        primary_grazing=grazing | (np.asarray(r["primary_graze"]) <= GRAZE),
+        primary_time_to_peak_fraction=r["peak_time"] / t_prim,
+        duration_threshold=np.asarray(level, dtype=np.float64),
     )
     # one construction: inserting columns one by one copies the frame each time
     frame = pd.DataFrame(data, copy=False)

@@ -17,6 +17,7 @@ import numpy as np
 
 from ..solver.engines import ENGINES
 from ..solver.inputs import KernelInputs
+from ..solver.kernel_types import RAW_FIELDS, raw_arrays
 
 _CHUNK = 64
 
@@ -52,16 +53,15 @@ def _run_chunk(task):
         os._exit(1)  # orphaned (no prctl on this system): stop instead of working on
     inputs, options = task
     engine = ENGINES["reference"]
-    out = np.empty((inputs.n, 7))
+    out = np.empty((inputs.n, len(RAW_FIELDS)))
     for i in range(inputs.n):
         r = engine.run(inputs, i, **options)
-        out[i] = (r.peak_velocity, r.peak_time, r.termination_time, r.termination_position,
-                  r.reversals, r.status, r.graze)
+        out[i] = [getattr(r, name) for name in RAW_FIELDS]
     return out
 
 
 def run_reference(inputs, *, rtol, horizon, max_steps, jobs, progress=None):
-    """Raw result arrays (peak, t_peak, T_t, X_t, reversals, status, graze) for ``inputs``
+    """Raw result arrays (:data:`~rapidmove.solver.kernel_types.RAW_FIELDS`) for ``inputs``
     (:class:`rapidmove.solver.inputs.KernelInputs`)."""
     n = inputs.threshold.shape[0]
     options = {"rtol": rtol, "horizon": horizon, "max_steps": max_steps}
@@ -81,9 +81,11 @@ def run_reference(inputs, *, rtol, horizon, max_steps, jobs, progress=None):
             done += results[-1].shape[0]
             if progress:
                 progress(done, n)
-    out = np.concatenate(results) if results else np.empty((0, 7))
-    return (out[:, 0], out[:, 1], out[:, 2], out[:, 3], out[:, 4].astype(np.int64),
-            out[:, 5].astype(np.int64), out[:, 6])
+    out = np.concatenate(results) if results else np.empty((0, len(RAW_FIELDS)))
+    raw = raw_arrays(n)
+    for j, dest in enumerate(raw):
+        dest[:] = out[:, j]  # the integer fields are small integers, exact as floats
+    return raw
 
 
 def _run_in_processes(tasks, workers):

@@ -8,6 +8,7 @@ from ..distributed.cluster import parse_cluster
 from ..laws import DEFAULT_LAW, LAWS, law_parameters
 from ..model.columns import model_parameters
 from ..model.commands import SHAPES, PiecewiseLinear
+from ..model.measures import AMPLITUDE_MEASURES, DEFAULT_THRESHOLD_FRACTION, DURATION_MEASURES
 from ..model.parameters import PARAMETERS
 from ..solver.simulate import DEFAULT_HORIZON, DEFAULT_RTOL
 from . import UsageError
@@ -177,6 +178,52 @@ def add_solver_flags(parser):
         help=f"longest movement time simulated, s (default {DEFAULT_HORIZON:g})",
     )
     return group
+
+
+def add_measure_flags(parser, *, amplitude=True, duration=True):
+    """``--amplitude-measure`` (net or primary) and ``--duration-measure`` with
+    ``--threshold-fraction`` (:mod:`rapidmove.model.measures`), as a command takes them; read
+    them with :func:`measure_options` (a flag not given is None here, so that a command's
+    output without them is what it was before they existed)."""
+    group = parser.add_argument_group("movement measures (docs/guide/measures.md)")
+    if amplitude:
+        group.add_argument(
+            "--amplitude-measure", choices=AMPLITUDE_MEASURES, default=None,
+            help="net: the paper's, to where the movement ends after any overshoot and return "
+                 "(default); primary: to its first stop or velocity reversal")
+    if duration:
+        group.add_argument(
+            "--duration-measure", choices=DURATION_MEASURES, default=None,
+            help="absolute: durations end at --threshold (default, the paper's); relative: at "
+                 "--threshold-fraction of each movement's own peak velocity")
+        group.add_argument(
+            "--threshold-fraction", type=real(low=0, low_open=True, high=1, high_open=True),
+            default=None, metavar="F",
+            help=f"with --duration-measure relative: the level as a fraction of the peak "
+                 f"velocity (default {DEFAULT_THRESHOLD_FRACTION:g}; valid 0 < F < 1)")
+    return group
+
+
+def measure_options(args, *, amplitude=True):
+    """The measure keywords of a command's library call (``amplitude_measure`` too unless
+    ``amplitude`` is false), defaults filled in; ``--threshold-fraction`` without
+    ``--duration-measure relative`` is a UsageError."""
+    measure = getattr(args, "duration_measure", None) or "absolute"
+    fraction = getattr(args, "threshold_fraction", None)
+    if fraction is not None and measure != "relative":
+        raise UsageError(f"--threshold-fraction: got {fraction:g}; only with "
+                         "--duration-measure relative")
+    out = {"duration_measure": measure,
+           "threshold_fraction": DEFAULT_THRESHOLD_FRACTION if fraction is None else fraction}
+    if amplitude:
+        out["amplitude_measure"] = getattr(args, "amplitude_measure", None) or "net"
+    return out
+
+
+def measures_given(args):
+    """Whether any measure flag was given."""
+    return any(getattr(args, name, None) is not None
+               for name in ("amplitude_measure", "duration_measure", "threshold_fraction"))
 
 
 def add_engine_flags(parser):

@@ -7,9 +7,11 @@ and cut it into movements the same way (:func:`rapidmove.recordings.read_eyes`,
 
 import argparse
 
+from ..model.measures import DEFAULT_THRESHOLD_FRACTION, DURATION_MEASURES
 from ..recordings import SegmentOptions
 from ..recordings.geometry import ScreenGeometry
 from ..recordings.many import read_eyes
+from . import UsageError
 from ._args import real
 
 __all__ = ["add_reading_flags", "add_segment_flags", "read_items", "segment_options",
@@ -105,6 +107,15 @@ def add_segment_flags(parser, title="segmentation (defaults by position unit: de
                      metavar="F", help="a movement also ends where its speed falls below F "
                      "times its own peak (reach studies' 5-10%%), or none: the paper's "
                      "absolute threshold alone (default: hand 0.075, eye none)")
+    seg.add_argument("--duration-measure", choices=DURATION_MEASURES,
+                     help="absolute: movements end at the termination threshold alone (as "
+                     "--end-fraction none); relative: also below --threshold-fraction of their "
+                     "largest sampled speed (as --end-fraction F; default: hand relative "
+                     "0.075, eye absolute)")
+    seg.add_argument("--threshold-fraction", type=real(low=0, high=1, low_open=True,
+                                                       high_open=True), metavar="F",
+                     help=f"with --duration-measure relative: the fraction of the peak "
+                     f"(default: hand 0.075, eye {DEFAULT_THRESHOLD_FRACTION:g})")
     seg.add_argument("--split-back", type=fraction,
                      metavar="F", help="a movement that comes back by more than F of its "
                      "distance ends where it turned (status reversed; a reach and its return "
@@ -139,9 +150,29 @@ def _or_none(parse):
     return parse_or_none
 
 
+def _duration_measure(args, given, position_unit):
+    """``--duration-measure`` (and ``--threshold-fraction``) as the end fraction they mean;
+    ``relative`` alone keeps the data kind's fraction where it has one (hands: 0.075)."""
+    measure = getattr(args, "duration_measure", None)
+    fraction = getattr(args, "threshold_fraction", None)
+    if measure is None:
+        if fraction is not None:
+            raise UsageError("--threshold-fraction: only with --duration-measure relative")
+        return
+    if given.get("end_fraction") is not None:
+        raise UsageError("--duration-measure: not with --end-fraction, which sets the same "
+                         "rule (relative F is --end-fraction F, absolute is --end-fraction none)")
+    if measure == "absolute" and fraction is not None:
+        raise UsageError("--threshold-fraction: only with --duration-measure relative")
+    default = SegmentOptions.for_unit(position_unit).end_fraction or DEFAULT_THRESHOLD_FRACTION
+    given["end_fraction"] = NONE if measure == "absolute" else (
+        default if fraction is None else fraction)
+
+
 def segment_options(args, position_unit):
     """The SegmentOptions of the flags, defaults by ``position_unit``; ``none`` turns a rule off."""
     given = {n: getattr(args, n) for n in SEGMENT_FLAGS}
+    _duration_measure(args, given, position_unit)
     off = {n: None for n, v in given.items() if v == NONE}
     options = SegmentOptions.for_unit(position_unit,
                                       **{n: v for n, v in given.items() if n not in off})

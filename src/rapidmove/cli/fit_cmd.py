@@ -15,7 +15,10 @@ from ..analysis.forms import FORMS, RELATIONS, fit_forms, parameter_units
 from ..analysis.groups import fit_groups
 from ..errors import ParameterError
 from ..io.tables import read_table
+from ..model.measures import check_duration_measure, measured_table
 from ..recordings.tables import read_movement_table
+from . import UsageError
+from ._args import add_measure_flags, measure_options, measures_given
 
 
 def add_arguments(parser):
@@ -35,13 +38,47 @@ def add_arguments(parser):
                         help="use only movements with at most N reversals")
     parser.add_argument("--format", choices=("text", "json"), default="text",
                         help="text for people (default) or json for programs")
+    add_measure_flags(parser)
+
+
+def _measured(table, args):
+    """The table under the chosen measures: the amplitude and duration pair, after checking
+    that its durations were measured as asked (a table is not measured again)."""
+    options = measure_options(args)
+    if args.duration_measure is not None:
+        if "threshold" not in table.columns:
+            raise UsageError(f"--duration-measure: got {args.duration_measure}; a measured "
+                             "table's durations end where its segmentation ended them (choose "
+                             "them with segment --duration-measure)")
+        check_duration_measure(table, options["duration_measure"], options["threshold_fraction"])
+    return measured_table(table, options["amplitude_measure"])
+
+
+def _measures(args):
+    """The measures a fit used, for its output (None when no measure flag was given: the
+    output is then what it was before the flags existed)."""
+    return measure_options(args) if measures_given(args) else None
+
+
+def _measure_text(args):
+    measures = _measures(args)
+    if measures is None:
+        return ""
+    what = {"net": "net amplitude and duration (to the movement's end)",
+            "primary": "primary amplitude and duration (to the first stop or reversal)"}
+    text = f"measures: {what[measures['amplitude_measure']]}"
+    if args.duration_measure is not None:
+        level = ("the threshold" if measures["duration_measure"] == "absolute"
+                 else f"{measures['threshold_fraction']:g} of each movement's peak velocity")
+        text += f"; durations end at {level}"
+    return text + "\n"
 
 
 def run(args):
     if args.forms is None and args.by is None and args.family is None:
         return _run_paper(args)
 
-    table = read_movement_table(args.table)
+    table = _measured(read_movement_table(args.table), args)
     units = dict(table.attrs.get("units", {}))
     by = None
     if args.by is not None:
@@ -59,11 +96,13 @@ def run(args):
         result = fit_groups(table, by, forms=args.forms or "paper", max_reversals=args.max_reversals)
     if args.format == "json":
         punits = {r: {f: parameter_units(r, f, units) for f in FORMS[r]} for r in RELATIONS}
-        json.dump(dict(result, units=units, parameter_units=punits), sys.stdout)
+        extra = {} if _measures(args) is None else {"measures": _measures(args)}
+        json.dump(dict(result, units=units, parameter_units=punits, **extra), sys.stdout)
         sys.stdout.write("\n")
         return 0
     out = sys.stdout
     unit_text = ", ".join(f"{c} {units[c]}" for c in ("amplitude", *RELATIONS) if c in units)
+    out.write(_measure_text(args))
     out.write(f"units: {unit_text or 'unknown (the table has no units sidecar)'}\n")
     if by is None:
         out.write(f"{count(result['n'], 'movement')} (terminated, non-zero amplitude)\n")
@@ -155,14 +194,17 @@ def _row_key(row, by):
 
 
 def _run_paper(args):
-    fits = fit_main_sequence(read_table(args.table), max_reversals=args.max_reversals)
+    fits = fit_main_sequence(_measured(read_table(args.table), args),
+                             max_reversals=args.max_reversals)
     if args.format == "json":
-        json.dump(fits, sys.stdout)
+        json.dump(fits if _measures(args) is None else dict(fits, measures=_measures(args)),
+                  sys.stdout)
         sys.stdout.write("\n")
         return 0
     lin, log = fits["linear"], fits["logarithmic"]
     sys.stdout.write(
-        f"{count(fits['n'], 'movement')} (terminated, non-zero amplitude)\n"
+        _measure_text(args)
+        + f"{count(fits['n'], 'movement')} (terminated, non-zero amplitude)\n"
         f"linear:      peak_velocity = {lin['slope']:.6g} (+/- {lin['slope_stderr']:.2g}) * "
         f"|amplitude| + {lin['intercept']:.6g} (+/- {lin['intercept_stderr']:.2g});  "
         f"R^2 = {lin['r2']:.5f}\n"

@@ -15,8 +15,10 @@ from ._args import (
     add_cluster_flags,
     add_damping_law_flag,
     add_engine_flags,
+    add_measure_flags,
     add_solver_flags,
     check_cluster_flags,
+    measure_options,
     real,
     where_used,
 )
@@ -78,6 +80,7 @@ def add_arguments(parser):
     parser.add_argument("--forms", action="store_true",
                         help="also compare the competing forms in each cell (AICc); slower")
     add_solver_flags(parser)
+    add_measure_flags(parser)
     parser.add_argument("--out", required=True, metavar="DIR", help="output folder")
     add_engine_flags(parser)
     add_cluster_flags(parser, resume=False, chunk_default=16384)
@@ -105,7 +108,7 @@ def run(args):
     threshold = given.pop("threshold", PARAMETERS["threshold"].default)
     plant = Plant(**given, damping_law=law)
     common = {"engine": args.engine, "jobs": args.jobs, "rtol": args.rtol, "horizon": args.horizon,
-              "progress": progress_bar(args)}
+              "progress": progress_bar(args), **measure_options(args)}
     names = FAMILY_DEFAULTS[args.family]
     wrong = [n for n in ("pulse_duration", "step_amplitude", "pulse_amplitude", "pulse_ratio")
              if getattr(args, n) is not None and (args.dimensionless or n not in names)]

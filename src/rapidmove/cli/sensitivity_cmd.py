@@ -19,7 +19,14 @@ from ..distributed.cluster import open_client
 from ..errors import ParameterError
 from ..model.parameters import PARAMETERS
 from ..workflows.sensitivity import sensitivity_to_folder
-from ._args import add_cluster_flags, add_engine_flags, add_solver_flags, check_cluster_flags
+from ._args import (
+    add_cluster_flags,
+    add_engine_flags,
+    add_measure_flags,
+    add_solver_flags,
+    check_cluster_flags,
+    measure_options,
+)
 from ._outdir import check_jobs, check_output_folder
 from ._progress import add_progress_flags, progress_bar
 
@@ -57,6 +64,7 @@ def add_arguments(parser):
     parser.add_argument("--format", choices=("text", "json"), default="text",
                         help="what is printed: a short ranking (text) or the summary (json)")
     add_solver_flags(parser)
+    add_measure_flags(parser)
     add_engine_flags(parser)
     add_cluster_flags(parser, resume=False, chunk_default=16384)
     add_progress_flags(parser)
@@ -129,6 +137,6 @@ def run(args):
                                         oat=args.oat, engine=args.engine, jobs=args.jobs,
                                         rtol=args.rtol, horizon=args.horizon,
                                         progress=progress_bar(args), client=client,
-                                        chunk=args.chunk_size)
+                                        chunk=args.chunk_size, **measure_options(args))
     print(json.dumps(summary, indent=2) if args.format == "json" else _text(summary, out))
     return 0

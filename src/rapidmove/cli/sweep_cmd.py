@@ -15,10 +15,12 @@ from . import UsageError
 from ._args import (
     add_cluster_flags,
     add_engine_flags,
+    add_measure_flags,
     add_model_flags,
     add_parameter_flags,
     add_solver_flags,
     check_cluster_flags,
+    measure_options,
     model_values,
 )
 from ._outdir import check_jobs, check_output_folder
@@ -38,6 +40,7 @@ def add_arguments(parser):
                              "target-scaled sets X_p = r X_s (give --pulse-ratio, not "
                              "--pulse-amplitude)")
     add_solver_flags(parser)
+    add_measure_flags(parser, amplitude=False)
     parser.add_argument("--out", required=True, metavar="FILE|DIR",
                         help="movement table to write: .csv or .parquet; or a folder (DIR, an "
                              "existing folder or a name ending in /): a partitioned Parquet "
@@ -85,7 +88,7 @@ def run(args):
             values, out, family=args.family, damping_law=law, command=shape, engine=args.engine,
             jobs=args.jobs, rtol=args.rtol, horizon=args.horizon, out_name="--out",
             progress=progress_bar(args), client=client, chunk=args.chunk_size,
-            resume=args.resume,
+            resume=args.resume, **measure_options(args, amplitude=False),
         )
     print(f"{count(summary.movements, 'movement')} ({summary.terminated} terminated) in {out}")
     return 0

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from .._checks import check_choice
 from ..laws import DEFAULT_LAW, LAWS, LawDerived, check_law, law_parameters
 from .commands import DEFAULT_SHAPE, SHAPES, Command
+from .measures import PRIMARY_REASONS
 from .parameters import PARAMETERS
 from .plant import Plant
 
@@ -65,6 +66,14 @@ def _columns() -> dict[str, Column]:
         "terminated": Column("bool"),
         "status": Column("category", categories=STATUSES),
         "grazing": Column("bool"),  # a swing only grazed the threshold (Movement.grazing)
+        # the primary movement (rapidmove.model.measures): to the first downward crossing
+        "primary_end_time": Column("float64", "s"),
+        "primary_amplitude": Column("float64", "m"),
+        "primary_duration": Column("float64", "s"),  # from the onset
+        "primary_end_reason": Column("category", categories=PRIMARY_REASONS),
+        "primary_grazing": Column("bool"),  # an extremum of |v| grazed the level
+        "primary_time_to_peak_fraction": Column("float64", "1"),  # time to peak / primary duration
+        "duration_threshold": Column("float64", "m/s"),  # the level durations end at
         # measured movements only (rapidmove.segment; their lengths are in the recording's unit)
         "segment": Column("int64", "1"),
         "onset_time": Column("float64", "s"),

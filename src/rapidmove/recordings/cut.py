@@ -25,6 +25,8 @@ import math
 
 import numpy as np
 
+from ..model.measures import PRIMARY_REASONS, REASON_REVERSAL, REASON_UNDECIDED, primary_end
+
 __all__ = ["cut_run"]
 
 #: The onset fit (hand data): samples from ONSET_PRE s before the first estimate to
@@ -50,6 +52,31 @@ def _position_at(t, pos, time, i):
         return pos[i]
     w = (time - t[i - 1]) / (t[i] - t[i - 1])
     return (1 - w) * pos[i - 1] + w * pos[i]
+
+
+def _primary(t, pos, vel, speed, i0, iend, end, ipk, level, p0, status):
+    """The primary movement (:func:`rapidmove.model.measures.primary_end` at the movement's end
+    ``level``) of the samples from ``i0`` to the movement's end ``iend`` or, where the paper's
+    end ``end`` is later (a saccade's post-saccadic oscillation), to that, which decides the
+    reason: ``(end time, amplitude, reason)``, NaN and None where it is undefined. A movement
+    split where it turned back (``reversed``) ends in a reversal."""
+    nan = (math.nan, math.nan, None)
+    if iend is None:
+        return nan
+    hi = max(iend, -1 if end is None else end) + 1
+    norm = np.linalg.norm(vel[ipk])
+    along = vel[i0:hi] @ (vel[ipk] / norm) if norm > 0 else speed[i0:hi]
+    t_end, k, reason = primary_end(t[i0:hi], speed[i0:hi], along, level,
+                                   terminated=status == "terminated")
+    if k < 0:
+        if status != "reversed":
+            return nan
+        t_end, k = float(t[iend]), iend - i0  # the turn, at a sample
+    if reason == REASON_UNDECIDED and status == "reversed":
+        reason = REASON_REVERSAL
+    delta = _position_at(t, pos, t_end, i0 + k) - p0
+    amplitude = float(delta[0]) if delta.size == 1 else float(np.linalg.norm(delta))
+    return t_end, amplitude, (PRIMARY_REASONS[reason] if reason >= 0 else None)
 
 
 def _reversals(v_along, level):
@@ -375,6 +402,8 @@ def cut_run(frames, vel, speed, start, stop, opt, levels):
         timed = iend is not None and status in ("terminated", "artefact", "end_of_data",
                                                 "reversed")
         seg = slice(jstart, iend if iend is not None else last)
+        t_prim, a_prim, reason = (_primary(t, pos, vel, speed, i0, iend, end, ipk, end_level,
+                                           p0, status) if measured else (np.nan, np.nan, None))
         norm = np.linalg.norm(delta)
         direction = delta / norm if norm > 0 else np.eye(rec.ndim)[0]
         rows.append({
@@ -391,6 +420,13 @@ def cut_run(frames, vel, speed, start, stop, opt, levels):
             "status": status,
             "pso_end_time": float(pso_end),
             "artefact": status == "artefact",
+            "primary_end_time": float(t_prim),
+            "primary_amplitude": a_prim,
+            "primary_duration": float(t_prim - onset) if timed else np.nan,
+            "primary_end_reason": reason,
+            "primary_time_to_peak_fraction": (float((t_peak - onset) / (t_prim - onset)) if timed
+                                      else np.nan),
+            "duration_threshold": float(end_level),
             "unseen_time": _unseen_time(t, unseen, jstart - 1, iend if iend is not None
                                         else last - 1),
             **{f"start_{c}": float(p0[m]) for m, c in enumerate(rec.columns)},

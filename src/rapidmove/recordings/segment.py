@@ -83,6 +83,7 @@ import numpy as np
 
 from .._checks import check_choice, check_int, check_real
 from ..errors import ParameterError
+from ..model.measures import PRIMARY_REASONS
 from .cut import cut_run
 from .frames import Frames, prepare_frames
 from .lowpass import MAX_CUTOFF, noise_gain, noise_sigma
@@ -107,7 +108,9 @@ __all__ = ["SegmentOptions", "segment", "SEGMENT_COLUMNS", "segment_units", "vel
 SEGMENT_COLUMNS = (
     "source", "segment", "onset_time", "termination_time", "duration", "amplitude",
     "peak_velocity", "time_to_peak", "reversals", "terminated", "status", "pso_end_time",
-    "artefact", "unseen_time",
+    "artefact", "primary_end_time", "primary_amplitude", "primary_duration",
+    "primary_end_reason", "primary_time_to_peak_fraction", "duration_threshold",
+    "unseen_time",
 )
 
 #: Half-width of the hand peak fit, s (``peak_window``).
@@ -385,7 +388,8 @@ def segment_units(position_unit: str, columns: Sequence[str] = ()) -> dict[str, 
     units = {
         "onset_time": "s", "termination_time": "s", "pso_end_time": "s", "duration": "s",
         "time_to_peak": "s", "unseen_time": "s", "amplitude": u, "peak_velocity": f"{u}/s", "reversals": "1",
-        "segment": "1",
+        "segment": "1", "primary_end_time": "s", "primary_amplitude": u, "primary_duration": "s",
+        "primary_time_to_peak_fraction": "1", "duration_threshold": f"{u}/s",
     }
     for c in columns:
         units[f"start_{c}"] = u
@@ -474,6 +478,8 @@ def segment(recording: Recording, options: SegmentOptions | None = None) -> "pd.
     table["reversals"] = table["reversals"].astype("Int64")
     table["terminated"] = table["terminated"].astype(bool)
     table["artefact"] = table["artefact"].astype(bool)
+    table["primary_end_reason"] = pd.Categorical(table["primary_end_reason"],
+                                                 categories=list(PRIMARY_REASONS))
     table.attrs["units"] = segment_units(recording.position_unit, recording.columns)
     table.attrs["options"] = dict(options.__dict__)
     table.attrs["cutoff_hz"] = cutoff

@@ -59,7 +59,9 @@ def chained_recording(movements, *, rate: float, noise: float, rest: float = 0.4
     -------
     Recording, pandas.DataFrame
         The truth: ``onset_time``, ``termination_time`` (s, the recording's clock),
-        ``duration``, ``amplitude``, ``peak_velocity``, ``reversals``, ``peak_time``.
+        ``duration``, ``amplitude``, ``peak_velocity``, ``reversals``, ``peak_time`` and the
+        primary movement's ``primary_end_time``, ``primary_duration``, ``primary_amplitude``
+        and ``primary_end_reason`` (:mod:`rapidmove.model.measures`).
     """
     import pandas as pd
 
@@ -75,7 +77,11 @@ def chained_recording(movements, *, rate: float, noise: float, rest: float = 0.4
         truth.append({"onset_time": t0, "termination_time": t0 + mv.termination_time,
                       "duration": mv.termination_time, "amplitude": amp,
                       "peak_velocity": mv.peak_velocity, "reversals": mv.reversals,
-                      "peak_time": mv.peak_time})
+                      "peak_time": mv.peak_time,
+                      "primary_end_time": t0 + mv.primary_end_time,
+                      "primary_duration": mv.primary_duration,
+                      "primary_amplitude": mv.primary_amplitude * (d[0] if d.size == 1 else 1.0),
+                      "primary_end_reason": mv.primary_end_reason})
         starts.append(t0)
         t0 += mv.termination_time + rest
     t = np.arange(0.0, t0, 1.0 / rate) + rng.uniform(0, 1.0 / rate)

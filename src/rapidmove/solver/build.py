@@ -19,6 +19,7 @@ from typing import Any
 from .. import _jit
 from ..laws import LAWS, ROLES, check_law
 from ..laws import roles as _roles
+from ..model import measures
 from . import (
     _dop853,
     control,
@@ -40,7 +41,7 @@ __all__ = ["build", "kernel_modules", "source_files", "sources_hash"]
 
 #: The modules of the kernel, whatever the law (``kernel_types`` holds its named tuples).
 KERNEL_MODULES = (_dop853, control, dynamics, events, explicit, guarantee, kernel, kernel_types,
-                  metrics, progress, sample_steps, step, stiff, wmode)
+                  measures, metrics, progress, sample_steps, step, stiff, wmode)
 
 
 def kernel_modules() -> tuple[types.ModuleType, ...]:

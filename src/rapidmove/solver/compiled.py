@@ -3,7 +3,7 @@
 The kernel source is the reference engine's own: :func:`rapidmove.solver.build.build` clones
 the kernel and damping-law functions and compiles them, so there is one implementation and two
 ways of running it. A kernel is built per damping law, the first
-time that law is run. Nothing per step is stored; each movement writes its seven results into
+time that law is run. Nothing per step is stored; each movement writes its eleven results into
 preallocated arrays, so memory grows with the batch only.
 
 Compilation (several seconds) is cached on disk by numba. Only the parallel driver is cached;
@@ -26,6 +26,7 @@ import numpy as np
 
 from ..laws import RECORD_SIZE, registry_version
 from . import build
+from .kernel_types import raw_arrays
 
 __all__ = ["run_compiled", "compiled_kernel", "CHUNK"]
 
@@ -49,7 +50,8 @@ def _driver_template(source_hash):
     graze margin, the least relative distance of a local peak of |v| from the threshold)."""
 
     def run_chunk(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, max_steps, start,
-                  stop, peak, t_peak, t_term, x_term, reversals, status, graze):
+                  stop, peak, t_peak, t_term, x_term, reversals, status, graze, t_prim, x_prim,
+                  reason_prim, graze_prim):
         # Referencing the hash makes it part of numba's cache key (closure variables are).
         if len(source_hash) == 0:
             return
@@ -69,6 +71,10 @@ def _driver_template(source_hash):
             reversals[i] = r.reversals
             status[i] = r.status
             graze[i] = r.graze
+            t_prim[i] = r.primary_time
+            x_prim[i] = r.primary_position
+            reason_prim[i] = r.primary_reason
+            graze_prim[i] = r.primary_graze
 
     return run_chunk
 
@@ -112,9 +118,10 @@ def compiled_kernel(damping_law="power"):
     dict
         Name -> numba dispatcher for each kernel function (each takes the same arguments and
         returns the same named tuples as the plain one), plus the cached entry points:
-        ``run_chunk`` (a chunk of a batch, in parallel, into seven result arrays, the last each
-        movement's graze margin) and ``run_one`` (one movement, sampled at given times if any;
-        ``simulate_checked`` with the record as an array; returns its ``KernelResult``).
+        ``run_chunk`` (a chunk of a batch, in parallel, into the eleven result arrays of
+        :data:`rapidmove.solver.kernel_types.RAW_FIELDS`) and ``run_one`` (one movement,
+        sampled at given times if any; ``simulate_checked`` with the record as an array;
+        returns its ``KernelResult``).
     """
     with _lock:
         key = (damping_law, registry_version())
@@ -132,7 +139,7 @@ def compiled_kernel(damping_law="power"):
 
 
 def run_compiled(inputs, *, rtol, horizon, max_steps, jobs, progress=None):
-    """Raw result arrays (peak, t_peak, T_t, X_t, reversals, status, graze) for ``inputs``.
+    """Raw result arrays (those of :data:`rapidmove.solver.kernel_types.RAW_FIELDS`) for ``inputs``.
 
     Parameters
     ----------
@@ -152,19 +159,11 @@ def run_compiled(inputs, *, rtol, horizon, max_steps, jobs, progress=None):
     Returns
     -------
     tuple of numpy.ndarray
-        peak velocity (m/s), peak time (s), termination time (s), termination position (m),
-        reversals (int64, -1 where undefined), status code (int64), graze margin (the least
-        relative distance of a local peak of |v| from the threshold; inf if none).
+        The arrays of :data:`rapidmove.solver.kernel_types.RAW_FIELDS`, each of shape (n,).
     """
     run_chunk = compiled_kernel(inputs.damping_law)["run_chunk"]
     n = inputs.threshold.shape[0]
-    peak = np.empty(n)
-    t_peak = np.empty(n)
-    t_term = np.empty(n)
-    x_term = np.empty(n)
-    reversals = np.empty(n, dtype=np.int64)
-    status = np.empty(n, dtype=np.int64)
-    graze = np.empty(n)
+    out = raw_arrays(n)
     previous = numba.get_num_threads()
     numba.set_num_threads(max(1, min(int(jobs), numba.config.NUMBA_NUM_THREADS)))
     try:
@@ -172,12 +171,12 @@ def run_compiled(inputs, *, rtol, horizon, max_steps, jobs, progress=None):
             stop = min(n, start + CHUNK)
             run_chunk(inputs.prm, inputs.seg_t, inputs.seg_c, inputs.seg_s, inputs.n_seg,
                       inputs.threshold, float(rtol), float(horizon), int(max_steps), start, stop,
-                      peak, t_peak, t_term, x_term, reversals, status, graze)
+                      *out)
             if progress is not None:
                 progress(stop, n)
     finally:
         numba.set_num_threads(previous)
-    return peak, t_peak, t_term, x_term, reversals, status, graze
+    return out
 
 
 def cache_dir(damping_law="power"):

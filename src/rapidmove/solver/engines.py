@@ -23,7 +23,6 @@ __all__ = ["ENGINES", "KernelResult", "Engine", "reference_kernel"]
 
 _EMPTY = np.empty(0)
 
-
 def reference_kernel(damping_law: str) -> Callable[..., Any]:
     """The checked integration (:mod:`.guarantee`) of ``damping_law`` as plain Python."""
     return _reference_kernel(damping_law, registry_version())

@@ -21,7 +21,7 @@ from .control import (
 from .dynamics import accel, inside_invariant_set
 from .events import EV_ACCEL, EV_THRESHOLD, EV_VELOCITY, locate
 from .kernel_types import Bracket, Control, Errors, Run, State, Stretch
-from .metrics import with_down, with_graze, with_motion, with_peak
+from .metrics import with_down, with_graze, with_min_graze, with_motion, with_peak, with_up
 from .progress import after_step, stop_reason
 from .sample_steps import sample_stiff, sample_time
 from .step import time_step
@@ -225,14 +225,18 @@ def time_events(start, hh, x1, v1, a1, c, s, prm, thr, tol, entered, g_v, g_t, m
                                        s, prm, thr, tol)
         if abs(vm) > metrics.peak and not entered:
             metrics = with_peak(metrics, abs(vm), t + tau_mid, g_v)
-        if sa0 > 0.0 and not entered:  # a local maximum of |v|: how near the threshold?
-            metrics = with_graze(metrics, abs(vm), thr)
+        if not entered:  # a local extremum of |v|: how near the threshold?
+            if sa0 > 0.0:
+                metrics = with_graze(metrics, abs(vm), thr)
+            else:
+                metrics = with_min_graze(metrics, abs(vm), thr)
     if abs(v1) > metrics.peak and not entered:
         metrics = with_peak(metrics, abs(v1), t + tau_end, g_v)
 
     if not entered:
-        # Downward threshold crossings, piece by piece (|v| is monotone in each). An upward one
-        # needs nothing: the peak bookkeeping already knows |v| exceeded it.
+        # Threshold crossings, piece by piece (|v| is monotone in each). An upward one is not
+        # located: the peak bookkeeping knows |v| exceeded the threshold, and the primary end's
+        # reason needs only the direction of the motion there.
         lo = 0.0
         speed_lo = abs(v)
         for piece in range(2):
@@ -250,7 +254,9 @@ def time_events(start, hh, x1, v1, a1, c, s, prm, thr, tol, entered, g_v, g_t, m
                                          s, prm, thr, tol)
                 # a velocity error dv moves the crossing by dv / |a|: slow crossings amplify
                 metrics = with_down(metrics, t + tc, xc,
-                                    g_t + g_v / max(abs(ac), 1e-300))
+                                    g_t + g_v / max(abs(ac), 1e-300), sv)
+            elif speed_lo <= thr < speed_hi:
+                metrics = with_up(metrics, sv)
             lo = hi
             speed_lo = speed_hi
     if reversal:  # the motion goes on the other way; counted before the entry only

@@ -49,6 +49,11 @@ def error_ratio(r, rtol, omega, scale_x):
     if r.status == TERMINATED:
         ratio = max(ratio, r.time_error * omega / (TIME_TOL * rtol))
         ratio = max(ratio, r.position_error / (POSITION_TOL * rtol * scale_x))
+    # the primary end, held to the same tolerances, except where a minimum of |v| grazes the
+    # threshold (it jumps with the parameters there, as T_t does at a grazing maximum)
+    if r.primary_time == r.primary_time and r.primary_graze > GRAZE:
+        ratio = max(ratio, r.primary_time_error * omega / (TIME_TOL * rtol))
+        ratio = max(ratio, r.primary_position_error / (POSITION_TOL * rtol * scale_x))
     return ratio
 
 
@@ -68,7 +73,8 @@ def simulate_checked(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, 
     # One call site in a loop, not two calls: the compiled kernel then holds one copy of
     # integrate (half the compilation time of two inlined copies).
     nan = math.nan
-    r = KernelResult(nan, nan, nan, nan, -1, -1, nan, 0, nan, nan, nan, math.inf)
+    r = KernelResult(nan, nan, nan, nan, -1, -1, nan, 0, nan, nan, nan, math.inf, nan, nan, -1,
+                     nan, nan, math.inf)
     steps = 0
     tol = rtol
     for attempt in range(2):
@@ -83,4 +89,6 @@ def simulate_checked(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, 
         tol = max(RTOL_FLOOR, _MARGIN * rtol / ratio)
     return KernelResult(r.peak_velocity, r.peak_time, r.termination_time,
                         r.termination_position, r.reversals, r.status, r.stop_time, steps,
-                        r.peak_error, r.time_error, r.position_error, r.graze)
+                        r.peak_error, r.time_error, r.position_error, r.graze, r.primary_time,
+                        r.primary_position, r.primary_reason, r.primary_time_error,
+                        r.primary_position_error, r.primary_graze)

@@ -35,6 +35,13 @@ class KernelInputs(NamedTuple):
         """Movement ``i`` alone (n = 1)."""
         return KernelInputs(self.damping_law, *(a[i:i + 1] for a in self[1:]))
 
+    def take(self, rows: np.ndarray, threshold: np.ndarray | None = None) -> "KernelInputs":
+        """The movements ``rows`` (indices), at other thresholds (m/s) if given."""
+        return KernelInputs(self.damping_law, self.prm[rows], self.seg_t[rows], self.seg_c[rows],
+                            self.seg_s[rows], self.n_seg[rows],
+                            self.threshold[rows] if threshold is None
+                            else np.ascontiguousarray(threshold, dtype=np.float64))
+
     def arguments(self, i: int, rtol: float, horizon: float, max_steps: int, grid: np.ndarray,
                   grid_x: np.ndarray, grid_v: np.ndarray, *, as_tuple: bool = True) -> tuple:
         """The kernel's twelve arguments for movement ``i``: ``(prm, seg_t, seg_c, seg_s,

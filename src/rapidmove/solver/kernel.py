@@ -35,6 +35,7 @@ import math
 
 from .._jit import kernel_function
 from ..laws.roles import KAPPA, force, force_slope, w_mode, w_of_v
+from ..model.measures import REASON_UNDECIDED, reason_at_end
 from .dynamics import accel, inside_invariant_set
 from .explicit import time_phase
 from .kernel_types import Control, Errors, KernelResult, Metrics, Run, Setup, State, Tolerances
@@ -93,7 +94,8 @@ def movement_setup(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, ma
 def not_moving(status, stop_time, steps, graze):
     """The result of a movement whose speed never exceeds the threshold."""
     nan = math.nan
-    return KernelResult(nan, nan, nan, nan, -1, status, stop_time, steps, nan, nan, nan, graze)
+    return KernelResult(nan, nan, nan, nan, -1, status, stop_time, steps, nan, nan, nan, graze,
+                        nan, nan, REASON_UNDECIDED, nan, nan, math.inf)
 
 
 @kernel_function
@@ -106,12 +108,17 @@ def finish(run, threshold):
     if status == BELOW_THRESHOLD:
         return not_moving(status, run.stop_time, run.steps, m.graze)
     nan = math.nan
+    # the primary end is known wherever the speed fell below the threshold once, terminated
+    # or not; its position bound takes the position errors up to the end (a bound for it too)
+    reason = reason_at_end(m.prim_reason, status == TERMINATED)
+    e_xprim = run.errors.x + threshold * m.e_prim
     if status != TERMINATED:
         return KernelResult(m.peak, m.t_peak, nan, nan, -1, status, run.stop_time, run.steps,
-                            m.e_peak, nan, nan, m.graze)
+                            m.e_peak, nan, nan, m.graze, m.t_prim, m.x_prim, reason, m.e_prim,
+                            e_xprim, m.prim_graze)
     return KernelResult(m.peak, m.t_peak, m.t_down, m.x_down, m.rev_down, status, run.stop_time,
                         run.steps, m.e_peak, m.e_down, run.errors.x + threshold * m.e_down,
-                        m.graze)
+                        m.graze, m.t_prim, m.x_prim, reason, m.e_prim, e_xprim, m.prim_graze)
 
 
 @kernel_function
@@ -150,7 +157,8 @@ def integrate(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, max_ste
         setup.last == 0 and inside_invariant_set(0.0, 0.0, c, prm, threshold, setup.hold))
     run = Run(State(0.0, 0.0, 0.0, accel(0.0, 0.0, c, prm)), 0, c, entered,
               0.0 if entered else math.nan, -1, False, 0, ig, 0, Errors(0.0, 0.0, 0.0),
-              Metrics(0.0, 0.0, math.nan, math.nan, 0, 0, 0.0, 0.0, 0.0, math.inf))
+              Metrics(0.0, 0.0, math.nan, math.nan, 0, 0, 0.0, 0.0, 0.0, math.inf, math.nan,
+                      math.nan, math.nan, 0.0, REASON_UNDECIDED, math.inf))
     ctl = Control(_FIRST_STEP / setup.omega, False, 0.0, 0.0)
     # Steps in time, and w-mode stretches where time_phase finds one may begin.
     while True:

@@ -11,8 +11,10 @@ and the samples' arrays are arguments of their own, not fields (``sample_steps``
 
 from typing import NamedTuple
 
+import numpy as np
+
 __all__ = ["Tolerances", "Setup", "State", "Bracket", "Control",
-           "Stretch", "Errors", "Metrics", "Run", "KernelResult"]
+           "Stretch", "Errors", "Metrics", "Run", "KernelResult", "RAW_FIELDS", "raw_arrays"]
 
 
 class Tolerances(NamedTuple):
@@ -108,6 +110,13 @@ class Metrics(NamedTuple):
     e_peak: float  # m/s: the error bound of peak
     e_down: float  # s: the error bound of t_down
     graze: float  # least |max |v| - threshold| / threshold of a local maximum of |v| (inf: none)
+    t_prim: float  # s: the primary end, the first downward crossing of |v| = threshold
+    x_prim: float  # m: the position there
+    e_prim: float  # s: the error bound of t_prim
+    prim_sign: float  # the sign of the motion at the primary end (0: not reached yet)
+    prim_reason: int  # what follows it (rapidmove.model.measures: REASON_*; -1 undecided)
+    prim_graze: float  # least |min |v| - threshold| / threshold of a local minimum of |v|
+    # while the primary end or its reason is undecided (inf: none)
 
 
 class Run(NamedTuple):
@@ -143,3 +152,26 @@ class KernelResult(NamedTuple):
     time_error: float  # s: of termination_time
     position_error: float  # m: of termination_position
     graze: float  # least relative distance |max |v| - thr| / thr of a local peak of |v|
+    primary_time: float  # s: the primary end (the first downward threshold crossing)
+    primary_position: float  # m: the position there
+    primary_reason: int  # rapidmove.model.measures.REASON_* (-1: undecided)
+    primary_time_error: float  # s: the error bound of primary_time
+    primary_position_error: float  # m: of primary_position
+    primary_graze: float  # least relative distance of a local minimum of |v| from thr while
+    # the primary end or its reason was undecided (inf: none)
+
+
+#: The result arrays of a batch, in the drivers' order: the :class:`KernelResult` fields of
+#: these names (peak_velocity m/s, peak_time s, termination_time s, termination_position m,
+#: reversals, status code, graze margin; the primary end's time s, position m, reason code and
+#: graze margin). ``status`` stays the sixth (``batch.blocks`` marks unwritten rows in it).
+RAW_FIELDS = ("peak_velocity", "peak_time", "termination_time", "termination_position",
+              "reversals", "status", "graze", "primary_time", "primary_position",
+              "primary_reason", "primary_graze")
+_INT_FIELDS = ("reversals", "status", "primary_reason")
+
+
+def raw_arrays(n):
+    """Empty result arrays for ``n`` movements, in the order of :data:`RAW_FIELDS`."""
+    return tuple(np.empty(n, dtype=np.int64 if name in _INT_FIELDS else np.float64)
+                 for name in RAW_FIELDS)

@@ -3,7 +3,7 @@ invariant set, the end of integration (kernel code)."""
 
 from .._jit import kernel_function
 from .dynamics import accel, inside_invariant_set
-from .metrics import with_graze
+from .metrics import with_graze, with_min_graze
 
 #: Status codes of a movement (:class:`rapidmove.Status`).
 TERMINATED = 0
@@ -49,7 +49,12 @@ def after_step(t, x, v, a, k, entered, stop_time, metrics, seg_t, seg_c, seg_s, 
 def kink_graze(metrics, v, a_before, a_after, threshold, entered):
     """The metrics after a breakpoint of the command at speed ``v``, where the acceleration
     jumps from ``a_before`` to ``a_after``: a local maximum of |v| if the speed stops growing
-    there, and the graze margin says how near the threshold it is."""
-    if entered or not (v * a_before > 0.0 and v * a_after < 0.0):
+    there, a local minimum if it stops falling, and the graze margins say how near the
+    threshold it is."""
+    if entered:
         return metrics
-    return with_graze(metrics, abs(v), threshold)
+    if v * a_before > 0.0 and v * a_after < 0.0:
+        return with_graze(metrics, abs(v), threshold)
+    if v * a_before < 0.0 and v * a_after > 0.0:
+        return with_min_graze(metrics, abs(v), threshold)
+    return metrics

@@ -32,6 +32,13 @@ RESULT_COLUMNS = (
     "terminated",
     "status",
     "grazing",
+    "primary_end_time",
+    "primary_amplitude",
+    "primary_duration",
+    "primary_end_reason",
+    "primary_grazing",
+    "primary_time_to_peak_fraction",
+    "duration_threshold",
 )
 
 #: Units of the parameter and result columns (SI).
@@ -44,6 +51,11 @@ UNITS.update({
     "amplitude": "m",
     "duration": "s",
     "reversals": "1",
+    "primary_end_time": "s",
+    "primary_amplitude": "m",
+    "primary_duration": "s",
+    "primary_time_to_peak_fraction": "1",
+    "duration_threshold": "m/s",
 })
 
 
@@ -182,6 +194,22 @@ class Movement:
         When integration stopped (entry into the invariant set, or the horizon), s.
     steps : int
         Integration steps taken (accepted and rejected).
+    primary_end_time : float
+        The primary end (s from onset): the first downward crossing of ``|v|`` = the duration
+        level (:mod:`rapidmove.model.measures`); NaN if ``|v|`` never fell below it.
+    primary_amplitude : float
+        x there (m). ``primary_duration`` is the same time as a duration from the onset.
+    primary_end_reason : str or None
+        ``stop``, ``reversal`` or ``re-acceleration`` (what follows the primary end); None
+        where the integration ended before it was decided.
+    primary_grazing : bool
+        True if a local extremum of ``|v|`` lies within GRAZE of the level while the primary
+        end or its reason is undecided (they jump with the parameters there), or ``grazing``.
+    duration_threshold : float
+        The level the termination and primary end were measured at (m/s): ``threshold``
+        (the absolute duration measure) or a fraction of the peak velocity (relative); NaN
+        where a relative level is undefined (the first integration, at ``threshold``, did not
+        terminate), and the primary movement with it.
     trajectory : Trajectory or None
         The sampled trajectory, when asked for.
 
@@ -207,6 +235,11 @@ class Movement:
     stop_time: float
     steps: int
     grazing: bool = False
+    primary_end_time: float = math.nan
+    primary_amplitude: float = math.nan
+    primary_end_reason: str | None = None
+    primary_grazing: bool = False
+    duration_threshold: float = math.nan
     trajectory: Trajectory | None = field(default=None, repr=False)
 
     @property
@@ -224,6 +257,17 @@ class Movement:
     def duration(self) -> float:
         """D = T_t, s from the command onset; NaN unless terminated."""
         return self.termination_time  # measured from command onset
+
+    @property
+    def primary_duration(self) -> float:
+        """The primary movement's duration, s from the command onset (``primary_end_time``)."""
+        return self.primary_end_time  # measured from command onset
+
+    @property
+    def primary_time_to_peak_fraction(self) -> float:
+        """``peak_time / primary_duration``: where in the primary movement the peak lies
+        (> 1 where a later re-acceleration is faster than the primary movement)."""
+        return self.peak_time / self.primary_duration
 
     def parameters(self) -> dict[str, Any]:
         """The parameters simulated, as the columns of a movement table.
@@ -264,6 +308,13 @@ class Movement:
             "terminated": self.terminated,
             "status": self.status.value,
             "grazing": self.grazing,
+            "primary_end_time": _none_if_nan(self.primary_end_time),
+            "primary_amplitude": _none_if_nan(self.primary_amplitude),
+            "primary_duration": _none_if_nan(self.primary_duration),
+            "primary_end_reason": self.primary_end_reason,
+            "primary_grazing": self.primary_grazing,
+            "primary_time_to_peak_fraction": _none_if_nan(self.primary_time_to_peak_fraction),
+            "duration_threshold": _none_if_nan(self.duration_threshold),
         }
 
     def to_dict(self) -> dict[str, Any]:

@@ -1,13 +1,17 @@
 """Simulate one movement with the reference engine (the kernel run as plain Python)."""
 
+import math
+
 import numpy as np
 
 from .._checks import check_int, check_real
 from ..model import Command, Plant
+from ..model.measures import DEFAULT_THRESHOLD_FRACTION, PRIMARY_REASONS, check_measures
 from ..model.parameters import check_parameter
 from .engines import ENGINES, KernelResult
 from .guarantee import GRAZE
 from .inputs import movement_inputs
+from .progress import TERMINATED
 from .result import Movement, Status, Trajectory
 
 __all__ = ["simulate", "DEFAULT_RTOL", "DEFAULT_HORIZON", "DEFAULT_THRESHOLD"]
@@ -61,7 +65,8 @@ def _sample_grid(movement: Movement, sample_interval: float, until: float) -> np
     n = int(np.floor(until / sample_interval + 1e-9)) + 1
     grid = np.arange(n) * sample_interval
     breakpoints = np.unique(movement.command.breakpoints()[0]).tolist()
-    events = [until, *breakpoints, movement.peak_time, movement.termination_time]
+    events = [until, *breakpoints, movement.peak_time, movement.termination_time,
+              movement.primary_end_time]
     extra = [e for e in events if np.isfinite(e) and 0.0 <= e <= until]
     return np.unique(np.concatenate([grid, extra]))
 
@@ -76,6 +81,8 @@ def simulate(
     max_steps: int = DEFAULT_MAX_STEPS,
     sample_interval: float | None = None,
     until: float | None = None,
+    duration_measure: str = "absolute",
+    threshold_fraction: float = DEFAULT_THRESHOLD_FRACTION,
 ) -> Movement:
     """Simulate one rapid movement and measure it.
 
@@ -107,6 +114,14 @@ def simulate(
         to the pulse end if later), else after the metric pass, before the sampling pass.
     until : float, optional
         End of the sampled trajectory (s, > 0); default 1.5 T_t (at least the stop time).
+    duration_measure : {"absolute", "relative"}, optional
+        The level the termination and the primary end are measured at
+        (:mod:`rapidmove.model.measures`): ``threshold`` (default, the paper's), or
+        ``threshold_fraction`` times the movement's own peak velocity (``relative``: the
+        movement is simulated at ``threshold`` first, which still decides whether it started,
+        then again at that level).
+    threshold_fraction : float, optional
+        The relative level as a fraction of the peak velocity, in (0, 1); default 0.05.
 
     Returns
     -------
@@ -171,10 +186,22 @@ def simulate(
             check_samples(sample_interval, max(horizon, command.end_time, sample_interval),
                           why="; an undamped movement runs to its horizon")
 
+    _net, duration_measure, threshold_fraction = check_measures(
+        "net", duration_measure, threshold_fraction)
     inputs = movement_inputs(plant, command, threshold)
     engine = ENGINES["reference"]
     out = engine.run(inputs, rtol=rtol, horizon=horizon, max_steps=max_steps)
-    movement = _movement(plant, command, threshold, out)
+    level = threshold
+    if duration_measure == "relative":
+        if out.status == TERMINATED:
+            level = threshold_fraction * out.peak_velocity
+            inputs = movement_inputs(plant, command, level)
+            out = engine.run(inputs, rtol=rtol, horizon=horizon, max_steps=max_steps)
+        else:  # no relative level: no primary movement measured at one
+            level = math.nan
+            out = out._replace(primary_time=math.nan, primary_position=math.nan,
+                               primary_reason=-1, primary_graze=math.inf)
+    movement = _movement(plant, command, threshold, out, level)
     if sample_interval is None:
         return movement
 
@@ -192,11 +219,11 @@ def simulate(
     reached = np.isfinite(gx)
     grid, gx, gv = grid[reached], gx[reached], gv[reached]
     trajectory = Trajectory(grid, gx, gv, command.x_eq(grid))
-    return _movement(plant, command, threshold, out, trajectory)
+    return _movement(plant, command, threshold, out, level, trajectory)
 
 
 def _movement(plant: Plant, command: Command, threshold: float, out: KernelResult,
-              trajectory: Trajectory | None = None) -> Movement:
+              level: float, trajectory: Trajectory | None = None) -> Movement:
     return Movement(
         plant=plant,
         command=command,
@@ -210,5 +237,11 @@ def _movement(plant: Plant, command: Command, threshold: float, out: KernelResul
         stop_time=float(out.stop_time),
         steps=int(out.steps),
         grazing=bool(out.graze <= GRAZE),
+        primary_end_time=float(out.primary_time),
+        primary_amplitude=float(out.primary_position),
+        primary_end_reason=(PRIMARY_REASONS[out.primary_reason] if out.primary_reason >= 0
+                            else None),
+        primary_grazing=bool(out.graze <= GRAZE or out.primary_graze <= GRAZE),
+        duration_threshold=float(level),
         trajectory=trajectory,
     )

@@ -15,7 +15,7 @@ from .control import ERROR_EXPONENT, MIN_FACTOR, accepted_factor, rejected_facto
 from .dynamics import accel
 from .events import locate_time_w
 from .kernel_types import Errors, Run, State, Stretch
-from .metrics import with_down, with_motion, with_peak
+from .metrics import with_down, with_motion, with_peak, with_up
 from .progress import after_step, stop_reason
 from .sample_steps import sample_w
 
@@ -68,8 +68,8 @@ def w_attempt(t, x, w, hw, c, s_a, w_thr, w_target, prm, tol):
 @kernel_function(inline=True)
 def w_metrics(t, x, w_prev, w, s_a, w_thr, c, prm, g_v, g_t, metrics):
     """The metrics after an accepted w-step from ``w_prev`` to ``w``: reversal (the step end
-    w = 0), downward threshold crossing (the step end w = -s_a w_thr), peak; ``g_v`` (m/s) and
-    ``g_t`` (s) the error sums so far."""
+    w = 0), threshold crossings (the step ends w = -s_a w_thr downward, s_a w_thr upward),
+    peak; ``g_v`` (m/s) and ``g_t`` (s) the error sums so far."""
     v = w_terms(w, prm)[0]
     if w == 0.0 and w_prev != 0.0:
         metrics = with_motion(metrics, metrics.reversals + 1, s_a)
@@ -77,7 +77,9 @@ def w_metrics(t, x, w_prev, w, s_a, w_thr, c, prm, g_v, g_t, metrics):
         metrics = with_motion(metrics, metrics.reversals, 1.0 if v > 0.0 else -1.0)
     if w == -s_a * w_thr and abs(w_prev) > w_thr:
         metrics = with_down(metrics, t, x,
-                            g_t + g_v / max(abs(accel(x, v, c, prm)), 1e-300))
+                            g_t + g_v / max(abs(accel(x, v, c, prm)), 1e-300), -s_a)
+    elif w == s_a * w_thr and abs(w_prev) < w_thr:
+        metrics = with_up(metrics, s_a)
     if abs(v) > metrics.peak:
         metrics = with_peak(metrics, abs(v), t, g_v)
     return metrics

@@ -32,6 +32,7 @@ from ..distributed.run import run_tables
 from ..io.jsonio import write_json
 from ..io.staging import output_folder
 from ..io.tables import write_table
+from ..model.measures import MEASURE_OPTIONS, measures_summary, measures_text
 from ..plots.map import plot_map
 from ..plots.save import save_figure
 from ..plots.style import parameter_text
@@ -104,14 +105,15 @@ def cluster_simulate_cells(client: "distributed.Client",
 
 
 def _family_map_on(client, chunk, fam, axes, values, *, criteria, plant, threshold=0.005,
-                   rows="direct", forms=False, **options):
+                   rows="direct", forms=False, amplitude_measure="net", **options):
     """:func:`rapidmove.analysis.mapping.family_map`'s cells, the movements simulated on
     ``client``'s cluster."""
     grid = cartesian_grid(axes)
     cells = dict(grid, **plant.parameters(), threshold=threshold)
     movements = cluster_simulate_cells(client, chunk)(fam, cells, values,
                                                       damping_law=plant.damping_law, **options)
-    fitted = fit_cells(movements, criteria=criteria, rows=rows, forms=forms)
+    fitted = fit_cells(movements, criteria=criteria, rows=rows, forms=forms,
+                       amplitude_measure=amplitude_measure)
     for i, (name, column) in enumerate(grid.items()):
         fitted.insert(i, name, column)
     return fitted.drop(columns="cell")
@@ -200,6 +202,8 @@ def family_map_to_folder(out: str | os.PathLike, family: str, axes: dict,
     summary["family"] = fam.name
     summary[f"{fam.varied}_sweep"] = [float(min(values)), float(max(values)), len(values)]
     summary.update(plant_summary(plant, threshold))
+    measures = measures_summary(**{k: options[k] for k in MEASURE_OPTIONS if k in options})
+    summary.update(measures)
     if plant.damping_law != "power":
         cells.insert(0, "damping_law", plant.damping_law)
     x, y = list(axes)
@@ -207,7 +211,7 @@ def family_map_to_folder(out: str | os.PathLike, family: str, axes: dict,
         write_table(cells, folder / "map.csv")
         for column, name in (("linear_r2", "map-linear-r2"), ("log_r2", "map-log-r2")):
             relation = ("peak velocity vs amplitude" if column == "linear_r2"
-                        else "duration vs ln amplitude")
+                        else "duration vs ln amplitude") + measures_text(**measures)
             ax = plot_map(cells, column, x=x, y=y, xlabel=AXIS_LABELS[x], ylabel=AXIS_LABELS[y],
                           boundary=boundary, min_r2=criteria.min_r2,
                           title=f"{fam.label}: {relation}\n{plant_text(plant)}",

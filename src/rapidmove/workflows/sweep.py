@@ -38,6 +38,7 @@ from ..io.stream import check_free_space, table_stream
 from ..io.tables import TABLE_SUFFIXES
 from ..model.columns import is_paper_model, model_parameters
 from ..model.parameters import LIMIT_NOTE, PARAMETERS
+from ..solver.result import RESULT_COLUMNS
 
 if TYPE_CHECKING:
     import distributed
@@ -172,10 +173,12 @@ def _axis_json(axis):
 
 def _job_parameters(plan, family, options):
     """What defines the sweep's table (for the manifest and its hash): not ``jobs``, which
-    changes nothing in it, but the version, whose parts may have other columns."""
+    changes nothing in it, but the version and the result columns (parts written by another
+    version or schema are not resumed into this table)."""
     solver = {k: v for k, v in options.items()
               if k not in ("jobs", "damping_law", "command", "engine")}
-    return {"job": "sweep", "rapidmove": __version__, "movements": plan.grid.size,
+    return {"job": "sweep", "rapidmove": __version__, "results": list(RESULT_COLUMNS),
+            "movements": plan.grid.size,
             "family": family, "damping_law": options["damping_law"],
             "command": options["command"], "engine": options["engine"],
             "axes": {name: _axis_json(axis) for name, axis in plan.grid.axes.items()},
@@ -342,8 +345,10 @@ def sweep_to_file(values: Mapping[str, Any], out: str | os.PathLike, *, family: 
     hours = limit / _RATE["reference" if engine == "reference" else "batch"] / 3600
     grid.check_size(limit, f", about {hours:.0f} hours of work{why}")
     total = grid.size
-    columns = (len(model_parameters(damping_law, command)) + 8 + (plan.fam is not None)
-               + plan.scaled + 2 * (not is_paper_model(damping_law, command)))
+    # the results and peak_time (the 16 of BYTES_PER_ROW's paper table were 8 + 8)
+    columns = (len(model_parameters(damping_law, command)) + len(RESULT_COLUMNS) + 1
+               + (plan.fam is not None) + plan.scaled
+               + 2 * (not is_paper_model(damping_law, command)))
     # a folder of parts: as much as a Parquet file (and a file from parts: that twice)
     check_free_space(out_name, (out if out.is_dir() else out.parent) / "part.parquet"
                      if folder_out else out,
