@@ -83,13 +83,12 @@ def test_the_onset_sample_starts_the_search():
 @given(st.floats(0.02, 0.3), st.floats(0.05, 0.3), st.floats(0.0, 0.1))
 def test_sampled_primary_end_approaches_the_kernels(xp, d, xs):
     """The kernel locates the primary end on the continuous solution; the sampled rule on the
-    kernel's own trajectory finds it within a sample interval, with the same reason. (Not for a
-    re-acceleration, whose dip below the level can be shorter than a sample; these pulse-steps
-    of the paper's plant stop or reverse.)"""
+    kernel's own trajectory finds it within a sample interval, with the same reason. Not for a
+    re-acceleration (a pulse below the step, X_p < X_s: the object slows towards X_p, then
+    the step drives it on), whose dip below the level can be shorter than a sample."""
     mv = simulate(PulseStep(xp, d, xs), sample_interval=0.001)
-    if not mv.terminated or mv.primary_grazing:
+    if not mv.terminated or mv.primary_grazing or mv.primary_end_reason == "re-acceleration":
         return
-    assert mv.primary_end_reason in ("stop", "reversal")
     tr = mv.trajectory
     sign = 1.0 if mv.primary_amplitude > 0 else -1.0
     end, _index, reason = primary_end(tr.t, np.abs(tr.v), sign * tr.v, mv.threshold)
