@@ -8,6 +8,8 @@ The primary end is the first downward crossing; its reason (:mod:`rapidmove.mode
 is decided at the next upward one.
 """
 
+import math
+
 from .._jit import kernel_function
 from ..model.measures import REASON_UNDECIDED, reason_at_up
 from .kernel_types import Metrics
@@ -26,24 +28,23 @@ def with_down(m, t_down, x_down, e_down, sign):
     """``m`` with a downward threshold crossing at ``t_down`` (s), ``x_down`` (m), after the
     reversals so far, in a motion of sign ``sign``; ``e_down`` the error bound of its time
     (s). The first one is also the primary end."""
-    if m.prim_sign == 0.0:
-        return Metrics(m.peak, m.t_peak, t_down, x_down, m.reversals, m.reversals, m.last_sign,
-                       m.e_peak, e_down, m.graze, t_down, x_down, e_down, sign, m.prim_reason,
-                       m.prim_graze)
+    first = m.prim_sign == 0.0
+    # one construction, not one per branch: each is inlined wherever a crossing is found, and
+    # the compiled kernel's size (and compilation time) grows with them
     return Metrics(m.peak, m.t_peak, t_down, x_down, m.reversals, m.reversals, m.last_sign,
-                   m.e_peak, e_down, m.graze, m.t_prim, m.x_prim, m.e_prim, m.prim_sign,
-                   m.prim_reason, m.prim_graze)
+                   m.e_peak, e_down, m.graze, t_down if first else m.t_prim,
+                   x_down if first else m.x_prim, e_down if first else m.e_prim,
+                   sign if first else m.prim_sign, m.prim_reason, m.prim_graze)
 
 
 @kernel_function(inline=True)
 def with_up(m, sign):
     """``m`` after an upward threshold crossing in a motion of sign ``sign``: the first after
     the primary end decides its reason."""
-    if m.prim_sign == 0.0 or m.prim_reason != REASON_UNDECIDED:
-        return m
+    open_ = m.prim_sign != 0.0 and m.prim_reason == REASON_UNDECIDED
     return Metrics(m.peak, m.t_peak, m.t_down, m.x_down, m.rev_down, m.reversals, m.last_sign,
                    m.e_peak, m.e_down, m.graze, m.t_prim, m.x_prim, m.e_prim, m.prim_sign,
-                   reason_at_up(m.prim_sign, sign), m.prim_graze)
+                   reason_at_up(m.prim_sign, sign) if open_ else m.prim_reason, m.prim_graze)
 
 
 @kernel_function(inline=True)
@@ -70,8 +71,8 @@ def with_min_graze(m, speed, threshold):
     margin is the least relative distance of such a minimum from it (a minimum just above the
     threshold would be a crossing for slightly other parameters, one just below the start of a
     re-acceleration)."""
-    if m.peak <= threshold or m.prim_reason != REASON_UNDECIDED:
-        return m
+    open_ = m.peak > threshold and m.prim_reason == REASON_UNDECIDED
+    margin = abs(speed - threshold) / threshold if open_ else math.inf
     return Metrics(m.peak, m.t_peak, m.t_down, m.x_down, m.rev_down, m.reversals, m.last_sign,
                    m.e_peak, m.e_down, m.graze, m.t_prim, m.x_prim, m.e_prim, m.prim_sign,
-                   m.prim_reason, min(m.prim_graze, abs(speed - threshold) / threshold))
+                   m.prim_reason, min(m.prim_graze, margin))
