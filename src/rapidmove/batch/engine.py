@@ -20,7 +20,7 @@ from ..model.columns import COLUMNS, check_shape, is_paper_model, model_paramete
 from ..model.measures import DEFAULT_THRESHOLD_FRACTION, check_measures
 from ..solver.guarantee import GRAZE
 from ..solver.inputs import KernelInputs
-from ..solver.kernel_types import RAW_FIELDS
+from ..solver.kernel_types import NO_PRIMARY, RAW_FIELDS
 from ..solver.progress import TERMINATED
 from ..solver.result import Status
 from ..solver.simulate import DEFAULT_HORIZON, DEFAULT_MAX_STEPS, DEFAULT_RTOL, check_solver_options
@@ -137,8 +137,7 @@ def run_movements(
     raw = run(inputs, half)
     level, redo = relative_levels(raw, threshold_fraction)
     # where there is no relative level, there is no primary movement measured at it either
-    for name, missing in (("primary_time", np.nan), ("primary_position", np.nan),
-                          ("primary_reason", -1), ("primary_graze", np.inf)):
+    for name, missing in NO_PRIMARY.items():
         raw[RAW_FIELDS.index(name)][~redo] = missing
     if redo.any():
         rows = np.flatnonzero(redo)

@@ -26,6 +26,7 @@ samples (:func:`primary_end`).
 """
 
 import math
+from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -281,6 +282,15 @@ def measures_summary(amplitude_measure: str = "net", duration_measure: str = "ab
     if duration_measure == "relative":
         out["threshold_fraction"] = threshold_fraction
     return out
+
+
+def measures_of(options: Mapping[str, Any]) -> dict[str, Any]:
+    """:func:`measures_summary` of the measure keywords among an analysis's ``options``.
+
+    >>> measures_of({"rtol": 1e-10, "amplitude_measure": "primary"})
+    {'amplitude_measure': 'primary', 'duration_measure': 'absolute'}
+    """
+    return measures_summary(**{k: options[k] for k in MEASURE_OPTIONS if k in options})
 
 
 def measures_text(amplitude_measure: str = "net", duration_measure: str = "absolute",

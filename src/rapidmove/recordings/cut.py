@@ -74,9 +74,13 @@ def _primary(t, pos, vel, speed, i0, iend, end, ipk, level, p0, status):
         t_end, k = float(t[iend]), iend - i0  # the turn, at a sample
     if reason == REASON_UNDECIDED and status == "reversed":
         reason = REASON_REVERSAL
-    delta = _position_at(t, pos, t_end, i0 + k) - p0
-    amplitude = float(delta[0]) if delta.size == 1 else float(np.linalg.norm(delta))
+    amplitude = _distance(_position_at(t, pos, t_end, i0 + k) - p0)
     return t_end, amplitude, (PRIMARY_REASONS[reason] if reason >= 0 else None)
+
+
+def _distance(delta):
+    """A movement's amplitude from its displacement: signed in 1-D, the distance otherwise."""
+    return float(delta[0]) if delta.size == 1 else float(np.linalg.norm(delta))
 
 
 def _reversals(v_along, level):
@@ -388,7 +392,7 @@ def cut_run(frames, vel, speed, start, stop, opt, levels):
             p1 = (pos[_seen_after(unseen, iend, stop)] if status == "end_unseen"
                   else _position_at(t, pos, term, iend))
             delta = p1 - p0
-            amplitude = float(delta[0]) if rec.ndim == 1 else float(np.linalg.norm(delta))
+            amplitude = _distance(delta)
         else:
             p1 = np.full(rec.ndim, np.nan)
             delta = pos[last - 1] - p0

@@ -9,12 +9,12 @@ builds the tuples with positional arguments, in the order of the fields below. T
 and the samples' arrays are arguments of their own, not fields (``sample_steps``).
 """
 
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
 __all__ = ["Tolerances", "Setup", "State", "Bracket", "Control",
-           "Stretch", "Errors", "Metrics", "Run", "KernelResult", "RAW_FIELDS", "raw_arrays"]
+           "Stretch", "Errors", "Metrics", "Run", "KernelResult", "RAW_FIELDS", "raw_arrays", "NO_PRIMARY"]
 
 
 class Tolerances(NamedTuple):
@@ -169,6 +169,10 @@ RAW_FIELDS = ("peak_velocity", "peak_time", "termination_time", "termination_pos
               "reversals", "status", "graze", "primary_time", "primary_position",
               "primary_reason", "primary_graze")
 _INT_FIELDS = ("reversals", "status", "primary_reason")
+#: The primary movement's fields where none was measured (the relative duration measure of a
+#: movement whose first integration did not terminate has no level to measure it at).
+NO_PRIMARY: dict[str, Any] = {"primary_time": float("nan"), "primary_position": float("nan"),
+              "primary_reason": -1, "primary_graze": float("inf")}
 
 
 def raw_arrays(n):

@@ -11,6 +11,7 @@ from ..model.parameters import check_parameter
 from .engines import ENGINES, KernelResult
 from .guarantee import GRAZE
 from .inputs import movement_inputs
+from .kernel_types import NO_PRIMARY
 from .progress import TERMINATED
 from .result import Movement, Status, Trajectory
 
@@ -199,8 +200,7 @@ def simulate(
             out = engine.run(inputs, rtol=rtol, horizon=horizon, max_steps=max_steps)
         else:  # no relative level: no primary movement measured at one
             level = math.nan
-            out = out._replace(primary_time=math.nan, primary_position=math.nan,
-                               primary_reason=-1, primary_graze=math.inf)
+            out = out._replace(**NO_PRIMARY)
     movement = _movement(plant, command, threshold, out, level)
     if sample_interval is None:
         return movement

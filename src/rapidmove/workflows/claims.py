@@ -18,7 +18,7 @@ from ..io.staging import output_folder
 from ..io.tables import write_table
 from ..laws import LAWS
 from ..model import PulseStep
-from ..model.measures import MEASURE_OPTIONS, measures_summary
+from ..model.measures import measures_of
 from ..plots.claims import plot_family_grid, plot_profiles
 from ..plots.map import plot_map
 from ..plots.save import save_figure
@@ -155,8 +155,7 @@ def dimensionless_maps_to_folder(
     check_movements("dimensionless map", {name: axis_size(a) for name, a in lazy.items()},
                     hint="use fewer values")
     values = {name: np.asarray(a, dtype=float) for name, a in lazy.items()}
-    result = {"axes": spec, **measures_summary(
-        **{k: solver_options[k] for k in MEASURE_OPTIONS if k in solver_options}), "models": {}}
+    result = {"axes": spec, **measures_of(solver_options), "models": {}}
     with output_folder(out) as folder:
         for model in models.values():
             cells, _mv, scales = dimensionless_map(model.plant, criteria=criteria, forms=forms,

@@ -32,7 +32,7 @@ from ..distributed.run import run_tables
 from ..io.jsonio import write_json
 from ..io.staging import output_folder
 from ..io.tables import write_table
-from ..model.measures import MEASURE_OPTIONS, measures_summary, measures_text
+from ..model.measures import measures_of, measures_text
 from ..plots.map import plot_map
 from ..plots.save import save_figure
 from ..plots.style import parameter_text
@@ -202,7 +202,7 @@ def family_map_to_folder(out: str | os.PathLike, family: str, axes: dict,
     summary["family"] = fam.name
     summary[f"{fam.varied}_sweep"] = [float(min(values)), float(max(values)), len(values)]
     summary.update(plant_summary(plant, threshold))
-    measures = measures_summary(**{k: options[k] for k in MEASURE_OPTIONS if k in options})
+    measures = measures_of(options)
     summary.update(measures)
     if plant.damping_law != "power":
         cells.insert(0, "damping_law", plant.damping_law)

@@ -19,7 +19,7 @@ from ..analysis.sensitivity import OUTPUTS, main_sequence_sensitivity, one_at_a_
 from ..io.jsonio import write_json
 from ..io.staging import output_folder
 from ..io.tables import write_table
-from ..model.measures import MEASURE_OPTIONS, measures_summary
+from ..model.measures import measures_of
 from ..plots.save import save_figure
 from ..plots.sensitivity import plot_sensitivity
 from .mapping import cluster_simulate_cells
@@ -109,8 +109,7 @@ def sensitivity_to_folder(out: str | os.PathLike[str], *, n: int = 256, seed: in
                               criteria=result.criteria, simulate=simulate, **solver_options)
     fig = plot_sensitivity(result)
     summary = result.to_dict()
-    summary.update(measures_summary(
-        **{k: solver_options[k] for k in MEASURE_OPTIONS if k in solver_options}))
+    summary.update(measures_of(solver_options))
     files = ["sobol.csv", *(["oat.csv"] if oat else []), "sensitivity.json", "sensitivity.png",
              "sensitivity.svg"]
     summary["files"] = files
