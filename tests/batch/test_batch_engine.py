@@ -306,7 +306,7 @@ def test_engines_agree_on_the_relative_duration_measure():
     reference = run_movements(params, engine="reference", jobs=2, duration_measure="relative")
     _assert_agree(batch, reference)
     level = batch["duration_threshold"].to_numpy()
-    np.testing.assert_allclose(level, reference["duration_threshold"].to_numpy(), rtol=1e-9)
+    np.testing.assert_allclose(level, reference["duration_threshold"].to_numpy(), rtol=PEAK_RTOL)
     started = (batch["status"] == "terminated").to_numpy()
     assert started.sum() > 30 and np.isnan(level[~started]).all()
     np.testing.assert_allclose(level[started], 0.05 * batch["peak_velocity"][started], rtol=1e-7)

@@ -161,7 +161,9 @@ def test_a_relative_level_scales_with_the_movement(p, alpha, beta):
     assume(not (a.grazing or a.primary_grazing))  # knife edges at the level, flagged
     assert b.status is a.status is Status.TERMINATED
     assert (b.primary_end_reason, b.reversals) == (a.primary_end_reason, a.reversals)
-    assert b.duration_threshold == pytest.approx(a.duration_threshold * alpha / beta, rel=1e-9)
+    # the levels are fractions of two V_m, each within its guaranteed 30 rtol
+    assert b.duration_threshold == pytest.approx(a.duration_threshold * alpha / beta,
+                                                 rel=TOLERANCE["peak_velocity"])
     _assert_scales(a, b, alpha, beta)
 
 
