@@ -576,3 +576,57 @@ def _primary(crossings, state):
     if later is not None:
         out["primary_end_reason"] = "re-acceleration" if later[2] == sign else "reversal"
     return out
+
+
+def reference_first_stop(law, plant, cmd, *, threshold, rtol=1e-12):
+    """Where a pulse-step's movement first stops: the first downward crossing of |v| through
+    ``threshold`` after the pulse, by SciPy's DOP853 at ``rtol`` with events, and what the
+    energy says about every later instant.
+
+    Once the command is constant (t >= d) the energy E = m v^2 / 2 + k (x - X_s)^2 / 2 only
+    falls (the damping force has the sign of v under every law), so after the stop at (x_T,
+    v_T) the speed never exceeds sqrt(v_T^2 + (k/m) (x_T - X_s)^2). That bound over the
+    threshold is returned as ``later_speed_excess`` (relative): near 0 at an equilibrium, the
+    stop is the movement's end to that precision, with no creep to follow.
+
+    Returns a dict: ``time`` (s) and ``position`` (m) of the stop (NaN if the speed never
+    reached the threshold or never fell below it within 10 s), ``reversals`` (zeros of v
+    before it), ``later_speed_excess``.
+    """
+    p = dict(PLANT_DEFAULTS, **plant)
+    m, k = p["mass"], p["stiffness"]
+    force, _slope = damping_law(law, p)
+    xp, d, xs = cmd["pulse_amplitude"], cmd["pulse_duration"], cmd["step_amplitude"]
+    thr = threshold
+    nan = {"time": math.nan, "position": math.nan, "reversals": 0,
+           "later_speed_excess": math.nan}
+
+    def rhs(x_eq):
+        return lambda t, y: (y[1], (-k * (y[0] - x_eq) - force(y[1])) / m)
+
+    atol = [1e-14, 1e-14]
+    # the pulse: reversals only (any crossing during it is not the stop after it)
+    reversal = _event(lambda t, y: y[1], 0)
+    sol = solve_ivp(rhs(xp), (0.0, d), [0.0, 0.0], method="DOP853", rtol=rtol, atol=atol,
+                    events=[reversal])
+    y = sol.y[:, -1]
+    reversals = sum(1 for te in sol.t_events[0] if te > 1e-9)
+    # the step: the stop is the first downward crossing of |v| through thr
+    down = [_event(lambda t, y: y[1] - thr, -1, True), _event(lambda t, y: y[1] + thr, 1, True)]
+    if abs(y[1]) < thr:  # already below at t = d: its upward crossing comes first
+        up = [_event(lambda t, y: y[1] - thr, 1, True), _event(lambda t, y: y[1] + thr, -1, True)]
+        sol = solve_ivp(rhs(xs), (d, d + 10.0), y, method="DOP853", rtol=rtol, atol=atol,
+                        events=[reversal, *up])
+        reversals += len(sol.t_events[0])
+        if sol.status != 1:
+            return dict(nan, reversals=reversals)
+        d, y = sol.t[-1], sol.y[:, -1]
+    sol = solve_ivp(rhs(xs), (d, d + 10.0), y, method="DOP853", rtol=rtol, atol=atol,
+                    events=[reversal, *down])
+    reversals += len(sol.t_events[0])
+    if sol.status != 1:
+        return dict(nan, reversals=reversals)
+    x_t, v_t = sol.y[:, -1]
+    bound = math.sqrt(v_t * v_t + (k / m) * (x_t - xs) ** 2)
+    return {"time": float(sol.t[-1]), "position": float(x_t), "reversals": reversals,
+            "later_speed_excess": bound / thr - 1.0}

@@ -2,9 +2,10 @@
 
 import numpy as np
 import pytest
+from conftest import TOLERANCE
 
 import rapidmove as rm
-from rapidmove.analysis.families import FAMILIES, family_commands, get_family
+from rapidmove.analysis.families import COMMANDED, FAMILIES, family_commands, get_family
 from rapidmove.errors import ParameterError
 from rapidmove.workflows.sweep import sweep
 
@@ -32,9 +33,42 @@ def test_target_scaled_family_scales_the_pulse_with_the_target():
 
 
 def test_families_name_their_strategies():
-    assert set(FAMILIES) == {"pulse-amplitude", "pulse-duration", "target-scaled"}
+    assert set(FAMILIES) == {"pulse-amplitude", "pulse-duration", "target-scaled",
+                             "landing-pulse-amplitude", "landing-pulse-duration"}
+    assert COMMANDED == ("pulse-amplitude", "pulse-duration", "target-scaled")
     assert "speed-sensitive" in get_family("pulse-amplitude").label
     assert "speed-insensitive" in get_family("pulse-duration").label
+    # the landing families: the same strategies, the other pulse parameter solved on target
+    for name, solved, fixed in (("landing-pulse-amplitude", "pulse_amplitude", "pulse_duration"),
+                                ("landing-pulse-duration", "pulse_duration", "pulse_amplitude")):
+        fam = get_family(name)
+        assert fam.landing and fam.solved == solved and fam.fixed == (fixed,)
+        assert fam.varied == "step_amplitude" and "on target" in fam.label
+    with pytest.raises(ParameterError, match="family: got 'landing-pulse-amplitude', whose "
+                       "pulse_amplitude is solved per plant"):
+        family_commands("landing-pulse-amplitude", [0.02], pulse_duration=0.1)
+
+
+def test_landing_sweep_lands_every_combination():
+    """sweep with a landing family: d x X_s x b, each combination's X_p solved; every movement
+    ends on its X_s (1e-9 against the simulator) and repeats the simulator's metrics (the
+    batch engine against simulate: the suite's peak-velocity tolerance)."""
+    table = sweep({"step_amplitude": [0.01, -0.04], "pulse_duration": [0.08, 0.12],
+                   "damping": [4.0, 6.0]}, family="landing-pulse-amplitude", jobs=1)
+    assert len(table) == 8 and (table["family"] == "landing-pulse-amplitude").all()
+    np.testing.assert_allclose(table["amplitude"], table["step_amplitude"], rtol=1e-9)
+    for row in table.itertuples():
+        mv = rm.simulate(rm.PulseStep(row.pulse_amplitude, row.pulse_duration,
+                                      row.step_amplitude), rm.Plant(damping=row.damping))
+        assert mv.reversals == 0
+        assert mv.peak_velocity == pytest.approx(row.peak_velocity, rel=TOLERANCE["peak_velocity"])
+    with pytest.raises(ParameterError, match="pulse_amplitude: given with the "
+                       "landing-pulse-amplitude family"):
+        sweep({"step_amplitude": [0.01], "pulse_duration": [0.1], "pulse_amplitude": [0.1]},
+              family="landing-pulse-amplitude", jobs=1)
+    with pytest.raises(ParameterError, match="pulse_duration: missing; the "
+                       "landing-pulse-amplitude family needs it"):
+        sweep({"step_amplitude": [0.01]}, family="landing-pulse-amplitude", jobs=1)
 
 
 @pytest.mark.parametrize("kwargs, word", [

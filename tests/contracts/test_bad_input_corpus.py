@@ -124,6 +124,13 @@ case("sweep-ratio-without-family", ["sweep", "--pulse-ratio", "2", "--out", "{wo
      "--pulse-ratio")
 case("sweep-target-scaled-with-xp", ["sweep", "--family", "target-scaled", "--pulse-amplitude",
                                      "0.1", "--out", "{work}/s.csv"], "--pulse-amplitude")
+case("sweep-landing-with-xp", ["sweep", "--family", "landing-pulse-amplitude",
+                               "--pulse-amplitude", "0.1", "--out", "{work}/s.csv"],
+     "--pulse-amplitude")
+case("sweep-landing-with-d", ["sweep", "--family", "landing-pulse-duration", "--pulse-duration",
+                              "0.1", "--out", "{work}/s.csv"], "--pulse-duration")
+case("map-landing-family", ["map", "--family", "landing-pulse-amplitude", "--out", "{work}/m"],
+     "--family")
 case("sweep-rtol", ["sweep", "--rtol", "0.5", "--out", "{work}/s.csv"], "--rtol")
 case("sweep-unknown-flag", ["sweep", "--FILE", "x", "--out", "{work}/s.csv"], "--FILE")
 

@@ -91,6 +91,24 @@ def test_the_main_sequence_is_the_family_on_the_batch_engine(family):
             assert row.termination_time == pytest.approx(ref["termination_time"], abs=1e-6)
 
 
+@pytest.mark.parametrize("family", ["landing-pulse-amplitude", "landing-pulse-duration"])
+def test_a_landing_family_in_the_explorer_lands_on_its_targets(family):
+    """The landing families' main sequence: X_s varied over the family's default range, every
+    movement ending on its X_s (the solve's 1e-9 relative); under the speed-insensitive one,
+    a target at or beyond the state's X_p (0.1 m) is unreachable."""
+    state = ExplorerState().with_value("family", family).with_value("count", 17)
+    table = compute.compute_main_sequence(state).table
+    assert len(table) == 17 and (table["family"] == family).all()
+    np.testing.assert_array_equal(table["step_amplitude"],
+                                  np.linspace(state.start, state.stop, 17))
+    beyond = ((table["step_amplitude"] >= state.values["pulse_amplitude"]).to_numpy()
+              & (family == "landing-pulse-duration"))
+    assert ((table["status"] == "unreachable").to_numpy() == beyond).all() and beyond.sum() < 3
+    landed = table[table["status"] == "terminated"]
+    assert len(landed) == 17 - beyond.sum() and (landed["reversals"] == 0).all()
+    np.testing.assert_allclose(landed["amplitude"], landed["step_amplitude"], rtol=1e-9)
+
+
 def test_the_fitted_forms_are_least_squares():
     result = compute.compute_main_sequence(ExplorerState().with_value("count", 40))
     from rapidmove.analysis.fits import usable_rows

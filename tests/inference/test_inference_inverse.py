@@ -242,6 +242,43 @@ def test_bad_input(kwargs, needle):
     assert str(info.value).startswith(needle) and "\n" not in str(info.value)
 
 
+# ----------------------------------------------------------------------------- d at a given X_p
+def test_duration_solved_at_a_given_pulse():
+    """The new mode of inverse_command, against the old one: d found at X_p = 0.1 m gives
+    back X_p = 0.1 m when X_p is solved at that d."""
+    sol = inverse_command(0.03, pulse_amplitude=0.1, step_amplitude=0.02)
+    assert sol.free == ("pulse_duration",) and abs(sol.residuals["amplitude"]) < 1e-11
+    back = inverse_command(0.03, pulse_duration=sol.command.pulse_duration, step_amplitude=0.02)
+    assert back.command.pulse_amplitude == pytest.approx(0.1, rel=1e-9)
+    mirrored = inverse_command(-0.03, pulse_amplitude=-0.1, step_amplitude=-0.02)
+    assert mirrored.command.pulse_duration == pytest.approx(sol.command.pulse_duration, rel=1e-9)
+    with pytest.raises(UnreachableTarget, match=r"amplitude: got 0.2; no pulse duration lands "
+                       r"a direct movement there with X_p = 0.1 m and X_s = 0.02 m: direct "
+                       r"movements reach [0-9.e-]+ to 0.034\d* m with this X_p"):
+        inverse_command(0.2, pulse_amplitude=0.1, step_amplitude=0.02)
+    with pytest.raises(ParameterError, match="pulse_amplitude: got 0.1 with pulse_duration 0.1"):
+        inverse_command(0.03, pulse_amplitude=0.1, pulse_duration=0.1)
+    with pytest.raises(ParameterError, match="pulse_amplitude: got 0.1; expected None with "
+                       "peak_velocity"):
+        inverse_command(0.03, pulse_amplitude=0.1, peak_velocity=0.3)
+    assert math.isfinite(sol.achieved["peak_velocity"])
+
+
+def test_random_durations_solved_at_a_given_pulse():
+    """Drawn at random: d solved at X_p for the amplitude of a drawn movement gives a direct
+    movement of that amplitude (X_t within 1e-9). X_t(d) need not be monotone, so the d found
+    (the first on the search's grid) need not be the drawn one."""
+    rng = np.random.default_rng(7)
+    for _ in range(4):
+        xs = rng.uniform(0.005, 0.03)
+        xp = xs + rng.uniform(0.05, 0.15)
+        d = rng.uniform(0.02, 0.08)
+        amp = simulate(PulseStep(xp, d, xs)).amplitude
+        sol = inverse_command(amp, pulse_amplitude=xp, step_amplitude=xs)
+        assert sol.command.pulse_amplitude == xp
+        assert achieved(sol.command).amplitude == pytest.approx(amp, rel=1e-9)
+
+
 # ----------------------------------------------------------------------------- the CLI
 @pytest.fixture
 def main(monkeypatch):
@@ -267,6 +304,15 @@ def test_cli_json(main, capsys):
     assert out["achieved"]["reversals"] == 0 and out["free"] == ["pulse_amplitude"]
 
 
+def test_cli_duration_at_a_given_pulse(main, capsys):
+    assert main(["command", "--amplitude", "0.03", "--pulse-amplitude", "0.1", "--format",
+                 "json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["free"] == ["pulse_duration"] and out["command"]["pulse_amplitude"] == 0.1
+    mv = simulate(PulseStep(0.1, out["command"]["pulse_duration"], 0.02))
+    assert mv.reversals == 0 and mv.amplitude == pytest.approx(0.03, rel=1e-9)
+
+
 def test_cli_family(main, capsys):
     assert main(["command", "--amplitude", "0.03", "--damping-law", "hill",
                  "--hill-force", "4"]) == 0
@@ -280,6 +326,10 @@ def test_cli_family(main, capsys):
      "error: rapidmove command: argument --duration: not allowed with argument --peak-velocity"),
     (["--amplitude", "0.03", "--hill-force", "2"], "error: --hill-force: not a parameter of damping law"),
     (["--peak-velocity", "0.29"], "error: rapidmove command: the following arguments are required"),
+    (["--amplitude", "0.2", "--pulse-amplitude", "0.1"],
+     "error: --amplitude: got 0.2; no pulse duration lands a direct movement there"),
+    (["--amplitude", "0.03", "--pulse-amplitude", "0.1", "--pulse-duration", "0.1"],
+     "error: --pulse-amplitude: got 0.1 with pulse_duration 0.1"),
     (["--amplitude", "0.03", "--peak-velocity", "-1"], "error: rapidmove command: argument --peak-velocity"),
 ])
 def test_cli_errors_exit_2_in_one_line(main, capsys, argv, start):

@@ -30,6 +30,12 @@ def reproduction(tmp_path_factory):
                                      (("pulse_amplitude", 0.1), ("step_amplitude", 0.02))),
         "target-scaled": FamilySpec("target-scaled", tuple(np.linspace(0.005, 0.1, 8)),
                                     (("pulse_duration", 0.1), ("pulse_ratio", 2.0))),
+        "landing-pulse-amplitude": FamilySpec("landing-pulse-amplitude",
+                                              tuple(np.linspace(0.005, 0.1, 6)),
+                                              (("pulse_duration", 0.1),)),
+        "landing-pulse-duration": FamilySpec("landing-pulse-duration",
+                                             tuple(np.linspace(0.005, 0.1, 6)),
+                                             (("pulse_amplitude", 0.2),)),
     }
     result = reproduce(out, jobs=2, map_spec=spec, dimensionless_spec=dimensionless,
                        families=families, sensitivity_n=8)
@@ -96,8 +102,38 @@ def test_report_names_the_scenario_and_numbers(reproduction):
     assert f"{100 * paper['fraction_holds']:.1f}% of the cells" in report
     assert f"They hold in {paper['boundary']['n_holds_below']} of" in report
     for model in ("power-law", "linear-viscosity", "critically-damped", "hill", "power-linear"):
-        for family in ("pulse-amplitude", "pulse-duration", "target-scaled"):
+        for family in ("pulse-amplitude", "pulse-duration", "target-scaled",
+                       "landing-pulse-amplitude", "landing-pulse-duration"):
             assert f"| {model} | {family} |" in report
+
+
+def test_report_says_what_the_landing_families_land(reproduction):
+    """Every landing command of every model ends on its target (within 1e-9 relative, the
+    solve's residual), the report says so and states the paper's plant's relations on target;
+    the underdamped linear plant lands no direct movement and is said to."""
+    out, _ = reproduction
+    report = (out / "report.md").read_text()
+    claims = json.loads((out / "claims" / "claims.json").read_text())
+    movements = pd.read_csv(out / "claims" / "claims-movements.csv")
+    landing = movements[movements["family"].str.startswith("landing-")]
+    landed = landing[landing["status"] == "terminated"]
+    np.testing.assert_allclose(landed["amplitude"], landed["step_amplitude"], rtol=1e-9)
+    assert (landed["reversals"] == 0).all()
+    assert set(landing["status"]) <= {"terminated", "unreachable"}
+    assert "**Commands that land on their targets**" in report
+    for family in ("landing-pulse-amplitude", "landing-pulse-duration"):
+        e = next(x for x in claims["summary"]
+                 if x["model"] == "power-law" and x["family"] == family)
+        assert e["n_movements"] == 6 and e["landing_relative_error_max"] <= 1e-9
+        assert (f"linear peak velocity R^2 = {e['peak_velocity_paper_r2']:.3f} (best form "
+                f"{e['peak_velocity_best_form']})") in report
+        lin = next(x for x in claims["summary"]
+                   if x["model"] == "linear-viscosity" and x["family"] == family)
+        assert lin["n_movements"] == 0 and lin["n_unreachable"] == 6
+    assert ("In linear-viscosity, no command of landing-pulse-amplitude or "
+            "landing-pulse-duration ends a direct movement") in report
+    assert "| linear-viscosity | landing-pulse-amplitude | 0 / 0 / 0 (6 targets unreachable) |" \
+        in report
 
 
 def test_report_states_each_models_law_and_parameters(reproduction):

@@ -67,7 +67,9 @@ def simulate_cells(family, cells, values, *, damping_law=DEFAULT_LAW, engine="ba
     Parameters
     ----------
     family : str or CommandFamily
-        ``pulse-amplitude``, ``pulse-duration`` or ``target-scaled``.
+        A family of :data:`~rapidmove.analysis.families.FAMILIES`; a landing family's commands
+        are solved on each cell's plant (:func:`rapidmove.analysis.landing.landing_movements`:
+        a target none lands on is a row of status ``unreachable``).
     cells : mapping of str to array-like, each of shape (n_cells,) or scalar
         The family's fixed parameters (see :data:`~rapidmove.analysis.families.FAMILIES`), and
         any of the damping law's plant parameters and ``threshold`` (defaults: the law's
@@ -109,12 +111,23 @@ def simulate_cells(family, cells, values, *, damping_law=DEFAULT_LAW, engine="ba
     check_movements("cells x values", {"cells": n_cells, fam.varied: n_sweep},
                     hint="simulate fewer cells or values at a time")
     flat = {name: np.repeat(np.broadcast_to(a, (n_cells,)), n_sweep) for name, a in arrays.items()}
-    commands = family_commands(fam, np.tile(values, n_cells),
-                               **{name: flat[name] for name in fam.fixed})
-    params = {name: a for name, a in flat.items() if name in PARAMETERS}
-    params.update(commands)
-    movements = run_movements(params, damping_law=damping_law, engine=engine, jobs=jobs,
-                              progress=progress, **solver_options)
+    if fam.landing:  # the command of each movement is solved on its cell's plant
+        from .landing import landing_movements
+
+        plant = {name: a for name, a in flat.items()
+                 if name in PARAMETERS and name not in fam.fixed and name != "threshold"}
+        movements = landing_movements(
+            fam, np.tile(values, n_cells), plant=plant, damping_law=damping_law,
+            threshold=flat.get("threshold", PARAMETERS["threshold"].default), engine=engine,
+            jobs=jobs, progress=progress, **{name: flat[name] for name in fam.fixed},
+            **solver_options)
+    else:
+        commands = family_commands(fam, np.tile(values, n_cells),
+                                   **{name: flat[name] for name in fam.fixed})
+        params = {name: a for name, a in flat.items() if name in PARAMETERS}
+        params.update(commands)
+        movements = run_movements(params, damping_law=damping_law, engine=engine, jobs=jobs,
+                                  progress=progress, **solver_options)
     movements.insert(0, "cell", np.repeat(np.arange(n_cells), n_sweep))
     return movements
 

@@ -86,8 +86,10 @@ class FamilySpec:
         fam = get_family(self.family)
         unit = "s" if fam.varied == "pulse_duration" else "m"
         fixed = ", ".join(f"{k} = {v:g}" for k, v in self.fixed)
+        solved = (f"; {fam.solved} solved per model so that the movement ends on its target X_s"
+                  if fam.landing else "")
         return (f"{fam.varied} from {min(self.values):g} to {max(self.values):g} {unit} "
-                f"({len(self.values)} values); {fixed}")
+                f"({len(self.values)} values); {fixed}{solved}")
 
 
 def _spec(family, start, stop, num, **fixed):
@@ -102,6 +104,9 @@ DEFAULT_FAMILIES = {
         _spec("pulse-amplitude", 0.005, 0.3, 60, pulse_duration=0.1, step_amplitude=0.02),
         _spec("pulse-duration", 0.02, 0.4, 39, pulse_amplitude=0.1, step_amplitude=0.02),
         _spec("target-scaled", 0.005, 0.1, 20, pulse_duration=0.1, pulse_ratio=2.0),
+        # the same targets, each command solved to land on its target (per model)
+        _spec("landing-pulse-amplitude", 0.005, 0.1, 20, pulse_duration=0.1),
+        _spec("landing-pulse-duration", 0.005, 0.1, 20, pulse_amplitude=0.2),
     )
 }
 
@@ -167,8 +172,10 @@ def _summarise(rows, ranked, fitted_all, fitted_direct, shapes):
     out = {}
     term = rows[rows["terminated"].to_numpy(bool)]
     amp = np.abs(rows["amplitude"].to_numpy(float)[usable_rows(rows)])
-    out["n_movements"] = len(rows)
-    out["n_started"] = int((rows["status"] != "below_threshold").sum())
+    unreachable = (rows["status"] == "unreachable").to_numpy(bool)
+    out["n_movements"] = int((~unreachable).sum())
+    out["n_unreachable"] = int(unreachable.sum())  # landing families: targets none lands on
+    out["n_started"] = int((~unreachable & (rows["status"] != "below_threshold")).sum())
     out["n_terminated"] = len(term)
     out["n_direct"] = int((term["reversals"] == 0).sum())
     out["max_reversals"] = int(term["reversals"].max()) if len(term) else None
@@ -178,6 +185,9 @@ def _summarise(rows, ranked, fitted_all, fitted_direct, shapes):
     landing = np.abs(term["termination_position"] - term["step_amplitude"]).to_numpy(float)
     out["landing_error_median_m"] = float(np.median(landing)) if landing.size else None
     out["landing_error_max_m"] = float(landing.max()) if landing.size else None
+    relative = landing / np.abs(term["step_amplitude"].to_numpy(float))
+    relative = relative[np.isfinite(relative)]
+    out["landing_relative_error_max"] = float(relative.max()) if relative.size else None
     for relation in RELATIONS:
         fits = ranked[relation]
         paper = [f for f in fits if f.form == PAPER_FORMS[relation]]

@@ -8,18 +8,28 @@ is a hypothesis about the nervous system, and the main sequence a plant produces
 * ``pulse-duration``: d varied at fixed X_p and X_s, the *speed-insensitive* strategy
   (pulse width modulated);
 * ``target-scaled``: X_s varied with the pulse scaled to it, X_p = r X_s, at fixed d: how a
-  target-directed experiment varies amplitude (the target moves, the command follows it).
+  target-directed experiment varies amplitude (the target moves, the command follows it);
+* ``landing-pulse-amplitude`` and ``landing-pulse-duration``: the two strategies made to land
+  on their targets. X_s is the target and the other pulse parameter is solved, per plant, so
+  that the movement ends there (X_t = X_s): X_p at fixed d, or d at fixed X_p
+  (:mod:`rapidmove.analysis.landing`). In the first three the plant decides where a movement
+  ends; within the dead band D* of X_s, the pulse does, not the target.
 """
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._checks import check_choice, check_real
 from ..errors import DataError, ParameterError
 from ..model.parameters import plant_parameters
 
-__all__ = ["CommandFamily", "FAMILIES", "get_family", "family_commands", "instance_columns"]
+if TYPE_CHECKING:
+    import pandas as pd
+
+__all__ = ["CommandFamily", "FAMILIES", "COMMANDED", "get_family", "family_commands", "instance_columns"]
 
 
 @dataclass(frozen=True)
@@ -36,6 +46,10 @@ class CommandFamily:
         The parameters held fixed in one instance of the family (``pulse_ratio`` is r = X_p/X_s).
     strategy : str
         The literature's name of the strategy, for figures and reports.
+    description : str
+        The family in one line, for help texts and reports.
+    solved : str or None
+        The command parameter solved per plant so that X_t = X_s (a landing family), or None.
     """
 
     name: str
@@ -43,6 +57,12 @@ class CommandFamily:
     fixed: tuple[str, ...]
     strategy: str
     description: str
+    solved: str | None = None
+
+    @property
+    def landing(self) -> bool:
+        """Whether the family solves its commands to land on the target X_s."""
+        return self.solved is not None
 
     @property
     def label(self) -> str:
@@ -68,19 +88,52 @@ FAMILIES = {
             "target-directed",
             "X_s varied, X_p = r X_s, at fixed d (the target moves and the command follows it)",
         ),
+        CommandFamily(
+            "landing-pulse-amplitude", "step_amplitude", ("pulse_duration",),
+            "speed-sensitive strategy, on target",
+            "the target X_s varied, X_p solved at fixed d so that the movement ends on X_s",
+            solved="pulse_amplitude",
+        ),
+        CommandFamily(
+            "landing-pulse-duration", "step_amplitude", ("pulse_amplitude",),
+            "speed-insensitive strategy, on target",
+            "the target X_s varied, d solved at fixed X_p so that the movement ends on X_s",
+            solved="pulse_duration",
+        ),
     )
 }
 
+#: The families whose commands are fixed in advance (no landing solve): those a map can sweep.
+COMMANDED = tuple(name for name, f in FAMILIES.items() if not f.landing)
 
-def get_family(name) -> CommandFamily:
-    """The family called ``name`` (a ParameterError lists the valid names)."""
+
+def get_family(name: "str | CommandFamily") -> CommandFamily:
+    """The family called ``name``.
+
+    Parameters
+    ----------
+    name : str or CommandFamily
+        A name of :data:`FAMILIES` (a family is returned as it is).
+
+    Returns
+    -------
+    CommandFamily
+
+    Raises
+    ------
+    ParameterError
+        An unknown name, listing the valid ones.
+    """
     if isinstance(name, CommandFamily):
         return name
     return FAMILIES[check_choice("family", name, tuple(FAMILIES))]
 
 
-def family_commands(family, values, *, pulse_amplitude=None, pulse_duration=None,
-                    step_amplitude=None, pulse_ratio=None) -> dict:
+def family_commands(family: "str | CommandFamily", values: ArrayLike, *,
+                    pulse_amplitude: ArrayLike | None = None,
+                    pulse_duration: ArrayLike | None = None,
+                    step_amplitude: ArrayLike | None = None,
+                    pulse_ratio: ArrayLike | None = None) -> dict[str, np.ndarray]:
     """The pulse-step commands of one instance of a family.
 
     Parameters
@@ -102,7 +155,9 @@ def family_commands(family, values, *, pulse_amplitude=None, pulse_duration=None
     Raises
     ------
     ParameterError
-        A fixed parameter the family needs is missing, or one it varies is also given.
+        A fixed parameter the family needs is missing, or one it varies is also given; or
+        the family is a landing one, whose commands depend on the plant (see
+        :func:`rapidmove.analysis.landing.landing_movements`).
 
     Examples
     --------
@@ -111,6 +166,10 @@ def family_commands(family, values, *, pulse_amplitude=None, pulse_duration=None
     ([0.02, 0.04], [0.01, 0.02])
     """
     fam = get_family(family)
+    if fam.landing:
+        raise ParameterError(f"family: got {fam.name!r}, whose {fam.solved} is solved per plant "
+                             "to land on the target; expected one of " + ", ".join(COMMANDED)
+                             + " (landing commands: rapidmove.analysis.landing)")
     values = np.asarray(values, dtype=float).ravel()
     given = {"pulse_amplitude": pulse_amplitude, "pulse_duration": pulse_duration,
              "step_amplitude": step_amplitude, "pulse_ratio": pulse_ratio}
@@ -121,11 +180,11 @@ def family_commands(family, values, *, pulse_amplitude=None, pulse_duration=None
         if name not in fam.fixed and value is not None:
             raise ParameterError(f"{name}: got {value!r}; the {fam.name} family does not take it "
                                  f"(it fixes {', '.join(fam.fixed)} and varies {fam.varied})")
-    if fam.name == "target-scaled" and np.ndim(pulse_ratio) == 0:
+    if fam.name == "target-scaled" and pulse_ratio is not None and np.ndim(pulse_ratio) == 0:
         check_real("pulse_ratio", pulse_ratio)
     n = values.size
 
-    def column(value):
+    def column(value: Any) -> np.ndarray:
         return np.broadcast_to(np.asarray(value, dtype=float), (n,)).copy()
 
     out = {fam.varied: values.copy()}
@@ -145,7 +204,8 @@ def _instance_extra() -> tuple[str, ...]:
             "rise_time", "threshold")
 
 
-def instance_columns(table, family):
+def instance_columns(table: "pd.DataFrame",
+                     family: "str | CommandFamily") -> "tuple[pd.DataFrame, list[str]]":
     """The columns that tell the instances of ``family`` in a movement table apart.
 
     Parameters

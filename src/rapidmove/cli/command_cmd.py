@@ -35,6 +35,10 @@ def add_arguments(parser):
     given.add_argument("--pulse-duration", dest="pulse_duration", type=real(low=0, low_open=True),
                        metavar="S", help="d, s, with the amplitude alone (then X_p is solved "
                        "for); without it and without a second target the family X_p(d) is printed")
+    given.add_argument("--pulse-amplitude", dest="pulse_amplitude",
+                       type=real(PARAMETERS["pulse_amplitude"]), metavar="M",
+                       help="X_p, m, beyond X_s in the amplitude's direction, with the amplitude "
+                       "alone (then d is solved for; not with --pulse-duration)")
     given.add_argument("--step-amplitude", dest="step_amplitude",
                        type=real(PARAMETERS["step_amplitude"]), metavar="M",
                        help="X_s, m (default 0.02, signed like the amplitude)")
@@ -67,7 +71,8 @@ def _plant(args):
 def run(args):
     plant = _plant(args)
     threshold = 0.005 if args.threshold is None else args.threshold
-    if args.peak_velocity is None and args.duration is None and args.pulse_duration is None:
+    if (args.peak_velocity is None and args.duration is None and args.pulse_duration is None
+            and args.pulse_amplitude is None):
         family = command_family(args.amplitude, step_amplitude=args.step_amplitude, plant=plant,
                                 threshold=threshold)
         family.check_reachable()
@@ -84,7 +89,7 @@ def run(args):
     solution = inverse_command(args.amplitude, peak_velocity=args.peak_velocity,
                                duration=args.duration, pulse_duration=args.pulse_duration,
                                step_amplitude=args.step_amplitude, plant=plant,
-                               threshold=threshold)
+                               threshold=threshold, pulse_amplitude=args.pulse_amplitude)
     if args.format == "json":
         json.dump(solution.to_dict(), sys.stdout)
         sys.stdout.write("\n")

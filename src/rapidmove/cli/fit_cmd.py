@@ -9,7 +9,7 @@ import json
 import sys
 
 from .._text import count
-from ..analysis.families import instance_columns
+from ..analysis.families import FAMILIES, instance_columns
 from ..analysis.fits import fit_main_sequence
 from ..analysis.forms import FORMS, RELATIONS, fit_forms, parameter_units
 from ..analysis.groups import fit_groups
@@ -30,8 +30,7 @@ def add_arguments(parser):
     parser.add_argument("--by", default=None, metavar="COL[,COL]",
                         help="fit per group of these columns and test whether the slopes differ "
                         "(forms default: paper)")
-    parser.add_argument("--family", default=None, choices=("pulse-amplitude", "pulse-duration",
-                                                           "target-scaled"),
+    parser.add_argument("--family", default=None, choices=tuple(FAMILIES),
                         help="fit each instance of this command family separately: group by its "
                         "fixed parameters (and plant parameters) that vary in the table")
     parser.add_argument("--max-reversals", type=int, default=None, metavar="N",

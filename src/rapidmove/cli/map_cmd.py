@@ -1,7 +1,7 @@
 """``rapidmove map``: where in command space the main-sequence relations hold."""
 
 from ..analysis.claims import ModelSpec
-from ..analysis.families import FAMILIES
+from ..analysis.families import COMMANDED
 from ..analysis.grid import parse_axis_spec
 from ..analysis.mapping import DEFAULT_DIMENSIONLESS_MAP, MapCriteria
 from ..distributed.cluster import open_client
@@ -45,7 +45,7 @@ def _plant_flags():
 
 
 def add_arguments(parser):
-    parser.add_argument("--family", choices=tuple(FAMILIES), default="pulse-amplitude",
+    parser.add_argument("--family", choices=COMMANDED, default="pulse-amplitude",
                         help="command family: its two fixed parameters are the cells, its varied one "
                              "is swept in each (default pulse-amplitude)")
     axes = parser.add_argument_group(

@@ -38,7 +38,10 @@ def add_arguments(parser):
     parser.add_argument("--family", choices=tuple(FAMILIES), default=None,
                         help="command family (pulse-step only): adds a 'family' column; "
                              "target-scaled sets X_p = r X_s (give --pulse-ratio, not "
-                             "--pulse-amplitude)")
+                             "--pulse-amplitude); landing-pulse-amplitude solves X_p at each "
+                             "--pulse-duration, landing-pulse-duration d at each "
+                             "--pulse-amplitude, so that every movement ends on its "
+                             "--step-amplitude (status 'unreachable' where none does)")
     add_solver_flags(parser)
     add_measure_flags(parser, amplitude=False)
     parser.add_argument("--out", required=True, metavar="FILE|DIR",
@@ -76,8 +79,15 @@ def run(args):
                          "give --pulse-ratio")
     if not scaled and args.pulse_ratio is not None:
         raise UsageError("--pulse-ratio: only with --family target-scaled")
+    fam = FAMILIES[args.family] if args.family is not None else None
+    if fam is not None and fam.landing and getattr(args, fam.solved) is not None:
+        flag = "--" + fam.solved.replace("_", "-")
+        raise UsageError(f"{flag}: not with --family {fam.name}, which solves it so that each "
+                         "movement ends on its --step-amplitude")
     law, shape, _command, given = model_values(args, piecewise=False)
     given = {name: v if isinstance(v, str) else repr(float(v)) for name, v in given.items()}
+    if fam is not None and fam.landing:
+        del given[fam.solved]
     if scaled:
         del given["pulse_amplitude"]
         given["pulse_ratio"] = args.pulse_ratio or "2"

@@ -193,7 +193,11 @@ class Explorer:
                              name="family", css_classes=["rm-select-family"], options=[
                                  ("pulse-amplitude", "pulse-amplitude: X_p varied"),
                                  ("pulse-duration", "pulse-duration: d varied"),
-                                 ("target-scaled", "target-scaled: X_s varied, X_p = r X_s")])
+                                 ("target-scaled", "target-scaled: X_s varied, X_p = r X_s"),
+                                 ("landing-pulse-amplitude",
+                                  "landing-pulse-amplitude: X_s varied, X_p solved to land on it"),
+                                 ("landing-pulse-duration",
+                                  "landing-pulse-duration: X_s varied, d solved to land on it")])
         self.family.on_change("value", partial(self._chosen, "family"))
         self.count = Slider(title="movements", start=MIN_COUNT, end=MAX_COUNT, step=1,
                             value=state.count, name="count", css_classes=["rm-slider-count"],

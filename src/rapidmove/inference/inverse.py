@@ -7,6 +7,7 @@ peak velocity V_m or the duration T_t. The unknowns are the pulse-step's X_p and
 targets                        given              solved
 =============================  =================  ===========================================
 amplitude                      d, X_s             X_p (:func:`inverse_command`)
+amplitude                      X_p, X_s           d (:func:`inverse_command`)
 amplitude                      X_s                a one-parameter family X_p(d)
                                                   (:func:`command_family`)
 amplitude and V_m (or T_t)     X_s                X_p and d (:func:`inverse_command`)
@@ -16,7 +17,9 @@ Solutions are pulse-steps proper, the pulse beyond the step in the movement's di
 (X_p >= X_s for a positive amplitude), with direct movements (no velocity reversal before
 termination): past the largest direct amplitude the movement overshoots, reverses and drifts,
 and the main-sequence relations no longer describe it. A target no such movement meets raises
-:class:`UnreachableTarget` naming the target and the reachable range.
+:class:`UnreachableTarget` naming the target and the reachable range. For many movements at
+once, X_p or d of each: :func:`rapidmove.analysis.landing.solve_commands` (batched on the
+compiled kernel).
 """
 
 import math
@@ -47,6 +50,9 @@ __all__ = ["InverseCommand", "CommandFamily", "UnreachableTarget", "inverse_comm
 #: amplitude.
 DEFAULT_STEP = 0.02
 _PLURAL = {"peak_velocity": "peak velocities", "duration": "durations"}
+#: The residual |X_t / A - 1| the search for d meets against the simulator (whose own error is
+#: about 1e-10).
+_RTOL_LANDED = 1e-12
 
 
 if TYPE_CHECKING:
@@ -317,7 +323,8 @@ def inverse_command(amplitude: float, *, peak_velocity: float | None = None,
                     duration: float | None = None, pulse_duration: float | None = None,
                     step_amplitude: float | None = None, plant: Plant | None = None,
                     threshold: float = 0.005,
-                    pulse_durations: ArrayLike | None = None) -> InverseCommand:
+                    pulse_durations: ArrayLike | None = None,
+                    pulse_amplitude: float | None = None) -> InverseCommand:
     """The pulse-step whose direct movement has the target amplitude (and V_m or T_t).
 
     Parameters
@@ -329,9 +336,14 @@ def inverse_command(amplitude: float, *, peak_velocity: float | None = None,
     duration : float, optional
         Target T_t, s, > 0. With it X_p and d are solved for.
     pulse_duration : float, optional
-        d, s, > 0: required with the amplitude as the only target (then X_p alone is solved
-        for); not allowed with a second target. Without either, the targets leave a
-        one-parameter family of commands: see :func:`command_family`.
+        d, s, > 0: with the amplitude as the only target, X_p alone is solved for; not
+        allowed with a second target. Without it or ``pulse_amplitude``, the amplitude leaves
+        a one-parameter family of commands: see :func:`command_family`.
+    pulse_amplitude : float, optional
+        X_p, m, beyond X_s in the amplitude's direction: with the amplitude as the only
+        target, d alone is solved for (not with ``pulse_duration`` or a second target). The
+        amplitudes a fixed X_p reaches lie between the step's own (d -> 0) and the largest
+        direct one before the movement overshoots; the error names them.
     step_amplitude : float, optional
         X_s, m; default 0.02 m signed like the amplitude.
     plant : Plant, optional
@@ -385,22 +397,34 @@ def inverse_command(amplitude: float, *, peak_velocity: float | None = None,
     targets = {"amplitude": float(amplitude)}
     name = "peak_velocity" if peak_velocity is not None else "duration" if duration is not None else None
     note = ""
-    if name is None:
+    searched = 0  # simulations of the search for d (the others are in forward's cache)
+    if name is None and pulse_amplitude is not None:
+        if pulse_duration is not None:
+            raise ParameterError(f"pulse_amplitude: got {shown(pulse_amplitude)} with "
+                                 f"pulse_duration {shown(pulse_duration)}; expected one of them "
+                                 "(the other is solved for)")
+        xp = check_parameter("pulse_amplitude", pulse_amplitude)
+        d, searched = _solve_duration(forward, amplitude, xp)
+        root = forward.sign * xp
+        free: tuple[str, ...] = ("pulse_duration",)
+    elif name is None:
         if pulse_duration is None:
             raise ParameterError("pulse_duration: got None; expected a duration in s with the "
                                  "amplitude as the only target (alone it leaves a one-parameter "
-                                 "family X_p(d): see command_family), or give peak_velocity or "
-                                 "duration")
+                                 "family X_p(d): see command_family), or give pulse_amplitude, "
+                                 "peak_velocity or duration")
         d = check_real("pulse_duration", pulse_duration, low=0, low_open=True)
         root, out = solve_pulse(forward, target, d)
         if root is None:
             raise UnreachableTarget(f"amplitude: got {shown(amplitude)}; {out.text}"
                                     + dead_band_note(forward, target))
-        free: tuple[str, ...] = ("pulse_amplitude",)
+        free = ("pulse_amplitude",)
     else:
-        if pulse_duration is not None:
-            raise ParameterError(f"pulse_duration: got {shown(pulse_duration)}; expected None with "
-                                 f"{name} as a target (X_p and d are then both solved for)")
+        for given, value in (("pulse_duration", pulse_duration),
+                             ("pulse_amplitude", pulse_amplitude)):
+            if value is not None:
+                raise ParameterError(f"{given}: got {shown(value)}; expected None with {name} "
+                                     "as a target (X_p and d are then both solved for)")
         goal = check_real(name, peak_velocity if name == "peak_velocity" else duration,
                           low=0, low_open=True)
         targets[name] = goal
@@ -415,7 +439,30 @@ def inverse_command(amplitude: float, *, peak_velocity: float | None = None,
         note = (note + "; " if note else "") + (f"the movement ends during the pulse (T_t = "
                                                 f"{mv.duration:.6g} s < d): any longer d gives it too")
     return InverseCommand(command, forward.plant, forward.threshold, targets, free, mv, achieved,
-                          residuals, len(forward.cache) + 1, note)
+                          residuals, len(forward.cache) + 1 + searched, note)
+
+
+def _solve_duration(forward: Forward, amplitude: float,
+                    pulse_amplitude: float) -> tuple[float, int]:
+    """d of the direct movement of ``amplitude`` at ``pulse_amplitude`` (the batched search of
+    :func:`rapidmove.analysis.landing.solve_commands`, one movement, plain kernel), and the
+    simulations it took."""
+    from ..analysis.landing import solve_commands
+
+    out = solve_commands([amplitude], [forward.sign * forward.step], solve="pulse_duration",
+                         pulse_amplitude=pulse_amplitude, plant=forward.plant.parameters(),
+                         damping_law=forward.plant.damping_law, threshold=forward.threshold,
+                         rtol_target=_RTOL_LANDED, engine="reference", jobs=1)
+    if not out["landed"][0]:
+        lo, hi = sorted((out["reach_min"][0], out["reach_max"][0]), key=abs)
+        reach = (f"direct movements reach {lo:.6g} to {hi:.6g} m with this X_p"
+                 if np.isfinite(lo) else "no direct movement starts with this X_p")
+        raise UnreachableTarget(
+            f"amplitude: got {shown(amplitude)}; no pulse duration lands a direct movement "
+            f"there with X_p = {shown(pulse_amplitude)} m and X_s = "
+            f"{forward.sign * forward.step:g} m: {reach}"
+            + dead_band_note(forward, abs(amplitude)))
+    return float(out["pulse_duration"][0]), int(out["movements"])
 
 
 def _solve_two(forward: Forward, target: float, name: str, goal: float, amplitude: float,

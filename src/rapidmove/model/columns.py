@@ -41,12 +41,14 @@ class Column:
 
 
 #: The values of ``status``: the simulator's (:class:`rapidmove.Status`, in code order), then
-#: those of measured movements (:func:`rapidmove.segment`, EyeLink saccades, pen data).
+#: those of measured movements (:func:`rapidmove.segment`, EyeLink saccades, pen data), then
+#: a landing family's target that no command of the family lands on (not simulated).
 STATUSES = ("terminated", "below_threshold", "not_settled", "step_limit",
             "gap", "starts_at_gap", "artefact", "blink", "placeholder", "end_of_data",
-            "reversed", "start_unseen", "end_unseen")
+            "reversed", "start_unseen", "end_unseen", "unreachable")
 #: The command families (:data:`rapidmove.analysis.families.FAMILIES`).
-_FAMILIES = ("pulse-amplitude", "pulse-duration", "target-scaled")
+_FAMILIES = ("pulse-amplitude", "pulse-duration", "target-scaled", "landing-pulse-amplitude",
+             "landing-pulse-duration")
 
 
 def _columns() -> dict[str, Column]:

@@ -54,13 +54,19 @@ def _claims_rows(summary: Sequence[Mapping[str, Any]]) -> str:
                            e["fraction_peak_at_pulse_end"])
         rows.append(
             f"| {e['model']} | {e['family']} | {e['n_started']} / {e['n_terminated']} / "
-            f"{e['n_direct']} | {e['max_reversals']} | {part('peak_velocity')} | {part('duration')} | "
+            f"{e['n_direct']}{_unreachable(e)} | {e['max_reversals']} | {part('peak_velocity')} | "
+            f"{part('duration')} | "
             f"{_r2(e['direct_linear_r2'])} / {_r2(e['direct_log_r2'])} | "
             f"{_rng(e['duration_range_s'], fmt='.2f')} | "
             f"{'n/a' if land is None else f'{1000 * land:.2f}'} | "
             f"{'n/a' if ttp is None else f'{ttp:.2f}'} | {'n/a' if skew is None else f'{skew:.2f}'} | "
             f"{'n/a' if at_d is None else f'{100 * at_d:.0f}%'} |")
     return head + "\n".join(rows) + "\n"
+
+
+def _unreachable(e: Mapping[str, Any]) -> str:
+    n = e.get("n_unreachable", 0)
+    return f" ({n} targets unreachable)" if n else ""
 
 
 def _claims_findings(summary: Sequence[Mapping[str, Any]]) -> str:
@@ -116,7 +122,7 @@ def _other_laws(claims: Mapping[str, Any], profiles: Mapping[str, Mapping[str, A
                  f"; typical movement's time to peak {ttp:.2f} of its duration, skewness {skew:.2f}")
         parts.append(f"**{name}** ({p['damping_law']} law F_d = {p['damping_force']}, D* = "
                      f"{1000 * p['sticking_distance_m']:.1f} mm): {fams}{shape}")
-    return ("- **Other damping laws**, each under the same three families (all terminated "
+    return ("- **Other damping laws**, under every family (all terminated "
             "movements): " + ". ".join(parts) + ".\n")
 
 
@@ -208,9 +214,10 @@ computed in this run; each section states the commands it holds for.
   commands: {_claim_of(claims, 'power-law', 'target-scaled')} So a main sequence by itself does
   not single out the one-fifth power law: which relation a plant shows depends on the command
   family.
-- **Speed profiles**: in the paper's plant the speed peaks at the end of the pulse (t = d) in
-  {100 * wide['fraction_peak_at_pulse_end']:.0f}% of the pulse-amplitude movements; the typical
-  movement's time to peak is {profile['power-law'].get('time_to_peak_fraction', float('nan')):.2f}
+{_landing_bullet(claims, wide)}- **Speed profiles**: in the paper's plant the speed peaks at the end of the
+  pulse (t = d) in {100 * wide['fraction_peak_at_pulse_end']:.0f}% of the pulse-amplitude
+  movements; the typical movement's time to peak is
+  {profile['power-law'].get('time_to_peak_fraction', float('nan')):.2f}
   of its duration, skewness {profile['power-law'].get('skewness', float('nan')):.2f}: a nearly
   symmetric, triangular profile with a corner at t = d, not a smooth bell. The linear plants
   peak early (time to peak {profile['linear-viscosity'].get('time_to_peak_fraction', float('nan')):.2f}
@@ -297,10 +304,62 @@ def _unmapped(r: Mapping[str, Any]) -> str:
 
 def _claim_of(claims: Sequence[Mapping[str, Any]], model: str, family: str) -> str:
     e = next(x for x in claims if x["model"] == model and x["family"] == family)
-    return (f"{e['n_started']} of {e['n_movements']} commands start; linear peak velocity R^2 = "
+    if family.startswith("landing-"):
+        n = e["n_movements"] + e.get("n_unreachable", 0)
+        if not e["n_movements"]:
+            return f"no command of the family lands a direct movement on any of its {n} targets."
+        start = f"{e['n_movements']} of {n} targets landed on"
+    else:
+        start = f"{e['n_started']} of {e['n_movements']} commands start"
+    return (f"{start}; linear peak velocity R^2 = "
             f"{_r2(e['peak_velocity_paper_r2'])} (best form {e['peak_velocity_best_form']}), "
             f"logarithmic duration R^2 = {_r2(e['duration_paper_r2'])} (best form "
             f"{e['duration_best_form']}).")
+
+
+def _landing_bullet(claims: Sequence[Mapping[str, Any]], wide: Mapping[str, Any]) -> str:
+    """The accurate-landing families' bullet (empty when the run has neither)."""
+    have = {e["family"] for e in claims if e["model"] == "power-law"}
+    if not {"landing-pulse-amplitude", "landing-pulse-duration"} <= have:
+        return ""
+    return f"""- **Commands that land on their targets** ({_landing_scenario(claims)}). X_s is the
+  target and the other pulse parameter is solved per model so that the movement ends on it
+  without a reversal (within {_landing_error(claims)} relative). In the paper's families the
+  plant decides where a movement ends, and within the dead band D* of X_s the pulse does, not the
+  target: over the pulse-amplitude range the median landing error is
+  {1000 * wide['landing_error_median_m']:.1f} mm. Landing on the target, the paper's plant under
+  the speed-sensitive strategy (X_p solved at fixed d):
+  {_claim_of(claims, 'power-law', 'landing-pulse-amplitude')} Under the speed-insensitive one
+  (d solved at fixed X_p): {_claim_of(claims, 'power-law', 'landing-pulse-duration')} The null
+  model, speed-sensitive on target:
+  {_claim_of(claims, 'critically-damped', 'landing-pulse-amplitude')}
+  {_no_landing(claims)}
+"""
+
+
+def _landing_scenario(claims: Sequence[Mapping[str, Any]]) -> str:
+    """The landing families' targets and fixed parameter, from their range texts."""
+    words = {"landing-pulse-amplitude": "X_p solved at fixed d, speed-sensitive",
+             "landing-pulse-duration": "d solved at fixed X_p, speed-insensitive"}
+    ranges = {e["family"]: e["range"] for e in claims if e["family"] in words}
+    return "; ".join(f"{family}: {text.split(' solved per model')[0].rsplit(';', 1)[0]}, "
+                     f"{words[family]}" for family, text in ranges.items())
+
+
+def _landing_error(claims: Sequence[Mapping[str, Any]]) -> str:
+    worst = [e["landing_relative_error_max"] for e in claims
+             if e["family"].startswith("landing-") and e.get("landing_relative_error_max")
+             is not None]
+    return f"{max(worst):.1g}" if worst else "n/a"
+
+
+def _no_landing(claims: Sequence[Mapping[str, Any]]) -> str:
+    none: dict[str, list[str]] = {}
+    for e in claims:
+        if e["family"].startswith("landing-") and e.get("n_unreachable") and not e["n_movements"]:
+            none.setdefault(e["model"], []).append(e["family"])
+    return " ".join(f"In {model}, no command of {' or '.join(families)} ends a direct movement "
+                    "(one without a reversal) on its target." for model, families in none.items())
 
 
 def _fit_rows(name: str, fits: Mapping[str, Any]) -> str:

@@ -103,6 +103,14 @@ class _Plan:
                                      "r = X_p / X_s")
         elif "pulse_ratio" in values:
             raise ParameterError("pulse_ratio: only the target-scaled family takes it")
+        if fam is not None and fam.landing:
+            if fam.solved in values:
+                raise ParameterError(f"{fam.solved}: given with the {fam.name} family, which "
+                                     "solves it so that each movement ends on its target X_s")
+            for name in ("step_amplitude", *fam.fixed):
+                if name not in values:
+                    raise ParameterError(f"{name}: missing; the {fam.name} family needs it "
+                                         f"({fam.description})")
         if fam is not None and command != "pulse-step":
             raise ParameterError(f"family: the command families are pulse-steps; got command "
                                  f"{command!r}")
@@ -134,7 +142,17 @@ class _Plan:
             commands = family_commands(self.fam, block.get("step_amplitude"), pulse_ratio=ratio,
                                        pulse_duration=block.get("pulse_duration"))
             block["pulse_amplitude"] = commands["pulse_amplitude"]
-        table = run_movements(block, progress=progress, **options)
+        if self.fam is not None and self.fam.landing:
+            from ..analysis.landing import landing_movements
+
+            options = {k: v for k, v in options.items() if k != "command"}
+            targets = block.pop("step_amplitude")
+            fixed = {name: block.pop(name) for name in self.fam.fixed}
+            threshold = block.pop("threshold", PARAMETERS["threshold"].default)
+            table = landing_movements(self.fam, targets, plant=block, threshold=threshold,
+                                      progress=progress, **fixed, **options)
+        else:
+            table = run_movements(block, progress=progress, **options)
         if self.fam is not None:
             table.insert(0, "family", self.fam.name)
         if self.scaled:
@@ -210,7 +228,11 @@ def sweep(values: Mapping[str, Any], *, family: str | None = None, damping_law: 
     family : str, optional
         A command family of pulse-steps (:mod:`rapidmove.analysis.families`): the table gets a ``family``
         column; ``target-scaled`` sets X_p = r X_s in every combination (and a ``pulse_ratio``
-        column).
+        column); ``landing-pulse-amplitude`` and ``landing-pulse-duration`` solve X_p (at the
+        given d) or d (at the given X_p) of each combination so that it ends on its
+        ``step_amplitude`` (:func:`rapidmove.analysis.landing.landing_movements`: a target
+        none lands on is a row of status ``unreachable``), and ``values`` has no solved
+        parameter.
     engine, jobs, progress, **solver_options
         As for :func:`rapidmove.batch.run_movements`. With ``client``, ``jobs`` is the kernel's
         threads in each task (default: each worker's cores shared out among its host's task
