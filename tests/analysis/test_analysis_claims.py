@@ -98,3 +98,30 @@ def test_a_new_law_row_is_the_movement_simulated_alone(claims):
             rm.simulate(rm.PulseStep(row["pulse_amplitude"], 0.1, 0.02), MODELS[name].plant,
                         sample_interval=mv.termination_time / 128, until=mv.termination_time))
         assert row["skewness"] == pytest.approx(shape["skewness"], rel=1e-9, abs=1e-12)
+
+
+def test_detectability_rows_are_each_cells_own_draws(claims):
+    """detectability_table: one row per model x family x amplitude measure x relation x noise
+    x n, each the detectability of that cell's terminated movements, the primary measure's
+    from the primary columns."""
+    from rapidmove.analysis.claims import detectability_table
+    from rapidmove.analysis.detectability import detectability
+
+    _summary, movements, _fits = claims
+    rows = detectability_table(movements, replicates=20, sample_sizes=(17,))
+    assert len(rows) == len(MODELS) * 2 * 2 * 2 * 2
+    for row in rows[:: 7]:
+        cell = movements[(movements["model"] == row["model"])
+                         & (movements["family"] == row["family"]) & movements["terminated"]]
+        prefix = "primary_" if row["amplitude_measure"] == "primary" else ""
+        amp = cell[f"{prefix}amplitude"].abs().to_numpy()
+        # the peak velocity is the same under both measures
+        y = cell["peak_velocity" if row["relation"] == "peak_velocity"
+                 else f"{prefix}duration"].to_numpy()
+        keep = amp > 0
+        d = detectability(amp[keep], y[keep], row["relation"], n=17, noise=row["noise"],
+                          replicates=20)
+        assert row["fraction_within"] == d["fraction_within"] and row["verdict"] == d["verdict"]
+        assert row["n_movements"] == int(keep.sum()) and row["duration_measure"] == "absolute"
+        if row["approximation_rms"] is not None:
+            assert 0 <= row["approximation_rms"] <= row["approximation_max"]

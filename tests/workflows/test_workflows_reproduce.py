@@ -55,6 +55,7 @@ def test_reproduce_writes_every_file(reproduction):
     for name in ("movements.csv", "fits.json", "strategy-duration-movements.csv",
                  "strategy-duration-fits.json", "report.md", "map/map.csv", "map/summary.json",
                  "forms.json", "claims/claims.csv", "claims/claims.json", "claims/claims-movements.csv",
+                 "claims/detectability.csv",
                  "dimensionless/summary.json", "dimensionless/power-law-cells.csv",
                  "sensitivity/sobol.csv", "sensitivity/oat.csv", "sensitivity/sensitivity.json"):
         assert (out / name).stat().st_size > 0
@@ -105,6 +106,31 @@ def test_report_names_the_scenario_and_numbers(reproduction):
         for family in ("pulse-amplitude", "pulse-duration", "target-scaled",
                        "landing-pulse-amplitude", "landing-pulse-duration"):
             assert f"| {model} | {family} |" in report
+
+
+def test_report_gives_the_verdicts_at_human_noise(reproduction):
+    """Every model x family x amplitude measure x duration measure has its row in the report,
+    its cells the verdicts and fractions of detectability.csv."""
+    out, _ = reproduction
+    report = (out / "report.md").read_text()
+    table = pd.read_csv(out / "claims" / "detectability.csv")
+    assert set(table["amplitude_measure"]) == {"net", "primary"}
+    assert set(table["duration_measure"]) == {"absolute", "relative"}
+    assert len(table) == 5 * 5 * 2 * 2 * 2 * 2 * 2  # models, families, measures, relations, noise, n
+    assert "## Verdicts at human noise" in report
+    marks = {"indistinguishable from the best form": "I", "undecided": "U", "rejected": "R",
+             "no form fits": "N"}
+    cell = table[(table["model"] == "power-law") & (table["family"] == "pulse-amplitude")
+                 & (table["amplitude_measure"] == "primary")
+                 & (table["duration_measure"] == "relative")]
+    line = next(x for x in report.splitlines()
+                if x.startswith("| power-law | pulse-amplitude | primary | relative |"))
+    for relation in ("peak_velocity", "duration"):
+        for noise in (0.05, 0.1):
+            rows = cell[(cell["relation"] == relation) & (cell["noise"] == noise)].sort_values("n")
+            text = " / ".join(f"{marks[v]} {100 * f:.0f}%"
+                              for v, f in zip(rows["verdict"], rows["fraction_within"], strict=True))
+            assert f"| {text} |" in line
 
 
 def test_report_says_what_the_landing_families_land(reproduction):

@@ -19,17 +19,18 @@ import numpy as np
 
 from ..laws import DEFAULT_LAW, LAWS, LawDerived
 from ..model import Plant
-from ..model.measures import measured_table
+from ..model.measures import AMPLITUDE_MEASURES, measured_table
 from ..model.parameters import PARAMETERS
 from .cells import MapCriteria, fit_cells, simulate_cells
+from .detectability import NOISE_LEVELS, REPLICATES, SAMPLE_SIZES, detectability_many
 from .families import get_family
 from .fits import usable_rows
-from .forms import PAPER_FORMS, RELATIONS, compare_forms
+from .forms import PAPER_FORMS, RELATIONS, compare_forms, fit_form
 from .mapping import plant_summary, plant_text
 from .profiles import profile_shapes
 
 __all__ = ["ModelSpec", "MODELS", "FamilySpec", "DEFAULT_FAMILIES", "family_movements",
-           "ranked_forms", "claims_table"]
+           "ranked_forms", "claims_table", "detectability_table"]
 
 
 @dataclass(frozen=True)
@@ -275,3 +276,76 @@ def claims_table(models=None, families=None, *, threshold=0.005, profile_samples
             summary.append(entry)
         tables.append(table.drop(columns="cell"))
     return summary, pd.concat(tables, ignore_index=True), fits
+
+
+def _approximation(amp, y, relation) -> dict:
+    """The paper's form fitted to the noise-free movements (least squares on y): its RMS and
+    largest residual over the mean of y."""
+    fit = fit_form(amp, y, relation, PAPER_FORMS[relation])
+    if not np.isfinite(fit.sse):
+        return {"approximation_rms": None, "approximation_max": None}
+    resid = y - fit.predict(amp)
+    mean = float(np.mean(y))
+    return {"approximation_rms": float(np.sqrt(np.mean(resid**2)) / mean),
+            "approximation_max": float(np.max(np.abs(resid)) / mean)}
+
+
+def detectability_table(movements, *, duration_measure="absolute", noise_levels=NOISE_LEVELS,
+                        sample_sizes=SAMPLE_SIZES, replicates=REPLICATES, seed=0) -> list[dict]:
+    """The paper's forms at human noise for every model x family x amplitude measure.
+
+    Parameters
+    ----------
+    movements : pandas.DataFrame
+        The movements of :func:`claims_table` (its ``model`` and ``family`` columns), simulated
+        with durations measured by ``duration_measure``.
+    duration_measure : {"absolute", "relative"}
+        How those durations were measured (recorded in the rows, not applied here).
+    noise_levels, sample_sizes, replicates, seed
+        As for :func:`rapidmove.analysis.detectability.detectability`; every cell draws with
+        the same ``seed`` (common random numbers: the cells differ by their movements, not by
+        their draws); the replicates of every cell are fitted in one batch
+        (:func:`~rapidmove.analysis.detectability.detectability_many`).
+    Returns
+    -------
+    list of dict
+        One row per model x family x amplitude measure x relation x noise level x n:
+        ``model``, ``family``, ``amplitude_measure``, ``duration_measure``, ``relation``,
+        ``form`` (the paper's), ``noise``, ``n``, ``replicates``, ``fraction_within``,
+        ``fraction_best``, ``fraction_paper_fits``, ``fraction_best_fits``, ``verdict``, and
+        the noise-free ``approximation_rms`` and
+        ``approximation_max`` (the paper's form's residuals over the mean of y),
+        ``n_movements`` (the terminated movements with a non-zero amplitude the draws come
+        from).
+    """
+    cells = []
+    for measure in AMPLITUDE_MEASURES:
+        view = measured_table(movements, measure)
+        for (family, model), group in view.groupby(["family", "model"], sort=False,
+                                                   observed=True):
+            keep = usable_rows(group)
+            amp = np.abs(group["amplitude"].to_numpy(float)[keep])
+            for relation in RELATIONS:
+                y = group[relation].to_numpy(float)[keep]
+                base = {"model": model, "family": family, "amplitude_measure": measure,
+                        "duration_measure": duration_measure, "relation": relation,
+                        "form": PAPER_FORMS[relation], "n_movements": int(amp.size)}
+                approx = (_approximation(amp, y, relation) if amp.size >= 3 and np.ptp(amp) > 0
+                          else {"approximation_rms": None, "approximation_max": None})
+                cells.append((base, approx, amp, y))
+    rows = []
+    for relation in RELATIONS:
+        mine = [c for c in cells if c[0]["relation"] == relation]
+        for noise in noise_levels:
+            for n in sample_sizes:
+                # every cell's replicates in one batch of fits
+                found = detectability_many([(amp, y) for _, _, amp, y in mine], relation, n=n,
+                                           noise=noise, replicates=replicates, seed=seed)
+                for (base, approx, _, _), d in zip(mine, found, strict=True):
+                    rows.append({**base, "noise": noise, "n": n, "replicates": replicates,
+                                 "fraction_within": d["fraction_within"],
+                                 "fraction_best": d["fraction_best"],
+                                 "fraction_paper_fits": d["fraction_paper_fits"],
+                                 "fraction_best_fits": d["fraction_best_fits"],
+                                 "verdict": d["verdict"], **approx})
+    return rows

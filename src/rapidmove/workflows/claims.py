@@ -8,7 +8,14 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..analysis.claims import MODELS, claims_table
+from ..analysis.claims import (
+    DEFAULT_FAMILIES,
+    MODELS,
+    claims_table,
+    detectability_table,
+    family_movements,
+)
+from ..analysis.detectability import REPLICATES
 from ..analysis.grid import axis_size, check_movements, parse_axis_spec
 from ..analysis.mapping import DEFAULT_DIMENSIONLESS_MAP, dimensionless_map, map_summary
 from ..analysis.profiles import movement_profile_shape
@@ -37,18 +44,23 @@ __all__ = ["claims_to_folder", "dimensionless_maps_to_folder", "TYPICAL_COMMAND"
 TYPICAL_COMMAND = {"pulse_amplitude": 0.1, "pulse_duration": 0.1, "step_amplitude": 0.02}
 
 
-def _save(fig: "Figure", folder: Path, stem: str) -> None:
-    for suffix in (".png", ".svg"):
+def _save(fig: "Figure", folder: Path, stem: str, *, svg: bool = True) -> None:
+    for suffix in (".png", ".svg") if svg else (".png",):
         save_figure(fig, folder / f"{stem}{suffix}")
 
 
 def claims_to_folder(out: str | os.PathLike[str], *, models: "Mapping[str, ModelSpec] | None" = None,
                      families: "Mapping[str, FamilySpec] | None" = None, engine: str = "batch",
-                     jobs: int | None = None) -> dict[str, Any]:
+                     jobs: int | None = None, detectability: bool = True,
+                     replicates: int = REPLICATES) -> dict[str, Any]:
     """Run :func:`rapidmove.analysis.claims.claims_table` and write into folder ``out``:
     ``claims.json`` and ``claims.csv`` (one row per model x family), ``claims-movements.csv``,
-    ``claims-figure4``/``claims-figure5`` (panel grids) and ``claims-profiles`` (.png, .svg);
-    all together, or (on a failure) nothing (see :mod:`rapidmove.io.staging`).
+    ``claims-figure4.png``/``claims-figure5.png`` (panel grids), ``claims-profiles`` (.png,
+    .svg),
+    and ``detectability.csv`` (the paper's forms at human noise, under both amplitude measures
+    and both duration measures: :func:`rapidmove.analysis.claims.detectability_table`, the
+    relative durations from a second run of the families at 5% of each movement's V_m); all
+    together, or (on a failure) nothing (see :mod:`rapidmove.io.staging`).
 
     Parameters
     ----------
@@ -62,27 +74,47 @@ def claims_to_folder(out: str | os.PathLike[str], *, models: "Mapping[str, Model
         The engine of every simulation (:func:`rapidmove.run_movements`); default ``batch``.
     jobs : int, optional
         Worker threads or processes; default all cores.
+    detectability : bool, optional
+        Whether to compute ``detectability.csv`` (default True).
+    replicates : int, optional
+        Noisy replicates per cell of it (default 200).
 
     Returns
     -------
     dict
         As written to ``claims.json``: ``models`` (name -> description), ``plants`` (name ->
         damping law, its formula, the plant's parameters and the dead band D*),
-        ``summary`` (one entry per model x family, each with its ``damping_law``) and
-        ``profiles``.
+        ``summary`` (one entry per model x family, each with its ``damping_law``),
+        ``profiles`` and ``detectability`` (the rows of ``detectability.csv``; empty when not
+        computed).
     """
     import pandas as pd
 
     out = Path(out)
     models = MODELS if models is None else models
     summary, movements, fits = claims_table(models, families, engine=engine, jobs=jobs)
+    detect: list[dict[str, Any]] = []
+    if detectability:
+        detect = detectability_table(movements, duration_measure="absolute",
+                                     replicates=replicates)
+        relative = pd.concat([family_movements(spec, models, engine=engine, jobs=jobs,
+                                               duration_measure="relative")
+                              for spec in (DEFAULT_FAMILIES if families is None
+                                           else families).values()], ignore_index=True)
+        detect += detectability_table(relative, duration_measure="relative",
+                                      replicates=replicates)
     flat = pd.DataFrame([{k: (json.dumps(v) if isinstance(v, list) else v) for k, v in e.items()}
                          for e in summary])
     with output_folder(out) as folder:
         write_table(flat, folder / "claims.csv")
         write_table(movements, folder / "claims-movements.csv")
+        if detect:
+            write_table(pd.DataFrame(detect), folder / "detectability.csv")
         for relation, stem in (("peak_velocity", "claims-figure4"), ("duration", "claims-figure5")):
-            _save(plot_family_grid(movements, fits, relation, models=list(models)), folder, stem)
+            # PNG only: a grid of models x families is drawn anew for each format, and its
+            # SVG (thousands of markers) took as long as the whole claims table
+            _save(plot_family_grid(movements, fits, relation, models=list(models)), folder, stem,
+                  svg=False)
         command = PulseStep(**TYPICAL_COMMAND)
         profiles = []
         shown = []
@@ -99,7 +131,7 @@ def claims_to_folder(out: str | os.PathLike[str], *, models: "Mapping[str, Model
         _save(plot_profiles(shown, labels=labels), folder, "claims-profiles")
         result = {"models": {m.name: m.description for m in models.values()},
                   "plants": {m.name: m.to_dict() for m in models.values()},
-                  "summary": summary, "profiles": profiles}
+                  "summary": summary, "profiles": profiles, "detectability": detect}
         write_json(result, folder / "claims.json")
     return result
 

@@ -4,6 +4,7 @@ import os
 from collections.abc import Mapping, Sequence
 from typing import Any, TypeVar
 
+from ..analysis.detectability import INDISTINGUISHABLE, REJECTED, WITHIN
 from ..io.atomic import atomic_output
 
 __all__ = ["write_report"]
@@ -244,7 +245,10 @@ movements without reversal (n/a: fewer than 3).
 Figures: `claims/claims-figure4.png`, `claims/claims-figure5.png` (models x families, with the
 paper's form and the best form), `claims/claims-profiles.png` (the {len(r['claims']['models'])} models under
 X_p = 0.1 m, d = 0.1 s, X_s = 0.02 m). Tables: `claims/claims.csv`, `claims/claims-movements.csv`.
-
+The R^2, ΔAICc and runs-test p-values above are of noise-free simulations: they describe how
+well a curve fits a smooth curve on a chosen grid, not evidence; the next section weighs the
+forms at the scatter of human data.
+{_detectability_section(r['claims'].get('detectability') or [])}
 ## The dimensionless map
 
 Eight parameters and three units leave five groups: p, d ω (ω = sqrt(k/m)), X_s/D*, X_p/D* and
@@ -315,6 +319,68 @@ def _claim_of(claims: Sequence[Mapping[str, Any]], model: str, family: str) -> s
             f"{_r2(e['peak_velocity_paper_r2'])} (best form {e['peak_velocity_best_form']}), "
             f"logarithmic duration R^2 = {_r2(e['duration_paper_r2'])} (best form "
             f"{e['duration_best_form']}).")
+
+
+_VERDICT_MARK = {"indistinguishable from the best form": "I", "undecided": "U", "rejected": "R",
+                 "no form fits": "N"}
+
+
+def _detectability_cell(rows: Sequence[Mapping[str, Any]]) -> str:
+    """'I 92% / U 41%': verdict and fraction within 2 of the best at each n, in order of n."""
+    parts = []
+    for e in sorted(rows, key=lambda e: e["n"]):
+        f = e["fraction_within"]
+        parts.append("n/a" if f is None else f"{_VERDICT_MARK[e['verdict']]} {100 * f:.0f}%")
+    return " / ".join(parts)
+
+
+def _detectability_section(rows: Sequence[Mapping[str, Any]]) -> str:
+    """The verdict table: model x family x measures, the paper's two forms at each noise level."""
+    if not rows:
+        return ""
+    noises = sorted({e["noise"] for e in rows})
+    sizes = sorted({e["n"] for e in rows})
+    replicates = ", ".join(str(r) for r in sorted({e["replicates"] for e in rows}))
+    cols = [(rel, noise) for rel in ("peak_velocity", "duration") for noise in noises]
+    head = ("| model | family | amplitude | duration | "
+            + " | ".join(f"{'linear V_m' if rel == 'peak_velocity' else 'log T_t'} at "
+                         f"{100 * noise:.0f}%" for rel, noise in cols)
+            + " | noise-free RMS / max residual, V_m; T_t |\n|" + "---|" * (5 + len(cols)) + "\n")
+    groups: dict[tuple[Any, ...], list[Mapping[str, Any]]] = {}
+    for e in rows:
+        groups.setdefault((e["model"], e["family"], e["amplitude_measure"],
+                           e["duration_measure"]), []).append(e)
+    lines = []
+    for (model, family, amp, dur), group in groups.items():
+        cells = [_detectability_cell([e for e in group if e["relation"] == rel
+                                      and e["noise"] == noise]) for rel, noise in cols]
+        approx = []
+        for rel in ("peak_velocity", "duration"):
+            e = next(x for x in group if x["relation"] == rel)
+            rms, mx = e["approximation_rms"], e["approximation_max"]
+            approx.append("n/a" if rms is None else f"{100 * rms:.1f}% / {100 * mx:.1f}%")
+        lines.append(f"| {model} | {family} | {amp} | {dur} | " + " | ".join(cells)
+                     + f" | {'; '.join(approx)} |")
+    n_text = " and ".join(str(n) for n in sizes)
+    return f"""
+## Verdicts at human noise
+
+Each cell: for {replicates} replicates of n = {n_text} movements (the cell's numbers in that
+order), drawn uniformly in log amplitude over the family's simulated movements, with log-normal
+noise of the column's size on peak velocity and duration (amplitudes exact), every competing
+form fitted to log y and ranked by AICc (K = k + 1): the verdict and the fraction of replicates
+in which the paper's form is within {WITHIN:g} of the best. I: indistinguishable from the best
+form (at least {100 * INDISTINGUISHABLE:.0f}% of the replicates), R: rejected (at most
+{100 * REJECTED:.0f}%), U: undecided; N: no form fits (the best form's residuals exceed the
+noise, by a chi^2 test at 95%, in at least {100 - 100 * REJECTED:.0f}% of the replicates: a
+relation no competing form describes, whatever their ranking). Amplitude `net` is X_t (the
+paper's), `primary` the
+primary movement's; duration `absolute` ends at 0.005 m/s, `relative` at 5% of each movement's
+V_m. The last column is the noise-free misfit of the paper's forms: RMS and largest residual
+over the mean. Every cell draws with the same seed. Table: `claims/detectability.csv`.
+
+{head}{chr(10).join(lines)}
+"""
 
 
 def _landing_bullet(claims: Sequence[Mapping[str, Any]], wide: Mapping[str, Any]) -> str:
