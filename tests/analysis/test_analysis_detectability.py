@@ -174,6 +174,8 @@ def test_too_few_distinct_amplitudes_judge_nothing():
      "n: got 3"),
     (lambda: detectability([0.01, 0.02], [1, 2], "duration", n=17, noise=2.0), ParameterError,
      "noise: got 2.0"),
+    (lambda: detectability([0.01, 0.02], [1, 2], "duration", n=17, noise=0.0), ParameterError,
+     r"noise: got 0.0; expected a number in \(0, 1\]"),
 ])
 def test_bad_input(call, error, match):
     with pytest.raises(error, match=match):

@@ -139,6 +139,30 @@ def test_map_records_its_measures(tmp_path, capsys):
     assert (b["amplitude_max"] > 2 * a["amplitude_max"]).all()
 
 
+@pytest.mark.parametrize("dimensionless", [False, True])
+def test_map_titles_name_a_measure_other_than_the_papers(tmp_path, monkeypatch, dimensionless):
+    """The heat maps of map and map --dimensionless say the durations end at 10% of V_m."""
+    import rapidmove.workflows.claims as claims_workflow
+    import rapidmove.workflows.mapping as mapping_workflow
+
+    titles = []
+    module = claims_workflow if dimensionless else mapping_workflow
+    plot = module.plot_map
+
+    def spy(*args, **kwargs):
+        titles.append(kwargs["title"])
+        return plot(*args, **kwargs)
+
+    monkeypatch.setattr(module, "plot_map", spy)
+    axes = (["--dimensionless", "--d-omega", "0.5,1", "--xs-over-dstar", "0,0.5",
+             "--xp-over-dstar", "0.2:8:9"] if dimensionless else
+            ["--pulse-duration", "0.1", "--step-amplitude", "0.01,0.02", "--pulse-amplitude",
+             "0.03:0.15:9"])
+    assert main(["map", *axes, "--duration-measure", "relative", "--threshold-fraction", "0.1",
+                 "--out", str(tmp_path / "m"), "--quiet"]) == 0
+    assert titles and all("ends at 10% of the peak velocity" in t for t in titles)
+
+
 def _reaches():
     from rapidmove import Plant, PulseStep
 

@@ -294,7 +294,8 @@ def detectability(amplitudes: ArrayLike, values: ArrayLike, relation: str, *, n:
     n : int
         Movements per replicate, >= 5.
     noise : float
-        sigma of the log-normal noise, in [0, 1] (0.05: about 5%).
+        sigma of the log-normal noise, in (0, 1] (0.05: about 5%; with no noise an exact form
+        has no AICc).
     replicates : int
         R, >= 1.
     seed : int or numpy.random.Generator, optional
@@ -307,7 +308,7 @@ def detectability(amplitudes: ArrayLike, values: ArrayLike, relation: str, *, n:
         ``fraction_within`` (the paper's form within :data:`WITHIN` of the best),
         ``fraction_best``, ``best_forms`` (how often each form is the best),
         ``fraction_paper_fits`` and ``fraction_best_fits`` (how often the paper's form and the
-        best form fit, :data:`FIT_QUANTILE`; None at zero noise) and ``verdict``
+        best form fit, :data:`FIT_QUANTILE`) and ``verdict``
         (:func:`verdict`). ``fraction_*`` are None with fewer than 2 distinct amplitudes.
 
     See Also
@@ -348,7 +349,7 @@ def detectability_many(pools: Sequence[tuple[ArrayLike, ArrayLike]], relation: s
     """
     check_choice("relation", relation, RELATIONS)
     n = check_int("n", n, low=5)
-    noise = check_real("noise", noise, low=0, high=1)
+    noise = check_real("noise", noise, low=0, high=1, low_open=True)
     replicates = check_int("replicates", replicates, low=1)
     paper = PAPER_FORMS[relation]
     outs, draws = [], []
@@ -373,12 +374,10 @@ def detectability_many(pools: Sequence[tuple[ArrayLike, ArrayLike]], relation: s
     winner = np.argmin(aicc, axis=1)
     usable = np.isfinite(best)
     within = fits[paper].aicc - best <= WITHIN  # False where the paper's form was not fitted
-    fitting = None
-    if noise > 0:
-        from scipy.stats import chi2
+    from scipy.stats import chi2
 
-        fitting = np.stack([fits[f].ok & (fits[f].rss <= noise**2 * chi2.ppf(
-            FIT_QUANTILE, n - fits[f].params.shape[1])) for f in forms], axis=1)
+    fitting = np.stack([fits[f].ok & (fits[f].rss <= noise**2 * chi2.ppf(
+        FIT_QUANTILE, n - fits[f].params.shape[1])) for f in forms], axis=1)
     for k, (index, _, _) in enumerate(draws):
         rows = slice(k * replicates, (k + 1) * replicates)
         use = usable[rows]
@@ -386,12 +385,10 @@ def detectability_many(pools: Sequence[tuple[ArrayLike, ArrayLike]], relation: s
             continue
         won = winner[rows][use]
         fraction_within = float(within[rows][use].mean())
-        best_fits = None
         out = outs[index]
-        if fitting is not None:
-            fit = fitting[rows][use]
-            out["fraction_paper_fits"] = float(fit[:, forms.index(paper)].mean())
-            best_fits = float(fit[np.arange(len(won)), won].mean())
+        fit = fitting[rows][use]
+        out["fraction_paper_fits"] = float(fit[:, forms.index(paper)].mean())
+        best_fits = float(fit[np.arange(len(won)), won].mean())
         out.update(fraction_within=fraction_within,
                    fraction_best=float((won == forms.index(paper)).mean()),
                    best_forms={f: float((won == i).mean()) for i, f in enumerate(forms)},

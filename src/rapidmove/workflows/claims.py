@@ -25,7 +25,7 @@ from ..io.staging import output_folder
 from ..io.tables import write_table
 from ..laws import LAWS
 from ..model import PulseStep
-from ..model.measures import measures_of
+from ..model.measures import measures_of, measures_text
 from ..plots.claims import plot_family_grid, plot_profiles
 from ..plots.map import plot_map
 from ..plots.save import save_figure
@@ -200,7 +200,8 @@ def dimensionless_maps_to_folder(
                                      r"$\omega=\sqrt{k/m}$)",
                               ylabel=r"step amplitude $X_s / D^*$ (dimensionless)",
                               title=f"{model.name}: p = {scales.exponent:g}, "
-                                    f"$\\Pi$ = {scales.pi:.3g} (any plant with these)",
+                                    f"$\\Pi$ = {scales.pi:.3g} (any plant with these)"
+                                    + measures_text(**measures_of(solver_options)),
                               boundary=1.0, swept="$X_p / D^*$ = "
                               + range_text(values["xp_over_dstar"]))
                 for suffix in (".png", ".svg"):
