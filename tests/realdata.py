@@ -113,3 +113,37 @@ def score_synthetic_reach(table, truth):
             "onset": reach["onset_time"] - true["onset_time"],
             "leaves": reach["onset_time"] - true["support_start"],
             "termination": reach["termination_time"] - true["termination_time"]}
+
+
+def human_time_to_peak():
+    """Time to peak velocity over duration of the real movements, as rapidmove's segmenter
+    measures them with its defaults: of the primary movement (its own peak over its duration
+    to the first stop, ``primary_time_to_peak_fraction``, as the claims figure measures the
+    models'). The IRF saccades of at least 1 deg that terminated (the coder's PSO is not in
+    their duration); the reach of every reach-to-grasp trial (the larger of its two largest
+    movements that comes first: the return runs into the end of most recordings), where its
+    primary movement was timed. A dict by kind of ``ratio`` and ``amplitude`` arrays (deg for
+    saccades, m for reaches)."""
+    from rapidmove.recordings import SegmentOptions, read_recording, segment
+
+    out = {}
+    ratio, amp = [], []
+    for k in IRF_SUBJECTS:
+        t = segment(read_recording(irf_gaze(k)))
+        t = t[t["terminated"].to_numpy(bool) & (t["amplitude"].to_numpy(float) >= 1.0)]
+        ratio.append(t["primary_time_to_peak_fraction"].to_numpy(float))
+        amp.append(t["amplitude"].to_numpy(float))
+    out["saccades"] = {"ratio": np.concatenate(ratio), "amplitude": np.concatenate(amp)}
+    ratio, amp = [], []
+    for k in REACH_TRIALS:
+        rec = read_recording(reach_path(k), position_unit="m")
+        t = segment(rec, SegmentOptions.for_unit("m"))
+        t = t[np.isfinite(t["amplitude"].to_numpy(float))]
+        top = t.assign(amplitude=t["amplitude"].astype(float)).nlargest(2, "amplitude")
+        reach = top.sort_values("onset_time").iloc[:1]
+        ratio.append(reach["primary_time_to_peak_fraction"].to_numpy(float))
+        amp.append(reach["amplitude"].to_numpy(float))
+    ratio, amp = np.concatenate(ratio), np.concatenate(amp)
+    timed = np.isfinite(ratio)  # a reach whose start was hidden has no primary duration
+    out["reaches"] = {"ratio": ratio[timed], "amplitude": amp[timed]}
+    return out

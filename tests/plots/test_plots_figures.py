@@ -104,7 +104,21 @@ def figures(typical):
         "map": plot_map(cells(), "linear_r2", boundary=0.023).figure,
         "profiles": plot_profiles([typical, hill], labels=["power", "hill"]),
         "claims-figure4": claims_grid(),
+        "claims-time-to-peak": time_to_peak(),
     }
+
+
+def time_to_peak():
+    """Two models under two families: the ratio of one rising, of the other falling."""
+    from rapidmove.plots.claims import plot_time_to_peak
+
+    amp = np.geomspace(0.002, 0.2, 12)
+    rows = [pd.DataFrame({"model": model, "family": family, "terminated": True,
+                          "primary_amplitude": amp,
+                          "primary_time_to_peak_fraction": base + slope * np.log10(amp / 0.002)})
+            for model, base, slope in (("paper", 0.5, 0.1), ("rival", 0.4, -0.05))
+            for family in ("pulse-amplitude", "landing-pulse-amplitude")]
+    return plot_time_to_peak(pd.concat(rows, ignore_index=True))
 
 
 def claims_grid():
@@ -359,3 +373,24 @@ def test_colours_are_okabe_ito_or_grey(drawn):
             for line in ax.lines:
                 colour = to_hex(line.get_color())
                 assert colour in palette or _neutral(colour), (name, line.get_label(), colour)
+
+
+def test_time_to_peak_draws_each_model_beside_people_and_minimum_jerk(drawn):
+    """One panel per family, a line per model with its points, the minimum-jerk 0.5 and the
+    human ranges shaded at the quoted percentiles."""
+    from rapidmove.analysis.profiles import HUMAN_TIME_TO_PEAK
+
+    fig = drawn["claims-time-to-peak"]
+    axes = [ax for ax in fig.axes if ax.get_visible()]
+    assert len(axes) == 2
+    for ax in axes:
+        lines = {line.get_label(): line for line in ax.get_lines()}
+        assert {"paper", "rival"} <= set(lines)
+        np.testing.assert_allclose(lines["paper"].get_ydata()[[0, -1]], [0.5, 0.7])
+        assert any(line.get_ydata()[0] == 0.5 and line.get_linestyle() == "--"
+                   for line in ax.get_lines())
+        spans = sorted(p.get_extents().height for p in ax.patches)
+        assert len(ax.patches) == len(HUMAN_TIME_TO_PEAK) and all(h > 0 for h in spans)
+    texts = [t.get_text() for t in axes[-1].get_legend().get_texts()]
+    assert any("minimum jerk" in t for t in texts)
+    assert all(h["label"] in texts for h in HUMAN_TIME_TO_PEAK.values())

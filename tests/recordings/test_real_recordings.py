@@ -150,3 +150,39 @@ def test_pursuit_does_not_pull_a_saccades_start_or_end(filtered):
         assert len(b) >= 0.9 * 150
         assert abs(np.median(b) - np.median(a)) <= 0.001
         assert np.quantile(np.abs(b), 0.95) <= np.quantile(np.abs(a), 0.95) + 0.002
+
+
+@needs_irf
+@needs_reaches
+def test_human_time_to_peak_is_what_the_report_quotes():
+    """The human ranges the claims figure and report draw beside the models
+    (rapidmove.analysis.profiles.HUMAN_TIME_TO_PEAK), recomputed from the recordings: each
+    within 0.005 (they are quoted to 2-3 digits)."""
+    from scipy.stats import spearmanr
+
+    from rapidmove.analysis.profiles import HUMAN_TIME_TO_PEAK
+
+    measured = rd.human_time_to_peak()
+    for kind, quoted in HUMAN_TIME_TO_PEAK.items():
+        ratio, amp = measured[kind]["ratio"], measured[kind]["amplitude"]
+        assert len(ratio) == quoted["n"]
+        low, median, high = np.percentile(ratio, [10, 50, 90])
+        for value, name in ((low, "low"), (median, "median"), (high, "high")):
+            assert value == pytest.approx(quoted[name], abs=0.005), (kind, name)
+        assert spearmanr(amp, ratio).statistic == pytest.approx(quoted["trend"], abs=0.005)
+
+
+@needs_reaches
+def test_no_reach_movement_ends_before_it_begins():
+    """Every movement of every reach-to-grasp trial starts before its peak and ends after it,
+    its primary movement too, and peaks inside its primary movement. A creeping start (a
+    marker never still before the reach) once let a turn back be found before the onset:
+    negative durations in 3 trials, primary fractions up to 2."""
+    for k in rd.REACH_TRIALS:
+        rec = read_recording(rd.reach_path(k), position_unit="m")
+        t = segment(rec, SegmentOptions.for_unit("m"))
+        for column in ("duration", "time_to_peak", "primary_duration"):
+            values = t[column].to_numpy(float)
+            assert not (values < 0).any(), (k, column)
+        frac = t["primary_time_to_peak_fraction"].to_numpy(float)
+        assert not (frac > 1).any(), k

@@ -64,18 +64,20 @@ def test_both_engines_return_the_same_named_result():
     assert (plain.status, plain.reversals, plain.primary_reason) == (
         compiled.status, compiled.reversals, compiled.primary_reason)
     for name in ("peak_velocity", "peak_time", "termination_time", "termination_position",
-                 "primary_time", "primary_position"):
+                 "primary_time", "primary_position", "primary_peak_time"):
         assert getattr(compiled, name) == pytest.approx(getattr(plain, name), rel=1e-9), name
 
 
 def test_metrics_updates_change_their_fields_only():
     m = Metrics(0.3, 0.1, 0.5, 0.04, 1, 2, -1.0, 1e-12, 1e-10, 0.7, math.nan, math.nan,
-                math.nan, 0.0, REASON_UNDECIDED, 0.9)
+                math.nan, 0.0, REASON_UNDECIDED, 0.9, math.nan)
     first = with_down(m, 0.6, 0.05, 3e-10, -1.0)  # the first downward crossing: primary end
     changed = {
         "peak": (with_peak(m, 0.4, 0.2, 2e-12), {"peak": 0.4, "t_peak": 0.2, "e_peak": 2e-12}),
+        # the primary end keeps the peak so far as the primary movement's own
         "down": (first, {"t_down": 0.6, "x_down": 0.05, "rev_down": 2, "e_down": 3e-10,
-                         "t_prim": 0.6, "x_prim": 0.05, "e_prim": 3e-10, "prim_sign": -1.0}),
+                         "t_prim": 0.6, "x_prim": 0.05, "e_prim": 3e-10, "prim_sign": -1.0,
+                         "t_prim_peak": 0.1}),
         "motion": (with_motion(m, 3, 1.0), {"reversals": 3, "last_sign": 1.0}),
         "graze": (with_graze(m, 0.0051, 0.005), {"graze": pytest.approx(0.02)}),
         "min graze": (with_min_graze(m, 0.0049, 0.005), {"prim_graze": pytest.approx(0.02)}),
@@ -88,8 +90,10 @@ def test_metrics_updates_change_their_fields_only():
     assert with_graze(m, 0.9, 0.005).graze == 0.7  # the least margin is kept
     # a later crossing moves the last one only; the first upward one after the primary end
     # decides its reason, by the direction of the motion there
-    later = with_down(first, 0.9, 0.045, 4e-10, 1.0)
+    later = with_down(with_peak(first, 0.5, 0.8, 1e-12), 0.9, 0.045, 4e-10, 1.0)
     assert (later.t_down, later.t_prim, later.prim_sign) == (0.9, 0.6, -1.0)
+    # a faster swing after the primary end is V_m, not the primary movement's peak
+    assert (later.t_peak, later.t_prim_peak) == (0.8, 0.1)
     assert with_up(m, 1.0) == m  # no primary end yet: nothing to decide
     assert with_up(first, 1.0).prim_reason == REASON_REVERSAL
     assert with_up(first, -1.0).prim_reason == REASON_REACCELERATION

@@ -49,6 +49,7 @@ def test_reproduce_writes_every_file(reproduction):
         for suffix in (".png", ".svg"):
             assert (out / f"{stem}{suffix}").stat().st_size > 1000, stem
     for stem in ("claims/claims-figure4", "claims/claims-figure5", "claims/claims-profiles",
+                 "claims/claims-time-to-peak",
                  "dimensionless/power-law-linear-r2", "dimensionless/critically-damped-log-r2",
                  "sensitivity/sensitivity"):
         assert (out / f"{stem}.png").stat().st_size > 1000, stem
@@ -131,6 +132,25 @@ def test_report_gives_the_verdicts_at_human_noise(reproduction):
             text = " / ".join(f"{marks[v]} {100 * f:.0f}%"
                               for v, f in zip(rows["verdict"], rows["fraction_within"], strict=True))
             assert f"| {text} |" in line
+
+
+def test_report_says_where_the_speed_peaks_beside_people(reproduction):
+    """The time-to-peak bullet: each model's range and median under the paper's family, as in
+    claims.json, and the human ranges the figure shades."""
+    from rapidmove.analysis.profiles import HUMAN_TIME_TO_PEAK
+
+    out, _ = reproduction
+    report = (out / "report.md").read_text()
+    claims = json.loads((out / "claims" / "claims.json").read_text())
+    e = next(x for x in claims["summary"]
+             if x["model"] == "power-law" and x["family"] == "pulse-amplitude")
+    low, high = e["primary_time_to_peak_fraction_range"]
+    assert (f"power-law {low:.2f}-{high:.2f} (median "
+            f"{e['primary_time_to_peak_fraction_median']:.2f}") in report
+    assert 0 < low <= high <= 1
+    for h in HUMAN_TIME_TO_PEAK.values():
+        assert f"{h['label']}: median {h['median']:.2f}, 10-90% {h['low']:.2f}-{h['high']:.2f}" \
+            in report
 
 
 def test_report_says_what_the_landing_families_land(reproduction):

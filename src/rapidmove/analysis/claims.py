@@ -206,9 +206,27 @@ def _summarise(rows, ranked, fitted_all, fitted_direct, shapes):
     out["time_to_peak_fraction_range"] = [float(ratio.min()), float(ratio.max())] if len(ratio) else None
     out["skewness_median"] = float(skew.median()) if len(skew) else None
     out["skewness_range"] = [float(skew.min()), float(skew.max())] if len(skew) else None
+    # the primary movement's time to peak over its duration (the kernel's, as a segmenter
+    # measures a person's), and whether it grows or falls with the primary amplitude
+    prim = term["primary_time_to_peak_fraction"].to_numpy(float)
+    prim_amp = np.abs(term["primary_amplitude"].to_numpy(float))
+    ok = np.isfinite(prim) & np.isfinite(prim_amp) & (prim_amp > 0)
+    out["primary_time_to_peak_fraction_median"] = float(np.median(prim[ok])) if ok.any() else None
+    out["primary_time_to_peak_fraction_range"] = ([float(prim[ok].min()), float(prim[ok].max())]
+                                                  if ok.any() else None)
+    out["primary_time_to_peak_trend"] = _spearman(prim_amp[ok], prim[ok])
     at_d = np.isclose(term["peak_time"], term["pulse_duration"], rtol=0, atol=1e-9)
     out["fraction_peak_at_pulse_end"] = float(at_d.mean()) if len(term) else None
     return out
+
+
+def _spearman(x, y):
+    """Spearman's rank correlation of y with x (None with fewer than 3 points or no spread)."""
+    if x.size < 3 or np.ptp(x) == 0 or np.ptp(y) == 0:
+        return None
+    from scipy.stats import spearmanr
+
+    return float(spearmanr(x, y).statistic)
 
 
 def _none_if_nan(value):

@@ -18,7 +18,28 @@ from ..laws import DEFAULT_LAW
 from ..model.columns import model_from_values
 from ..solver.sampling import sample_movement
 
-__all__ = ["speed_profile_shape", "movement_profile_shape", "profile_shapes"]
+__all__ = ["speed_profile_shape", "movement_profile_shape", "profile_shapes",
+           "MINIMUM_JERK_TIME_TO_PEAK", "HUMAN_TIME_TO_PEAK"]
+
+#: Time to peak over duration of a minimum-jerk movement: its speed profile is symmetric
+#: (Flash & Hogan 1985).
+MINIMUM_JERK_TIME_TO_PEAK = 0.5
+
+#: Time to peak over duration of real human movements, as rapidmove's segmenter measures them
+#: with its defaults (``tests/realdata.human_time_to_peak``; a test recomputes these numbers
+#: from the recordings when they are beside the repository): the median, the 10th and 90th
+#: percentiles, and Spearman's rho with amplitude, of the primary movement. Saccades: the
+#: 1000 Hz EyeLink recordings of Zemblys et al. (2018), 6 participants, the terminated
+#: saccades of at least 1 deg (the ratio falls from a median 0.48 at 1-2 deg to 0.27 beyond
+#: 21 deg); reaches: the reach of 43 of the 45 reach-to-grasp trials of Campagnoli's kinesis
+#: package (one participant; the other two began hidden), whose long deceleration as the
+#: fingers close on the object puts the peak early.
+HUMAN_TIME_TO_PEAK = {
+    "saccades": {"label": "human saccades 1-42 deg (EyeLink 1000 Hz, 6 people)",
+                 "median": 0.363, "low": 0.207, "high": 0.575, "trend": -0.474, "n": 549},
+    "reaches": {"label": "human reaches to grasp 0.38-0.52 m (43 trials, 1 person)",
+                "median": 0.232, "low": 0.172, "high": 0.306, "trend": 0.001, "n": 43},
+}
 
 
 def speed_profile_shape(t, speed, *, start=None, end=None) -> dict:

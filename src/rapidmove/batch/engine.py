@@ -93,8 +93,8 @@ def run_movements(
         accuracy guarantee does not cover those rows), then the primary movement's
         (:mod:`rapidmove.model.measures`): ``primary_end_time`` (s), ``primary_amplitude``
         (m), ``primary_duration`` (s), ``primary_end_reason`` (categorical: stop, reversal,
-        re-acceleration), ``primary_grazing`` (bool), ``primary_time_to_peak_fraction`` (peak
-        time over primary duration), and ``duration_threshold`` (m/s: the level the durations
+        re-acceleration), ``primary_grazing`` (bool), ``primary_time_to_peak_fraction`` (the
+        primary movement's own peak time over its duration), and ``duration_threshold`` (m/s: the level the durations
         and ends were measured at; under ``relative``, NaN where the first integration did not
         terminate, and the primary columns with it). Times are from the command onset, t = 0.
 
@@ -208,7 +208,8 @@ def results_frame(cols: Mapping[str, np.ndarray], raw: tuple, level: np.ndarray,
             reason.astype(np.int8), categories=list(COLUMNS["primary_end_reason"].categories)),
         # a maximum of |v| near the level moves the reason, a minimum the end itself
         primary_grazing=grazing | (np.asarray(r["primary_graze"]) <= GRAZE),
-        primary_time_to_peak_fraction=r["peak_time"] / t_prim,
+        # the primary movement's own peak: a later, faster swing is another movement's
+        primary_time_to_peak_fraction=r["primary_peak_time"] / t_prim,
         duration_threshold=np.asarray(level, dtype=np.float64),
     )
     # one construction: inserting columns one by one copies the frame each time

@@ -74,7 +74,8 @@ def _columns() -> dict[str, Column]:
         "primary_duration": Column("float64", "s"),  # from the onset
         "primary_end_reason": Column("category", categories=PRIMARY_REASONS),
         "primary_grazing": Column("bool"),  # an extremum of |v| grazed the level
-        "primary_time_to_peak_fraction": Column("float64", "1"),  # time to peak / primary duration
+        # the primary movement's own peak time over its duration (a later V_m is not its)
+        "primary_time_to_peak_fraction": Column("float64", "1"),
         "duration_threshold": Column("float64", "m/s"),  # the level durations end at
         # measured movements only (rapidmove.segment; their lengths are in the recording's unit)
         "segment": Column("int64", "1"),

@@ -10,11 +10,11 @@ from .._text import count
 from ..analysis.families import get_family
 from ..analysis.fits import usable_rows
 from ..analysis.forms import PAPER_FORMS
-from ..analysis.profiles import movement_profile_shape
+from ..analysis.profiles import HUMAN_TIME_TO_PEAK, MINIMUM_JERK_TIME_TO_PEAK, movement_profile_shape
 from ..errors import ParameterError
 from ..model import PulseStep
 from .legend import place_legend
-from .style import BLUE, ORANGE, VERMILLION, scenario_text
+from .style import BLUE, ORANGE, PALETTE, VERMILLION, scenario_text
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -23,7 +23,7 @@ if TYPE_CHECKING:
     from ..analysis.forms import FormFit
     from ..solver import Movement
 
-__all__ = ["plot_family_grid", "plot_profiles"]
+__all__ = ["plot_family_grid", "plot_profiles", "plot_time_to_peak"]
 
 _RELATIONS = {
     "peak_velocity": ("peak velocity (m/s)", "Fig. 4: peak velocity vs amplitude"),
@@ -176,4 +176,67 @@ def plot_profiles(movements: "Sequence[Movement]", *, labels: Sequence[str] | No
     fig.draw_without_rendering()
     for ax in axes:
         place_legend(ax, settle=False, fontsize="xx-small")
+    return fig
+
+
+def plot_time_to_peak(movements: "pd.DataFrame", *, models: Sequence[str] | None = None,
+                      families: Sequence[str] | None = None,
+                      human: Mapping[str, Mapping[str, object]] | None = None,
+                      title: str | None = None) -> "Figure":
+    """Time to peak velocity over duration against amplitude: one panel per family, one line
+    per model, beside minimum jerk's 0.5 and the ranges measured in human movements.
+
+    Parameters
+    ----------
+    movements : pandas.DataFrame
+        The movements of :func:`rapidmove.analysis.claims.claims_table` (``model``,
+        ``family``, ``terminated``, ``primary_amplitude`` and
+        ``primary_time_to_peak_fraction``): each terminated movement's primary movement, its
+        peak over the duration to its first stop, as a segmenter measures a person's. Each
+        model's points are joined in the order of the rows (the family's sweep).
+    models, families : sequence of str, optional
+        The lines and the panels, in order; default every one in ``movements``.
+    human : mapping, optional
+        Shaded ranges, by name: ``low``, ``high`` (fractions) and ``label``; default
+        :data:`rapidmove.analysis.profiles.HUMAN_TIME_TO_PEAK`.
+    title : str, optional
+        The figure's title.
+
+    Returns
+    -------
+    matplotlib Figure
+    """
+    from matplotlib.figure import Figure
+
+    models = list(dict.fromkeys(movements["model"])) if models is None else list(models)
+    families = (list(dict.fromkeys(movements["family"])) if families is None
+                else list(families))
+    human = HUMAN_TIME_TO_PEAK if human is None else human
+    fig = Figure(figsize=(3.4 * len(families), 3.9), layout="constrained")
+    axes = np.atleast_1d(fig.subplots(1, len(families), squeeze=False, sharey=True)[0])
+    shades = ("0.85", "#cfe3f1")
+    for ax, family in zip(axes, families, strict=True):
+        for k, band in enumerate(human.values()):
+            ax.axhspan(float(band["low"]), float(band["high"]),  # type: ignore[arg-type]
+                       color=shades[k % 2], alpha=0.8, lw=0, label=str(band["label"]))
+        ax.axhline(MINIMUM_JERK_TIME_TO_PEAK, color="k", lw=0.8, ls="--",
+                   label="minimum jerk: 0.5 (Flash & Hogan 1985)")
+        rows = movements[(movements["family"] == family) & movements["terminated"].astype(bool)]
+        for k, model in enumerate(models):
+            m = rows[rows["model"] == model]
+            amp = np.abs(m["primary_amplitude"].to_numpy(float))
+            ratio = m["primary_time_to_peak_fraction"].to_numpy(float)
+            keep = np.isfinite(amp) & (amp > 0) & np.isfinite(ratio)
+            # in the order of the family's sweep: the amplitude need not grow along it
+            ax.plot(amp[keep], ratio[keep], "o-", ms=2.5, lw=0.8,
+                    color=PALETTE[k % len(PALETTE)], label=model)
+        ax.set_xscale("log")
+        ax.set_ylim(0.0, 1.0)
+        ax.set_xlabel("primary amplitude (m)")
+        ax.set_title(textwrap.fill(get_family(family).label, 34), fontsize="medium")
+    axes[0].set_ylabel("time to peak / primary duration (1)")
+    fig.suptitle(title or "Where the speed peaks: time to peak over the primary movement's "
+                          "duration, every model under every family")
+    fig.draw_without_rendering()
+    place_legend(axes[-1], settle=False, fontsize="xx-small")
     return fig

@@ -184,6 +184,21 @@ def _fit_onset(t, pos, u, lo, hi, guess):
     return guess + t0, pos[a] + rest
 
 
+def _peak(t, pos, speed, jstart, i0, last, seen, onset, opt):
+    """The largest speed among the samples ``i0:last`` (those ``seen``): its sample, the speed
+    and its time, refined by the fit of the positions around it (:func:`_fit_peak`) where the
+    fit agrees with the sample within PEAK_GUARD."""
+    ipk = i0 + int(np.argmax(np.where(seen, speed[i0:last], -np.inf)))
+    peak, t_peak = float(speed[ipk]), t[ipk]
+    fitted = None
+    if opt.peak_window:
+        window = min(opt.peak_window, PEAK_FRACTION * (t[ipk] - onset))
+        fitted = _fit_peak(t, pos, jstart, last, ipk, window)
+    if fitted is not None and abs(fitted[0] / peak - 1) <= PEAK_GUARD:
+        peak, t_peak = fitted
+    return ipk, peak, t_peak
+
+
 def _fit_peak(t, pos, lo, hi, ipk, window):
     """Peak speed and its time from a fit of the positions (n, d) within ``window`` s of the
     sampled peak ``ipk`` (samples ``lo:hi`` only); None when too few samples.
@@ -327,6 +342,10 @@ def cut_run(frames, vel, speed, start, stop, opt, levels):
         if not found and opt.end_fraction and i == start:
             jstart, onset, found = _creeping_start(t, speed, i, i0, stop, still, levels, opt)
             creeping = found
+            # the movement starts at that crossing, later than the first sample above the
+            # onset level: its peak, turn and ends are searched from there (a turn found
+            # before it ended the movement before it began)
+            i0 = max(i0, jstart)
         p_rest = None  # the start position, when fitted
         if found and opt.extrapolate_onset and not creeping:
             onset = _extrapolated(t, speed, i, jstart, onset, i0, level, levels.onset)
@@ -347,14 +366,7 @@ def cut_run(frames, vel, speed, start, stop, opt, levels):
             end = last = turn
             status = "reversed" if status == "terminated" else status
         seen = ~unseen[i0:last] | (np.arange(i0, last) == i0)
-        ipk = i0 + int(np.argmax(np.where(seen, speed[i0:last], -np.inf)))
-        peak, t_peak = float(speed[ipk]), t[ipk]
-        fitted = None
-        if opt.peak_window:
-            window = min(opt.peak_window, PEAK_FRACTION * (t[ipk] - onset))
-            fitted = _fit_peak(t, pos, jstart, last, ipk, window)
-        if fitted is not None and abs(fitted[0] / peak - 1) <= PEAK_GUARD:
-            peak, t_peak = fitted
+        ipk, peak, t_peak = _peak(t, pos, speed, jstart, i0, last, seen, onset, opt)
         end_level = levels.termination
         if opt.end_fraction:
             end_level = max(end_level, opt.end_fraction * float(np.max(speed[i0:last])))
@@ -408,6 +420,10 @@ def cut_run(frames, vel, speed, start, stop, opt, levels):
         seg = slice(jstart, iend if iend is not None else last)
         t_prim, a_prim, reason = (_primary(t, pos, vel, speed, i0, iend, end, ipk, end_level,
                                            p0, status) if measured else (np.nan, np.nan, None))
+        t_prim_peak = t_peak
+        if timed and t_prim < t_peak:  # a later, faster swing is not the primary movement's
+            kp = max(i0 + 1, int(np.searchsorted(t, t_prim, side="right")))
+            t_prim_peak = _peak(t, pos, speed, jstart, i0, kp, seen[:kp - i0], onset, opt)[2]
         norm = np.linalg.norm(delta)
         direction = delta / norm if norm > 0 else np.eye(rec.ndim)[0]
         rows.append({
@@ -428,8 +444,8 @@ def cut_run(frames, vel, speed, start, stop, opt, levels):
             "primary_amplitude": a_prim,
             "primary_duration": float(t_prim - onset) if timed else np.nan,
             "primary_end_reason": reason,
-            "primary_time_to_peak_fraction": (float((t_peak - onset) / (t_prim - onset)) if timed
-                                      else np.nan),
+            "primary_time_to_peak_fraction": (float((t_prim_peak - onset) / (t_prim - onset))
+                                              if timed else np.nan),
             "duration_threshold": float(end_level),
             "unseen_time": _unseen_time(t, unseen, jstart - 1, iend if iend is not None
                                         else last - 1),

@@ -51,7 +51,7 @@ def _driver_template(source_hash):
 
     def run_chunk(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, max_steps, start,
                   stop, peak, t_peak, t_term, x_term, reversals, status, graze, t_prim, x_prim,
-                  reason_prim, graze_prim):
+                  reason_prim, graze_prim, t_prim_peak):
         # Referencing the hash makes it part of numba's cache key (closure variables are).
         if len(source_hash) == 0:
             return
@@ -75,6 +75,7 @@ def _driver_template(source_hash):
             x_prim[i] = r.primary_position
             reason_prim[i] = r.primary_reason
             graze_prim[i] = r.primary_graze
+            t_prim_peak[i] = r.primary_peak_time
 
     return run_chunk
 
@@ -118,7 +119,7 @@ def compiled_kernel(damping_law="power"):
     dict
         Name -> numba dispatcher for each kernel function (each takes the same arguments and
         returns the same named tuples as the plain one), plus the cached entry points:
-        ``run_chunk`` (a chunk of a batch, in parallel, into the eleven result arrays of
+        ``run_chunk`` (a chunk of a batch, in parallel, into the twelve result arrays of
         :data:`rapidmove.solver.kernel_types.RAW_FIELDS`) and ``run_one`` (one movement,
         sampled at given times if any; ``simulate_checked`` with the record as an array;
         returns its ``KernelResult``).

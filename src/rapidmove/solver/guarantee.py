@@ -74,7 +74,7 @@ def simulate_checked(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, 
     # integrate (half the compilation time of two inlined copies).
     nan = math.nan
     r = KernelResult(nan, nan, nan, nan, -1, -1, nan, 0, nan, nan, nan, math.inf, nan, nan, -1,
-                     nan, nan, math.inf)
+                     nan, nan, math.inf, nan)
     steps = 0
     tol = rtol
     for attempt in range(2):
@@ -91,4 +91,4 @@ def simulate_checked(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, 
                         r.termination_position, r.reversals, r.status, r.stop_time, steps,
                         r.peak_error, r.time_error, r.position_error, r.graze, r.primary_time,
                         r.primary_position, r.primary_reason, r.primary_time_error,
-                        r.primary_position_error, r.primary_graze)
+                        r.primary_position_error, r.primary_graze, r.primary_peak_time)

@@ -95,7 +95,7 @@ def not_moving(status, stop_time, steps, graze):
     """The result of a movement whose speed never exceeds the threshold."""
     nan = math.nan
     return KernelResult(nan, nan, nan, nan, -1, status, stop_time, steps, nan, nan, nan, graze,
-                        nan, nan, REASON_UNDECIDED, nan, nan, math.inf)
+                        nan, nan, REASON_UNDECIDED, nan, nan, math.inf, nan)
 
 
 @kernel_function
@@ -115,10 +115,11 @@ def finish(run, threshold):
     if status != TERMINATED:
         return KernelResult(m.peak, m.t_peak, nan, nan, -1, status, run.stop_time, run.steps,
                             m.e_peak, nan, nan, m.graze, m.t_prim, m.x_prim, reason, m.e_prim,
-                            e_xprim, m.prim_graze)
+                            e_xprim, m.prim_graze, m.t_prim_peak)
     return KernelResult(m.peak, m.t_peak, m.t_down, m.x_down, m.rev_down, status, run.stop_time,
                         run.steps, m.e_peak, m.e_down, run.errors.x + threshold * m.e_down,
-                        m.graze, m.t_prim, m.x_prim, reason, m.e_prim, e_xprim, m.prim_graze)
+                        m.graze, m.t_prim, m.x_prim, reason, m.e_prim, e_xprim, m.prim_graze,
+                        m.t_prim_peak)
 
 
 @kernel_function
@@ -158,7 +159,7 @@ def integrate(prm, seg_t, seg_c, seg_s, n_seg, threshold, rtol, horizon, max_ste
     run = Run(State(0.0, 0.0, 0.0, accel(0.0, 0.0, c, prm)), 0, c, entered,
               0.0 if entered else math.nan, -1, False, 0, ig, 0, Errors(0.0, 0.0, 0.0),
               Metrics(0.0, 0.0, math.nan, math.nan, 0, 0, 0.0, 0.0, 0.0, math.inf, math.nan,
-                      math.nan, math.nan, 0.0, REASON_UNDECIDED, math.inf))
+                      math.nan, math.nan, 0.0, REASON_UNDECIDED, math.inf, math.nan))
     ctl = Control(_FIRST_STEP / setup.omega, False, 0.0, 0.0)
     # Steps in time, and w-mode stretches where time_phase finds one may begin.
     while True:

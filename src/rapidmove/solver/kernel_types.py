@@ -117,6 +117,8 @@ class Metrics(NamedTuple):
     prim_reason: int  # what follows it (rapidmove.model.measures: REASON_*; -1 undecided)
     prim_graze: float  # least |min |v| - threshold| / threshold of a local minimum of |v|
     # while the primary end or its reason is undecided (inf: none)
+    t_prim_peak: float  # s: when the primary movement's own peak was reached (t_peak at the
+    # primary end: a later, larger peak is another movement's)
 
 
 class Run(NamedTuple):
@@ -159,6 +161,7 @@ class KernelResult(NamedTuple):
     primary_position_error: float  # m: of primary_position
     primary_graze: float  # least relative distance of a local minimum of |v| from thr while
     # the primary end or its reason was undecided (inf: none)
+    primary_peak_time: float  # s: when the primary movement's speed peaked (NaN: no end)
 
 
 #: The result arrays of a batch, in the drivers' order: the :class:`KernelResult` fields of
@@ -167,12 +170,13 @@ class KernelResult(NamedTuple):
 #: graze margin). ``status`` stays the sixth (``batch.blocks`` marks unwritten rows in it).
 RAW_FIELDS = ("peak_velocity", "peak_time", "termination_time", "termination_position",
               "reversals", "status", "graze", "primary_time", "primary_position",
-              "primary_reason", "primary_graze")
+              "primary_reason", "primary_graze", "primary_peak_time")
 _INT_FIELDS = ("reversals", "status", "primary_reason")
 #: The primary movement's fields where none was measured (the relative duration measure of a
 #: movement whose first integration did not terminate has no level to measure it at).
 NO_PRIMARY: dict[str, Any] = {"primary_time": float("nan"), "primary_position": float("nan"),
-              "primary_reason": -1, "primary_graze": float("inf")}
+              "primary_reason": -1, "primary_graze": float("inf"),
+              "primary_peak_time": float("nan")}
 
 
 def raw_arrays(n):

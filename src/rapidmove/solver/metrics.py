@@ -4,8 +4,8 @@ numba supports neither ``_replace`` on a named tuple nor assignment to its field
 of update the kernel makes is one function here that builds the new tuple. A step builds one
 only where a value may change: the peak while the speed grows, the sign of the motion when it
 changes, a crossing, a reversal, and the graze margins at a local extremum of |v| or a kink.
-The primary end is the first downward crossing; its reason (:mod:`rapidmove.model.measures`)
-is decided at the next upward one.
+The primary end is the first downward crossing, and the peak so far is the primary movement's
+own; its reason (:mod:`rapidmove.model.measures`) is decided at the next upward one.
 """
 
 import math
@@ -20,7 +20,7 @@ def with_peak(m, peak, t_peak, e_peak):
     """``m`` with a new largest speed ``peak`` (m/s) at ``t_peak`` (s), error bound ``e_peak``."""
     return Metrics(peak, t_peak, m.t_down, m.x_down, m.rev_down, m.reversals, m.last_sign,
                    e_peak, m.e_down, m.graze, m.t_prim, m.x_prim, m.e_prim, m.prim_sign,
-                   m.prim_reason, m.prim_graze)
+                   m.prim_reason, m.prim_graze, m.t_prim_peak)
 
 
 @kernel_function(inline=True)
@@ -34,7 +34,8 @@ def with_down(m, t_down, x_down, e_down, sign):
     return Metrics(m.peak, m.t_peak, t_down, x_down, m.reversals, m.reversals, m.last_sign,
                    m.e_peak, e_down, m.graze, t_down if first else m.t_prim,
                    x_down if first else m.x_prim, e_down if first else m.e_prim,
-                   sign if first else m.prim_sign, m.prim_reason, m.prim_graze)
+                   sign if first else m.prim_sign, m.prim_reason, m.prim_graze,
+                   m.t_peak if first else m.t_prim_peak)
 
 
 @kernel_function(inline=True)
@@ -44,7 +45,8 @@ def with_up(m, sign):
     open_ = m.prim_sign != 0.0 and m.prim_reason == REASON_UNDECIDED
     return Metrics(m.peak, m.t_peak, m.t_down, m.x_down, m.rev_down, m.reversals, m.last_sign,
                    m.e_peak, m.e_down, m.graze, m.t_prim, m.x_prim, m.e_prim, m.prim_sign,
-                   reason_at_up(m.prim_sign, sign) if open_ else m.prim_reason, m.prim_graze)
+                   reason_at_up(m.prim_sign, sign) if open_ else m.prim_reason, m.prim_graze,
+                   m.t_prim_peak)
 
 
 @kernel_function(inline=True)
@@ -52,7 +54,7 @@ def with_motion(m, reversals, last_sign):
     """``m`` with the reversal count and the sign of the last non-zero velocity."""
     return Metrics(m.peak, m.t_peak, m.t_down, m.x_down, m.rev_down, reversals, last_sign,
                    m.e_peak, m.e_down, m.graze, m.t_prim, m.x_prim, m.e_prim, m.prim_sign,
-                   m.prim_reason, m.prim_graze)
+                   m.prim_reason, m.prim_graze, m.t_prim_peak)
 
 
 @kernel_function(inline=True)
@@ -61,7 +63,8 @@ def with_graze(m, speed, threshold):
     relative distance of such a maximum from ``threshold``."""
     return Metrics(m.peak, m.t_peak, m.t_down, m.x_down, m.rev_down, m.reversals, m.last_sign,
                    m.e_peak, m.e_down, min(m.graze, abs(speed - threshold) / threshold),
-                   m.t_prim, m.x_prim, m.e_prim, m.prim_sign, m.prim_reason, m.prim_graze)
+                   m.t_prim, m.x_prim, m.e_prim, m.prim_sign, m.prim_reason, m.prim_graze,
+                   m.t_prim_peak)
 
 
 @kernel_function(inline=True)
@@ -75,4 +78,4 @@ def with_min_graze(m, speed, threshold):
     margin = abs(speed - threshold) / threshold if open_ else math.inf
     return Metrics(m.peak, m.t_peak, m.t_down, m.x_down, m.rev_down, m.reversals, m.last_sign,
                    m.e_peak, m.e_down, m.graze, m.t_prim, m.x_prim, m.e_prim, m.prim_sign,
-                   m.prim_reason, min(m.prim_graze, margin))
+                   m.prim_reason, min(m.prim_graze, margin), m.t_prim_peak)

@@ -212,6 +212,9 @@ class Movement:
         terminate), and the primary movement with it.
     trajectory : Trajectory or None
         The sampled trajectory, when asked for.
+    primary_peak_time : float
+        When the primary movement's own speed peaked (s): the largest ``|v|`` before the
+        primary end (``peak_time`` unless a later swing is faster); NaN with no primary end.
 
     Examples
     --------
@@ -241,6 +244,7 @@ class Movement:
     primary_grazing: bool = False
     duration_threshold: float = math.nan
     trajectory: Trajectory | None = field(default=None, repr=False)
+    primary_peak_time: float = math.nan
 
     @property
     def terminated(self) -> bool:
@@ -265,9 +269,10 @@ class Movement:
 
     @property
     def primary_time_to_peak_fraction(self) -> float:
-        """``peak_time / primary_duration``: where in the primary movement the peak lies
-        (> 1 where a later re-acceleration is faster than the primary movement)."""
-        return self.peak_time / self.primary_duration
+        """``primary_peak_time / primary_duration``: where in the primary movement its own
+        peak lies (the largest speed before the primary end; V_m may come later, in a
+        re-acceleration or after a reversal)."""
+        return self.primary_peak_time / self.primary_duration
 
     def parameters(self) -> dict[str, Any]:
         """The parameters simulated, as the columns of a movement table.

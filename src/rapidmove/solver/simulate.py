@@ -242,6 +242,7 @@ def _movement(plant: Plant, command: Command, threshold: float, out: KernelResul
         primary_end_reason=(PRIMARY_REASONS[out.primary_reason] if out.primary_reason >= 0
                             else None),
         primary_grazing=bool(out.graze <= GRAZE or out.primary_graze <= GRAZE),
+        primary_peak_time=float(out.primary_peak_time),
         duration_threshold=float(level),
         trajectory=trajectory,
     )

@@ -26,7 +26,7 @@ from ..io.tables import write_table
 from ..laws import LAWS
 from ..model import PulseStep
 from ..model.measures import measures_of, measures_text
-from ..plots.claims import plot_family_grid, plot_profiles
+from ..plots.claims import plot_family_grid, plot_profiles, plot_time_to_peak
 from ..plots.map import plot_map
 from ..plots.save import save_figure
 from ..plots.style import range_text
@@ -55,8 +55,8 @@ def claims_to_folder(out: str | os.PathLike[str], *, models: "Mapping[str, Model
                      replicates: int = REPLICATES) -> dict[str, Any]:
     """Run :func:`rapidmove.analysis.claims.claims_table` and write into folder ``out``:
     ``claims.json`` and ``claims.csv`` (one row per model x family), ``claims-movements.csv``,
-    ``claims-figure4.png``/``claims-figure5.png`` (panel grids), ``claims-profiles`` (.png,
-    .svg),
+    ``claims-figure4.png``/``claims-figure5.png`` (panel grids), ``claims-time-to-peak.png``
+    (:func:`rapidmove.plots.claims.plot_time_to_peak`), ``claims-profiles`` (.png, .svg),
     and ``detectability.csv`` (the paper's forms at human noise, under both amplitude measures
     and both duration measures: :func:`rapidmove.analysis.claims.detectability_table`, the
     relative durations from a second run of the families at 5% of each movement's V_m); all
@@ -115,6 +115,8 @@ def claims_to_folder(out: str | os.PathLike[str], *, models: "Mapping[str, Model
             # SVG (thousands of markers) took as long as the whole claims table
             _save(plot_family_grid(movements, fits, relation, models=list(models)), folder, stem,
                   svg=False)
+        _save(plot_time_to_peak(movements, models=list(models)), folder, "claims-time-to-peak",
+              svg=False)
         command = PulseStep(**TYPICAL_COMMAND)
         profiles = []
         shown = []

@@ -5,6 +5,7 @@ from collections.abc import Mapping, Sequence
 from typing import Any, TypeVar
 
 from ..analysis.detectability import INDISTINGUISHABLE, REJECTED, WITHIN
+from ..analysis.profiles import HUMAN_TIME_TO_PEAK
 from ..io.atomic import atomic_output
 
 __all__ = ["write_report"]
@@ -225,7 +226,7 @@ computed in this run; each section states the commands it holds for.
   and {profile['critically-damped'].get('time_to_peak_fraction', float('nan')):.2f}) with long
   tails (skewness {profile['linear-viscosity'].get('skewness', float('nan')):.2f} and
   {profile['critically-damped'].get('skewness', float('nan')):.2f}).
-{_other_laws(r['claims'], profile)}- **Sensitivity**: {_sensitivity_line(sens)}
+{_time_to_peak_bullet(claims)}{_other_laws(r['claims'], profile)}- **Sensitivity**: {_sensitivity_line(sens)}
 
 ## Every model under every command family
 
@@ -381,6 +382,34 @@ over the mean. Every cell draws with the same seed. Table: `claims/detectability
 
 {head}{chr(10).join(lines)}
 """
+
+
+def _time_to_peak_bullet(claims: Sequence[Mapping[str, Any]]) -> str:
+    """Where the primary movement's speed peaks, per model, beside people's."""
+    def model_text(e: Mapping[str, Any]) -> str:
+        rng, med, rho = (e.get("primary_time_to_peak_fraction_range"),
+                         e.get("primary_time_to_peak_fraction_median"),
+                         e.get("primary_time_to_peak_trend"))
+        if med is None:
+            return f"{e['model']} n/a"
+        trend = "" if rho is None else f", Spearman rho {rho:+.2f} with amplitude"
+        return f"{e['model']} {_rng(rng, fmt='.2f')} (median {med:.2f}{trend})"
+
+    parts = []
+    for family in ("pulse-amplitude", "landing-pulse-amplitude"):
+        rows = [e for e in claims if e["family"] == family]
+        if rows:
+            parts.append(f"Under {family}: " + "; ".join(model_text(e) for e in rows))
+    if not parts:
+        return ""
+    people = "; ".join(
+        f"{h['label']}: median {h['median']:.2f}, 10-90% {h['low']:.2f}-{h['high']:.2f}"
+        + (f", Spearman rho {h['trend']:+.2f} with amplitude" if h.get("trend") is not None
+           else "")
+        for h in HUMAN_TIME_TO_PEAK.values())
+    return ("- **Time to peak over the primary movement's duration** "
+            "(`claims/claims-time-to-peak.png`; minimum jerk: 0.5). "
+            + ". ".join(parts) + f". Measured in people by the same segmenter: {people}.\n")
 
 
 def _landing_bullet(claims: Sequence[Mapping[str, Any]], wide: Mapping[str, Any]) -> str:
