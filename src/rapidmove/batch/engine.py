@@ -94,9 +94,10 @@ def run_movements(
         (:mod:`rapidmove.model.measures`): ``primary_end_time`` (s), ``primary_amplitude``
         (m), ``primary_duration`` (s), ``primary_end_reason`` (categorical: stop, reversal,
         re-acceleration), ``primary_grazing`` (bool), ``primary_time_to_peak_fraction`` (the
-        primary movement's own peak time over its duration), and ``duration_threshold`` (m/s: the level the durations
-        and ends were measured at; under ``relative``, NaN where the first integration did not
-        terminate, and the primary columns with it). Times are from the command onset, t = 0.
+        primary movement's own peak time over its duration), and ``duration_threshold``
+        (m/s: the level the durations and ends were measured at; under ``relative``, NaN
+        where the first integration did not terminate, and the primary columns with it).
+        Times are from the command onset, t = 0.
 
     Examples
     --------

@@ -3,7 +3,7 @@
 The kernel source is the reference engine's own: :func:`rapidmove.solver.build.build` clones
 the kernel and damping-law functions and compiles them, so there is one implementation and two
 ways of running it. A kernel is built per damping law, the first
-time that law is run. Nothing per step is stored; each movement writes its eleven results into
+time that law is run. Nothing per step is stored; each movement writes its twelve results into
 preallocated arrays, so memory grows with the batch only.
 
 Compilation (several seconds) is cached on disk by numba. Only the parallel driver is cached;
