@@ -3,12 +3,13 @@
 Five plants (the paper's one-fifth power law; linear viscosity with the paper's b; a critically
 damped linear plant, the null model; and every other damping law of :mod:`rapidmove.laws` at
 its defaults: Hill's saturating law and the power law with a parallel linear damper), each
-under the three command families of
-:mod:`rapidmove.analysis.families`, each family over a stated range. For every model x family the
-competing forms of :mod:`rapidmove.analysis.forms` are fitted to the terminated movements, and the
-table reports the AICc-best form, the R^2 of the paper's forms (also on the direct movements
-alone), the range of durations, the reversals, how far the movements land from the target X_s,
-and the shape of their speed profiles.
+under the five command families of :mod:`rapidmove.analysis.families` (two of them solved to
+land on their targets), each family over a stated range. For every model x family the
+competing forms of :mod:`rapidmove.analysis.forms` are fitted to the terminated movements, and
+the table reports the AICc-best form, the R^2 of the paper's forms (also on the direct
+movements alone), the range of durations, the reversals, how far the movements land from the
+target X_s, and the shape of their speed profiles. :func:`detectability_table` weighs the
+paper's forms at human noise (:mod:`rapidmove.analysis.detectability`).
 """
 
 import math
