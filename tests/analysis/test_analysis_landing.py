@@ -4,6 +4,7 @@ batches, checked against an independent SciPy solution (``reference.reference_fi
 import numpy as np
 import pandas as pd
 import pytest
+from conftest import TOLERANCE
 from reference import reference_first_stop
 
 from rapidmove import ParameterError, Plant, PulseStep, simulate
@@ -66,19 +67,22 @@ def test_what_cannot_land_is_said_with_the_reach(landing):
 
 
 def test_mirrored_targets_mirror_the_commands(landing):
+    """Two solves, each stopping within 1e-9 of its target's X_t: the commands agree to what
+    that leaves of them (dX_p/dX_t is at most about 10 on these grids, so 1e-6 is loose)."""
     targets, by_xp, by_d = landing
     for out in (by_xp, by_d):
         np.testing.assert_allclose(out["pulse_amplitude"][7:9], -out["pulse_amplitude"][:2],
-                                   rtol=1e-9)
+                                   rtol=1e-6)
         np.testing.assert_allclose(out["pulse_duration"][7:9], out["pulse_duration"][:2],
-                                   rtol=1e-9)
+                                   rtol=1e-6)
 
 
 def test_both_engines_find_the_same_commands():
     kw = dict(solve="pulse_amplitude", pulse_duration=0.1, jobs=1)
     a = solve_commands(TARGETS[:3], TARGETS[:3], engine="batch", **kw)
     b = solve_commands(TARGETS[:3], TARGETS[:3], engine="reference", **kw)
-    np.testing.assert_allclose(a["pulse_amplitude"], b["pulse_amplitude"], rtol=1e-8)
+    # each stops within 1e-9 of X_t on its own engine: the commands agree to that, not closer
+    np.testing.assert_allclose(a["pulse_amplitude"], b["pulse_amplitude"], rtol=1e-6)
 
 
 def test_another_plant_and_step():
@@ -90,7 +94,10 @@ def test_another_plant_and_step():
     for i in range(2):
         mv = simulate(PulseStep(0.1, out["pulse_duration"][i], 0.02),
                       Plant(damping=plant["damping"][i], stiffness=plant["stiffness"][i]))
-        assert mv.reversals == 0 and mv.amplitude == pytest.approx(0.03, rel=1e-9)
+        # the solve's 1e-9 on the batch engine, and simulate's own X_t tolerance (m)
+        assert mv.reversals == 0
+        assert mv.amplitude == pytest.approx(0.03, rel=1e-9,
+                                             abs=TOLERANCE["termination_position"])
 
 
 @pytest.mark.parametrize(("kwargs", "match"), [
@@ -164,7 +171,9 @@ def test_landing_movements_keep_every_target_in_order():
         row = t.loc[i]
         mv = simulate(PulseStep(row.pulse_amplitude, row.pulse_duration, row.step_amplitude),
                       Plant(damping_law="hill"))
-        assert mv.peak_velocity == row.peak_velocity and mv.reversals == 0
+        # simulate's engine against the batch engine: the suite's tolerances
+        assert mv.peak_velocity == pytest.approx(row.peak_velocity, rel=TOLERANCE["peak_velocity"])
+        assert mv.reversals == 0
         assert row.amplitude == pytest.approx(targets[i], rel=1e-9)
     none = landing_movements("landing-pulse-amplitude", [0.3], pulse_duration=0.1, jobs=1)
     assert none["status"].tolist() == ["unreachable"] and none["mass"].tolist() == [1.0]

@@ -288,7 +288,9 @@ def claims_table(models=None, families=None, *, threshold=0.005, profile_samples
         for i, name in enumerate(models):
             rows = view[view["cell"] == i]
             entry = {"model": name, "damping_law": models[name].plant.damping_law,
-                     "family": spec.family, "range": spec.range_text}
+                     "family": spec.family, "range": spec.range_text,
+                     "varied_range": [min(spec.values), max(spec.values), len(spec.values)],
+                     "fixed": dict(spec.fixed)}
             fits[name, spec.family] = ranked_forms(rows)
             entry.update(_summarise(rows, fits[name, spec.family], fit_all.iloc[i],
                                     fit_direct.iloc[i], rows))

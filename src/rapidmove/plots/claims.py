@@ -2,7 +2,7 @@
 
 import textwrap
 from collections.abc import Mapping, Sequence
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -181,7 +181,7 @@ def plot_profiles(movements: "Sequence[Movement]", *, labels: Sequence[str] | No
 
 def plot_time_to_peak(movements: "pd.DataFrame", *, models: Sequence[str] | None = None,
                       families: Sequence[str] | None = None,
-                      human: Mapping[str, Mapping[str, object]] | None = None,
+                      human: Mapping[str, Mapping[str, Any]] | None = None,
                       title: str | None = None) -> "Figure":
     """Time to peak velocity over duration against amplitude: one panel per family, one line
     per model, beside minimum jerk's 0.5 and the ranges measured in human movements.
@@ -217,8 +217,8 @@ def plot_time_to_peak(movements: "pd.DataFrame", *, models: Sequence[str] | None
     shades = ("0.85", "#cfe3f1")
     for ax, family in zip(axes, families, strict=True):
         for k, band in enumerate(human.values()):
-            ax.axhspan(float(band["low"]), float(band["high"]),  # type: ignore[arg-type]
-                       color=shades[k % 2], alpha=0.8, lw=0, label=str(band["label"]))
+            ax.axhspan(float(band["low"]), float(band["high"]), color=shades[k % 2], alpha=0.8,
+                       lw=0, label=str(band["label"]))
         ax.axhline(MINIMUM_JERK_TIME_TO_PEAK, color="k", lw=0.8, ls="--",
                    label="minimum jerk: 0.5 (Flash & Hogan 1985)")
         rows = movements[(movements["family"] == family) & movements["terminated"].astype(bool)]
