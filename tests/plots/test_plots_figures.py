@@ -394,3 +394,16 @@ def test_time_to_peak_draws_each_model_beside_people_and_minimum_jerk(drawn):
     texts = [t.get_text() for t in axes[-1].get_legend().get_texts()]
     assert any("minimum jerk" in t for t in texts)
     assert all(h["label"] in texts for h in HUMAN_TIME_TO_PEAK.values())
+
+
+def test_a_landing_familys_scenario_names_what_is_solved():
+    """A landing family's table: the solved parameter varies per plant (and is NaN where a
+    target is unreachable), so the caption says it is solved instead of giving its range."""
+    from rapidmove.plots.style import scenario_text
+
+    table = pd.DataFrame({"family": "landing-pulse-duration", "pulse_amplitude": 0.2,
+                          "pulse_duration": [0.02, 0.05, np.nan],
+                          "step_amplitude": [0.01, 0.05, 0.3]})
+    text = scenario_text(table)
+    assert text == "$X_s$ = 0.01 to 0.3 m (3 values); $d$ solved to land on $X_s$, $X_p$ = 0.2 m"
+    assert "nan" not in scenario_text(table.drop(columns="family"))

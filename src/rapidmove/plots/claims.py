@@ -98,11 +98,16 @@ def plot_family_grid(movements: "pd.DataFrame",
                     ax.plot(grid, best.predict(grid), "--", color="k", lw=1.0,
                             label=f"best ({best.form}): {_formula(best)}\n$R^2$={best.r2:.3f}")
             else:
-                ax.text(0.5, 0.5, "no form fitted\n(too few terminated movements)", ha="center",
-                        va="center", transform=ax.transAxes, fontsize="small")
+                none = len(rows) and (rows["status"] == "unreachable").all()
+                why = ("no command lands a direct\nmovement on any target" if none
+                       else "no form fitted\n(too few terminated movements)")
+                ax.text(0.5, 0.5, why, ha="center", va="center", transform=ax.transAxes,
+                        fontsize="small")
             if i == 0:
                 scene = scenario_text(movements[movements["family"] == family], sep="\n")
-                ax.set_title(f"{get_family(family).label}\n{scene}", fontsize="small")
+                # wrapped: a landing family's label runs into the next panel's
+                label = textwrap.fill(get_family(family).label, 40)
+                ax.set_title(f"{label}\n{scene}", fontsize="small")
             if j == 0:
                 law = (f" ({rows['damping_law'].iloc[0]} law)"
                        if "damping_law" in rows and len(rows) else "")

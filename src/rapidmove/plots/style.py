@@ -88,10 +88,21 @@ def parameter_text(name: str, values: ArrayLike) -> str:
 def _one(name: str, values: ArrayLike, symbols: Mapping[str, tuple[str, str]]) -> str:
     symbol, unit = symbols[name]
     unit = f" {unit}" if unit else ""
-    values = np.unique(np.asarray(values, dtype=float))
+    values = np.asarray(values, dtype=float)
+    values = np.unique(values[np.isfinite(values)])  # an unreachable target's NaN is no value
     if values.size == 1:
         return f"{symbol} = {values[0]:g}{unit}"
     return f"{symbol} = {values[0]:g} to {values[-1]:g}{unit} ({values.size} values)"
+
+
+def _landing_solved(table: "pd.DataFrame") -> str | None:
+    """The parameter a landing family solves, when every row is of one such family."""
+    from ..analysis.families import FAMILIES
+
+    if "family" not in table or table["family"].nunique() != 1:
+        return None
+    fam = FAMILIES.get(str(table["family"].iloc[0]))
+    return fam.solved if fam is not None else None
 
 
 def _constant_ratio(table: "pd.DataFrame") -> float | None:
@@ -133,6 +144,10 @@ def scenario_text(table: "pd.DataFrame", *, plant: bool = False, sep: str = "; "
     if ratio is not None:  # a target-scaled family: X_p follows X_s
         names.remove("pulse_amplitude")
         fixed.append(f"$X_p = {ratio:g}\\,X_s$")
+    solved = _landing_solved(table)
+    if solved in names:  # a landing family: solved per plant, not a command value of its own
+        names.remove(solved)
+        fixed.append(f"{_SYMBOLS[solved][0]} solved to land on $X_s$")
     for name in names:
         if name in table:
             col = table[name].to_numpy(dtype=float)
