@@ -71,7 +71,7 @@ SUBPACKAGES = ["laws", "model", "solver", "batch", "analysis", "recordings", "in
 #: and writer of movement tables with their units (``table.attrs["units"]``), the scorer and
 #: the synthetic recordings of known truth.
 SUBMODULES = {"workflows": None, "plots": None, "model": ["measures"],
-              "analysis": ["families", "landing", "detectability"],
+              "analysis": ["families", "landing", "detectability", "sensitivity", "shapley"],
               "recordings": ["tables", "scoring", "synthetic_eye", "synthetic_reach"]}
 
 

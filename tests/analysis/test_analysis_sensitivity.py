@@ -1,5 +1,6 @@
-"""Sobol and one-at-a-time sensitivity: the estimator against analytic indices, the NaN rule, and
-the main-sequence analysis against an independent path through the fits."""
+"""The main-sequence sensitivity (Shapley effects of a hurdle) and the one-at-a-time table: the
+samples against an independent path through the fits, the groups against their definition, the
+ranking rule and the ranges. The estimator's known answers are in test_analysis_shapley.py."""
 
 import json
 import math
@@ -8,153 +9,65 @@ import numpy as np
 import pytest
 
 from rapidmove.analysis.fits import fit_main_sequence
+from rapidmove.analysis.oat import one_at_a_time
 from rapidmove.analysis.sensitivity import (
     BASELINE,
     FITTABLE,
-    MIN_BLOCKS,
+    GROUP_BASELINE,
+    GROUP_PARAMETERS,
     OUTPUTS,
     SENSITIVITY_PARAMETERS,
     main_sequence_sensitivity,
-    one_at_a_time,
     resolve_ranges,
-    sobol_indices,
 )
 from rapidmove.batch import run_movements
 from rapidmove.errors import ParameterError
+from rapidmove.model.plant import Plant
+from rapidmove.model.scales import plant_scales
 
 #: A short sweep: dense where the movements are direct, so that most samples are fittable.
 AMPS = np.linspace(0.005, 0.15, 24)
 
-ISHIGAMI = {"names": ["x1", "x2", "x3"], "bounds": [[-math.pi, math.pi]] * 3}
-# a = 7, b = 0.1 (Ishigami & Homma 1990; Saltelli et al. 2008, ch. 4)
-ISHIGAMI_S1 = np.array([0.3139, 0.4424, 0.0])
-ISHIGAMI_ST = np.array([0.5576, 0.4424, 0.2437])
-
-
-def ishigami(x, a=7.0, b=0.1):
-    return np.sin(x[:, 0]) + a * np.sin(x[:, 1]) ** 2 + b * x[:, 2] ** 4 * np.sin(x[:, 0])
-
-
-def test_ishigami_analytic_indices():
-    res = sobol_indices(ishigami, ISHIGAMI, 4096, seed=0)
-    assert res.X.shape == (4096 * 5, 3) and res.Y.shape == (4096 * 5, 1)
-    err_s1 = np.abs(res.S1[0] - ISHIGAMI_S1)
-    err_st = np.abs(res.ST[0] - ISHIGAMI_ST)
-    # measured: max 0.0022 (S1) and 0.0005 (ST) at N = 4096; bootstrap half-widths ~0.03
-    assert err_s1.max() < 0.01 and err_st.max() < 0.01
-    assert np.all(err_s1 <= res.S1_conf[0]) and np.all(err_st <= res.ST_conf[0])
-    assert res.n_blocks.tolist() == [4096] and res.fraction_dropped.tolist() == [0.0]
-    assert res.warnings == ()
-
-
-def test_linear_model_indices_and_several_outputs():
-    # y = sum c_i x_i, x_i uniform: S1 = ST = c_i^2 var_i / sum_j c_j^2 var_j, var = width^2 / 12
-    c = np.array([1.0, 2.0, 3.0])
-    bounds = np.array([[0.0, 1.0], [0.0, 2.0], [-1.0, 1.0]])
-    share = c**2 * np.diff(bounds, axis=1).ravel() ** 2 / 12
-    share /= share.sum()  # 1/53, 16/53, 36/53
-    problem = {"names": ["a", "b", "c"], "bounds": bounds.tolist()}
-    res = sobol_indices(lambda x: np.column_stack([x @ c, ishigami(x)]), problem, 1024, seed=3,
-                        output_names=["linear", "other"])
-    assert res.outputs == ("linear", "other") and res.S1.shape == (2, 3)
-    np.testing.assert_allclose(res.S1[0], share, atol=0.01)
-    np.testing.assert_allclose(res.ST[0], share, atol=0.01)
-    table = res.frame()
-    assert len(table) == 6 and list(table.columns[:6]) == ["output", "parameter", "S1", "S1_conf", "ST",
-                                                           "ST_conf"]
-    assert res.ranking()["linear"] == ["c", "b", "a"]
-
-
-def test_nan_rule_drops_whole_blocks():
-    # y = x2 + x3, undefined where x1 > 0.5: the fittable region is a product set, so the indices
-    # on the blocks kept are exact (0, 1/2, 1/2); the NaN-free copy of the output keeps every block.
-    n, d = 1024, 3
-    problem = {"names": ["x1", "x2", "x3"], "bounds": [[0.0, 1.0]] * 3}
-
-    def func(x):
-        y = x[:, 1] + x[:, 2]
-        return np.column_stack([np.where(x[:, 0] > 0.5, np.nan, y), y, np.full(len(x), np.nan),
-                                np.where(x[:, 0] > 0.5, np.nan, 1.0)])
-
-    res = sobol_indices(func, problem, n, seed=1, output_names=["holey", "full", "none", "const"])
-    blocks = res.X.reshape(n, d + 2, d)[:, :, 0]
-    kept = int((blocks <= 0.5).all(axis=1).sum())  # an independent count from the points
-    assert res.n_blocks.tolist() == [kept, n, 0, kept]
-    assert res.fraction_dropped[0] == pytest.approx(1 - kept / n) and 0.7 < res.fraction_dropped[0] < 0.8
-    assert res.fraction_nan[0] == pytest.approx(np.isnan(res.Y[:, 0]).mean())
-    np.testing.assert_allclose(res.S1[0], [0, 0.5, 0.5], atol=0.05)
-    np.testing.assert_allclose(res.ST[0], [0, 0.5, 0.5], atol=0.05)
-    np.testing.assert_allclose(res.ST[1], [0, 0.5, 0.5], atol=0.02)
-    assert np.isnan(res.S1[2]).all() and np.isnan(res.ST[3]).all()
-    notes = " | ".join(res.warnings)
-    assert "holey: 7" in notes and "fittable region only" in notes
-    assert "none: 0 of 1024 blocks" in notes and "const: constant" in notes
-    assert not any(w.startswith("full") for w in res.warnings)
-
-
-def test_sobol_indices_reports_bad_input():
-    with pytest.raises(ParameterError, match="n: got 100; expected a power of 2"):
-        sobol_indices(ishigami, ISHIGAMI, 100)
-    with pytest.raises(ParameterError, match="func: returned shape"):
-        sobol_indices(lambda x: x[:5, 0], ISHIGAMI, 8)
-    with pytest.raises(ParameterError, match="bounds of 'x1'"):
-        sobol_indices(ishigami, {"names": ["x1"], "bounds": [[1, 1]]}, 8)
-
-
-def test_resolve_ranges():
-    varied, fixed = resolve_ranges({"mass": 1.5, "damping": (1, 3)})
-    assert list(varied) == [p for p in SENSITIVITY_PARAMETERS if p != "mass"]
-    assert fixed == {"mass": 1.5} and varied["damping"] == (1.0, 3.0)
-    assert varied["stiffness"] == (30.0, 120.0)
-    for ranges, scale, message in (
-        ({"mass": (2, 1)}, "log", "mass: got the range 2:1; expected low < high"),
-        ({"exponent": (0.1, 1.5)}, "log", "exponent: got 1.5; expected a number in"),
-        ({"damping": (0, 8)}, "log", "log-uniform sampling needs low > 0"),
-        ({"pulse_amplitude": (0, 1)}, "log", "ranges: got a parameter 'pulse_amplitude'"),
-        ({p: 1.0 for p in SENSITIVITY_PARAMETERS}, "log", "every parameter is fixed"),
-    ):
-        with pytest.raises(ParameterError, match=message):
-            resolve_ranges(ranges, scale=scale)
-    assert resolve_ranges({"damping": (0, 8)}, scale="linear")[0]["damping"] == (0.0, 8.0)
-
 
 @pytest.fixture(scope="module")
 def small():
-    return main_sequence_sensitivity(n=32, pulse_amplitudes=AMPS, seed=2, jobs=2)
+    return main_sequence_sensitivity(n=24, pulse_amplitudes=AMPS, seed=2, jobs=2, num_resamples=200)
 
 
-def test_main_sequence_sensitivity_shapes_and_counts(small):
+@pytest.fixture(scope="module")
+def groups():
+    return main_sequence_sensitivity(space="groups", n=24, pulse_amplitudes=AMPS, seed=3, jobs=2,
+                                     num_resamples=200)
+
+
+def test_shapes_counts_and_bounds(small):
     r = small
     d = len(SENSITIVITY_PARAMETERS)
-    assert r.n == 32 and r.n_samples == 32 * (d + 2) and r.n_movements == r.n_samples * AMPS.size
+    assert r.n == 24 and r.space == "si" and r.n_cells == len(r.samples)
+    assert r.n_movements == r.n_cells * AMPS.size
+    assert r.n_cells >= 24 * (1 + (d - 1) * 2)  # the base chain, then the rejection rounds
     assert len(r.indices) == 7 * d
     assert list(r.indices["output"].unique()) == [*OUTPUTS, FITTABLE]
-    assert list(r.indices.columns[:7]) == ["output", "parameter", "symbol", "S1", "S1_conf", "ST", "ST_conf"]
-    assert len(r.samples) == r.n_samples
+    assert list(r.indices.columns[:8]) == ["output", "parameter", "symbol", "shapley", "low", "high",
+                                           "half_width", "n_used"]
+    for output, rows in r.indices.groupby("output"):
+        assert rows["shapley"].sum() == pytest.approx(1.0, abs=1e-9), output
+        assert (rows["low"] <= rows["shapley"] + 1e-12).all()
+        assert (rows["high"] >= rows["shapley"] - 1e-12).all()
+        # an effect lies in [0, 1] within its interval
+        assert (rows["low"] <= 1).all() and (rows["high"] >= 0).all(), output
     testable = r.samples["testable"].to_numpy()
-    for name in OUTPUTS:
-        assert 0 <= r.fraction_unfittable[name] <= 1
-        assert r.fraction_unfittable[name] == pytest.approx(r.samples[name].isna().mean())
-        assert np.array_equal(r.samples[name].isna().to_numpy(), ~testable)
-    assert r.fraction_unfittable[FITTABLE] == pytest.approx(1 - testable.mean())
-    assert 0 < r.fraction_unfittable[FITTABLE] < 1
-    kept = int(testable.reshape(32, d + 2).all(axis=1).sum())
-    rows = r.indices[r.indices["output"] == "linear_slope"]
-    assert (rows["n_blocks"] == kept).all()
-    assert (r.indices.loc[r.indices["output"] == FITTABLE, "n_blocks"] == 32).all()
-    for _, row in r.indices.iterrows():
-        finite = np.isfinite([row.S1, row.S1_conf, row.ST, row.ST_conf]).all()
-        assert finite == (row.n_blocks >= MIN_BLOCKS), (row.output, row.parameter)
-    for output, ranked in r.ranking.items():
-        st = r.indices[r.indices["output"] == output].set_index("parameter")["ST"]
-        assert ranked == list(st.dropna().sort_values(ascending=False, kind="stable").index)
-    # the samples lie in the ranges, log-uniformly: the paper's value is their median
+    assert 0 < r.fraction_unfittable < 1 and np.isnan(r.samples.loc[~testable, "linear_slope"]).all()
+    # the samples lie in the ranges, log-uniformly (the base chain's first 24 points: uniform
+    # in the logarithm, so the paper's value is their median)
     for name, (low, high) in r.ranges.items():
         x = r.samples[name]
         assert x.min() >= low and x.max() <= high
-        assert 0.4 < (x < BASELINE[name]).mean() < 0.6, name
-    json.dumps(r.to_dict(), allow_nan=False)
-    assert r.to_dict()["ranges"]["stiffness"] == {"low": 30.0, "high": 120.0, "unit": "N/m", "symbol": "k"}
+        assert 0.3 < (x < BASELINE[name]).mean() < 0.7, name
+    summary = r.to_dict()
+    json.dumps(summary, allow_nan=False)
+    assert summary["ranges"]["stiffness"] == {"low": 30.0, "high": 120.0, "unit": "N/m", "symbol": "k"}
+    assert set(summary["ranking"]) == {*OUTPUTS, FITTABLE}
 
 
 def test_samples_agree_with_an_independent_fit(small):
@@ -162,20 +75,86 @@ def test_samples_agree_with_an_independent_fit(small):
     testable = small.samples[small.samples["testable"]]
     for _, row in testable.iloc[[0, len(testable) // 2, -1]].iterrows():
         params = {name: row[name] for name in SENSITIVITY_PARAMETERS}
-        table = run_movements(dict(params, pulse_amplitude=AMPS), jobs=1)
-        fits = fit_main_sequence(table, max_reversals=0)
+        fits = fit_main_sequence(run_movements(dict(params, pulse_amplitude=AMPS), jobs=1),
+                                 max_reversals=0)
         assert row["n_fitted"] == fits["n"]
         for prefix, key in (("linear", "linear"), ("log", "logarithmic")):
             for stat in ("slope", "intercept", "r2"):
                 assert row[f"{prefix}_{stat}"] == pytest.approx(fits[key][stat], rel=1e-9, abs=1e-12)
 
 
+def test_groups_are_what_they_say(groups):
+    """Each sample's SI plant has the drawn groups (plant_scales), and its outputs are the SI fit
+    made dimensionless: slope / omega, intercept / (D* omega), duration slope * omega and the
+    duration intercept at A = D*, times omega."""
+    r = groups
+    assert r.space == "groups" and set(r.indices["parameter"]) == set(GROUP_PARAMETERS)
+    testable = r.samples[r.samples["testable"]]
+    for _, row in testable.iloc[[0, len(testable) // 3, -1]].iterrows():
+        plant = Plant(mass=row["mass"], damping=row["damping"], stiffness=row["stiffness"],
+                      exponent=row["exponent"])
+        s = plant_scales(plant, row["threshold"])
+        assert s.pi == pytest.approx(row["pi"], rel=1e-12)
+        assert row["pulse_duration"] * s.omega == pytest.approx(row["d_omega"], rel=1e-12)
+        assert row["step_amplitude"] / s.sticking_distance == pytest.approx(row["xs_over_dstar"], rel=1e-12)
+        assert AMPS.max() / s.sticking_distance == pytest.approx(row["xp_over_dstar_max"], rel=1e-12)
+        params = {name: row[name] for name in SENSITIVITY_PARAMETERS}
+        fits = fit_main_sequence(run_movements(dict(params, pulse_amplitude=AMPS), jobs=1),
+                                 max_reversals=0)
+        w, dstar = s.omega, s.sticking_distance
+        lin, log = fits["linear"], fits["logarithmic"]
+        assert row["linear_slope"] == pytest.approx(lin["slope"] / w, rel=1e-9)
+        assert row["linear_intercept"] == pytest.approx(lin["intercept"] / (dstar * w), rel=1e-9, abs=1e-12)
+        assert row["log_slope"] == pytest.approx(log["slope"] * w, rel=1e-9, abs=1e-12)
+        t_at_dstar = log["slope"] * math.log(dstar) + log["intercept"]
+        assert row["log_intercept"] == pytest.approx(t_at_dstar * w, rel=1e-9, abs=1e-12)
+        assert row["linear_r2"] == pytest.approx(lin["r2"], rel=1e-9)
+    # the groups' defaults are those of the paper's plant and command
+    s = plant_scales(Plant(), 0.005)
+    assert GROUP_BASELINE["pi"] == pytest.approx(s.pi)
+    assert GROUP_BASELINE["d_omega"] == pytest.approx(0.1 * s.omega)
+    assert r.to_dict()["group_units"]["stiffness"] == 60.0
+
+
+def test_ranking_only_where_intervals_separate(small, groups):
+    for r in (small, groups):
+        for output, tiers in r.ranking.items():
+            rows = r.indices[r.indices["output"] == output].set_index("parameter")
+            ranked = [p for tier in tiers for p in tier]
+            assert set(ranked) | set(r.unresolved[output]) == set(rows.index)
+            assert (rows.loc[ranked, "half_width"] <= r.max_half_width).all()
+            for i, upper in enumerate(tiers):
+                for lower in tiers[i + 1:]:
+                    assert rows.loc[upper, "low"].min() > rows.loc[lower, "high"].max()
+
+
 def test_fixed_parameter_is_dropped():
-    r = main_sequence_sensitivity(n=8, pulse_amplitudes=AMPS, ranges={"mass": 1.0, "threshold": 0.004},
-                                  jobs=2)
+    r = main_sequence_sensitivity(n=4, pulse_amplitudes=AMPS, ranges={"mass": 1.0, "threshold": 0.004},
+                                  jobs=2, num_resamples=20)
     assert r.fixed == {"mass": 1.0, "threshold": 0.004}
     assert set(r.indices["parameter"]) == set(SENSITIVITY_PARAMETERS) - {"mass", "threshold"}
-    assert r.n_samples == 8 * 7 and (r.samples["mass"] == 1.0).all()
+    assert (r.samples["mass"] == 1.0).all() and (r.samples["threshold"] == 0.004).all()
+
+
+def test_resolve_ranges():
+    varied, fixed = resolve_ranges({"mass": 1.5, "damping": (1, 3)})
+    assert list(varied) == [p for p in SENSITIVITY_PARAMETERS if p != "mass"]
+    assert fixed == {"mass": 1.5} and varied["damping"] == (1.0, 3.0)
+    assert varied["stiffness"] == (30.0, 120.0)
+    assert list(resolve_ranges(space="groups")[0]) == list(GROUP_PARAMETERS)
+    for ranges, scale, space, message in (
+        ({"mass": (2, 1)}, "log", "si", "mass: got the range 2:1; expected low < high"),
+        ({"exponent": (0.1, 1.5)}, "log", "si", "exponent: got 1.5; expected a number in"),
+        ({"damping": (0, 8)}, "log", "si", "log-uniform sampling needs low > 0"),
+        ({"pulse_amplitude": (0, 1)}, "log", "si", "ranges: got a parameter 'pulse_amplitude'"),
+        ({"mass": (1, 2)}, "log", "groups", "with space 'groups' expected one of exponent, pi"),
+        ({"pi": (0, 1)}, "log", "groups", "pi: got 0; expected a finite number > 0"),
+        ({p: 1.0 for p in SENSITIVITY_PARAMETERS[1:]}, "log", "si", "1 parameter varied"),
+        ({}, "log", "mks", "space: got 'mks'"),
+    ):
+        with pytest.raises(ParameterError, match=message):
+            resolve_ranges(ranges, scale=scale, space=space)
+    assert resolve_ranges({"damping": (0, 8)}, scale="linear")[0]["damping"] == (0.0, 8.0)
 
 
 def test_one_at_a_time_against_direct_runs():
@@ -200,7 +179,7 @@ def test_one_at_a_time_against_direct_runs():
         one_at_a_time(baseline={"exponent": 0.6}, pulse_amplitudes=AMPS)
 
 
-def test_plot_sensitivity(small):
+def test_plot_sensitivity(small, groups):
     from matplotlib.figure import Figure
 
     from rapidmove.plots.sensitivity import plot_sensitivity
@@ -211,11 +190,8 @@ def test_plot_sensitivity(small):
     assert len(used) == 7
     assert [t.get_text() for t in used[0].get_xticklabels()] == ["$m$", "$b$", "$k$", "$p$", "thr", "$d$",
                                                                  "$X_s$"]
-    assert "k 30-120 N/m" in fig.get_suptitle() and "N = 32" in fig.get_suptitle()
-
-
-def test_seed_reproduces_indices_and_intervals():
-    a, b = (sobol_indices(ishigami, ISHIGAMI, 256, seed=0) for _ in range(2))
-    c = sobol_indices(ishigami, ISHIGAMI, 256, seed=5)
-    assert np.array_equal(a.S1_conf, b.S1_conf) and np.array_equal(a.ST, b.ST)  # seed 0 too
-    assert not np.array_equal(a.X, c.X)
+    assert used[0].get_ylabel() == "Shapley effect (1)"
+    assert "k 30-120 N/m" in fig.get_suptitle() and "n = 24 orders" in fig.get_suptitle()
+    fig = plot_sensitivity(groups)
+    assert "dimensionless groups" in fig.get_suptitle()
+    assert "$\\Pi$" in [t.get_text() for t in fig.axes[0].get_xticklabels()]

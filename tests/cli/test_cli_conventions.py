@@ -87,7 +87,6 @@ def test_a_table_and_its_units_sidecar_are_both_named(tmp_path, capsys):
 
 
 def test_a_folder_output_names_each_file_and_leaves_others_alone(tmp_path, capsys):
-    pytest.importorskip("SALib")
     folder = tmp_path / "s"
     folder.mkdir()
     (folder / "notes.txt").write_text("mine")

@@ -8,7 +8,7 @@ import pytest
 from rapidmove.cli import main
 
 SMALL = ["--n", "16", "--pulse-amplitude", "0.005:0.15:24", "--jobs", "2"]
-FILES = ("sobol.csv", "oat.csv", "sensitivity.json", "sensitivity.png", "sensitivity.svg")
+FILES = ("shapley.csv", "oat.csv", "sensitivity.json", "sensitivity.png", "sensitivity.svg")
 
 
 @pytest.fixture(scope="module")
@@ -30,22 +30,23 @@ def test_small_run_writes_every_file(run):
         assert (out / name).stat().st_size > 0, name
     assert (out / "sensitivity.png").stat().st_size > 10_000
     assert not list(out.glob("*.part")) and not list(out.glob(".*"))
-    sobol = pd.read_csv(out / "sobol.csv")
-    assert len(sobol) == 7 * 7
-    assert {"output", "parameter", "S1", "S1_conf", "ST", "ST_conf", "n_blocks"} <= set(sobol.columns)
+    effects = pd.read_csv(out / "shapley.csv")
+    assert len(effects) == 7 * 7
+    assert {"output", "parameter", "shapley", "low", "high", "half_width", "n_used"} <= set(effects.columns)
     oat = pd.read_csv(out / "oat.csv")
     assert len(oat) == 15 and oat["parameter"].iloc[0] == "baseline"
     summary = json.loads((out / "sensitivity.json").read_text())
-    assert summary["n"] == 16 and summary["n_samples"] == 16 * 9 and summary["n_movements"] == 16 * 9 * 24
+    assert summary["n"] == 16 and summary["space"] == "si"
+    assert summary["n_movements"] == summary["n_cells"] * 24 and summary["n_cells"] >= 16 * 13
     assert summary["ranges"]["mass"] == {"low": 0.5, "high": 2.0, "unit": "kg", "symbol": "m"}
-    assert summary["scale"] == "log" and "Saltelli block" in summary["nan_rule"]
-    assert 0 <= summary["fraction_unfittable"]["fittable"] <= 1
-    assert set(summary["ranking"]) == {*sobol["output"]}
+    assert summary["scale"] == "log" and "fittable set" in summary["domain_rule"]
+    assert 0 <= summary["fraction_unfittable"] <= 1
+    assert set(summary["ranking"]) == {*effects["output"]}
     assert summary["files"] == list(FILES)
     # the text report: ranges with units, the ranking; progress lines on stderr (--progress:
     # stderr is not a terminal here)
     assert "m 0.5-2 kg" in stdout and "k 30-120 N/m" in stdout and "p 0.1-0.4," in stdout
-    assert "parameters by total Sobol index S_T" in stdout and "fittable [1]" in stdout
+    assert "ranked where the 95% intervals separate" in stdout and "fittable [1]" in stdout
     assert "movements" in stderr and "\r" not in stderr
 
 
@@ -59,9 +60,22 @@ def test_json_format_fixed_parameter_and_no_oat(tmp_path, capsys):
     assert printed == json.loads((out / "sensitivity.json").read_text())
     assert printed["fixed"] == {"mass": {"value": 1.5, "unit": "kg", "symbol": "m"}}
     assert printed["ranges"]["damping"]["low"] == 3.0 and "mass" not in printed["ranges"]
-    assert printed["n_samples"] == 16 * 8
-    assert not (out / "oat.csv").exists() and (out / "sobol.csv").exists()
-    assert "mass" not in set(pd.read_csv(out / "sobol.csv")["parameter"])
+    assert printed["n"] == 16
+    assert not (out / "oat.csv").exists() and (out / "shapley.csv").exists()
+    assert "mass" not in set(pd.read_csv(out / "shapley.csv")["parameter"])
+
+
+def test_groups_space(tmp_path, capsys):
+    out = tmp_path / "g"
+    assert main(["sensitivity", "--space", "groups", *SMALL, "--out", str(out), "--pi", "0.02:0.04",
+                 "--d-omega", "0.77", "--quiet"]) == 0
+    printed = capsys.readouterr().out
+    assert "main-sequence Shapley effects (groups)" in printed and "Pi 0.02-0.04" in printed
+    summary = json.loads((out / "sensitivity.json").read_text())
+    assert summary["space"] == "groups" and summary["fixed"]["d_omega"]["value"] == 0.77
+    assert set(summary["ranges"]) == {"exponent", "pi", "xs_over_dstar", "xp_over_dstar_max"}
+    assert not (out / "oat.csv").exists()  # the one-at-a-time table is SI only
+    assert summary["files"] == ["shapley.csv", "sensitivity.json", "sensitivity.png", "sensitivity.svg"]
 
 
 def test_negative_range_on_the_linear_scale(tmp_path, capsys):
@@ -79,7 +93,10 @@ def test_negative_range_on_the_linear_scale(tmp_path, capsys):
     (["--threshold", "a:b"], "--threshold: got 'a:b'; expected LOW:HIGH or a single value"),
     (["--pulse-duration", "0.1:0.2:0.3"], "--pulse-duration: got '0.1:0.2:0.3'; expected LOW:HIGH"),
     (["--step-amplitude", "-0.01:0.02"], "--step-amplitude: got the range -0.01:0.02; log-uniform"),
-    (["--n", "100"], "--n: got 100; expected a power of 2 >= 2"),
+    (["--space", "groups", "--mass", "1:2"], "--mass: not a parameter of --space groups; expected one"),
+    (["--pi", "0.1:0.2"], "--pi: not a parameter of --space si; expected one of --mass"),
+    (["--space", "groups", "--xs-over-dstar", "0:2"], "--xs-over-dstar: got the range 0:2; log-uniform"),
+    (["--space", "mks"], "argument --space: invalid choice"),
     (["--n", "1"], "--n: got 1; expected a whole number >= 2"),
     (["--n", "x"], "argument --n: invalid int value"),
     (["--pulse-amplitude", "0.1,0.2"], "--pulse-amplitude: got '0.1,0.2'; expected at least 3 values"),

@@ -191,8 +191,12 @@ for flag, value in (("--mass", "2:1"), ("--mass", "0:1"), ("--exponent", "0.1:2"
                     ("--step-amplitude", "0.01:0.02:0.03")):
     case(f"sensitivity{flag}-{value}", ["sensitivity", flag, value, "--out", "{work}/s",
                                         "--quiet"], flag)
-for n in ("0", "3", "1", "abc", "-4"):
+for n in ("0", "2.5", "1", "abc", "-4"):
     case(f"sensitivity-n-{n}", ["sensitivity", "--n", n, "--out", "{work}/s", "--quiet"], "--n")
+case("sensitivity-groups-mass", ["sensitivity", "--space", "groups", "--mass", "1:2", "--out",
+                                 "{work}/s", "--quiet"], "--mass")
+case("sensitivity-groups-pi", ["sensitivity", "--space", "groups", "--pi", "0:1", "--out",
+                               "{work}/s", "--quiet"], "--pi")
 case("sensitivity-amplitudes", ["sensitivity", "--pulse-amplitude", "0.1", "--out", "{work}/s",
                                 "--quiet"], "--pulse-amplitude")
 case("sensitivity-out-is-file", ["sensitivity", "--out", "{inputs}/movements.csv"], "--out")

@@ -1,7 +1,7 @@
 """Jobs over their size limits are refused at once, from the counts alone: one line naming the
 size of each axis, exit status 2, nothing built, simulated or written.
 
-Every test makes the work fail loudly if it starts: the engine, the map's grid, the Sobol'
+Every test makes the work fail loudly if it starts: the engine, the map's grid, the Shapley
 sampling and the output stream all raise AssertionError, which the command line does not turn
 into exit status 2; for the sweep and the sensitivity analysis so does building a range's values
 (``Linspace.take``). (``rapidmove map`` builds each axis it is given, at most
@@ -37,7 +37,7 @@ def no_work(monkeypatch):
     monkeypatch.setattr(cells, "run_movements", _fail("the engine"))
     monkeypatch.setattr(stream, "table_stream", _fail("the table stream"))
     monkeypatch.setattr(mapping, "cartesian_grid", _fail("the map's grid"))
-    monkeypatch.setattr(sensitivity, "sobol_indices", _fail("the Sobol' sampling"))
+    monkeypatch.setattr(sensitivity, "shapley_effects", _fail("the Shapley sampling"))
 
 
 @pytest.fixture
@@ -123,14 +123,14 @@ def test_a_map_over_its_limit_is_refused_before_any_work(argv, expected, no_work
 
 @pytest.mark.parametrize("argv, expected", [
     (["--n", str(2**30)],
-     "sensitivity analysis: got 579820584960 movements (samples 9663676416 x pulse_amplitude "
-     "60); expected at most 10000000 (they are held in memory); N (D + 2) = 1073741824 x 9 "
-     "samples: lower n, or give fewer pulse amplitudes"),
+     "sensitivity analysis: got 418759311360 movements (samples 13958643712 x pulse_amplitude "
+     "30); expected at most 10000000 (they are held in memory); n (1 + (D - 1) (inner - 1)) = "
+     "13958643712 samples in the first batch: lower n, or give fewer pulse amplitudes"),
     (["--n", "2", "--pulse-amplitude", "0.01:0.2:1000000"],
-     "sensitivity analysis: got 18000000 movements (samples 18 x pulse_amplitude 1000000)"),
-    # fixing parameters drops them from D: 256 x (1 + 2) samples
-    (["--mass", "1", "--damping", "4", "--stiffness", "60", "--exponent", "0.2", "--threshold",
-      "0.005", "--pulse-duration", "0.1", "--pulse-amplitude", "0.01:0.2:100000"],
+     "sensitivity analysis: got 26000000 movements (samples 26 x pulse_amplitude 1000000)"),
+    # fixing parameters drops them from D: 256 x (1 + 1 x 2) samples
+    (["--n", "256", "--mass", "1", "--damping", "4", "--stiffness", "60", "--exponent", "0.2",
+      "--threshold", "0.005", "--pulse-amplitude", "0.01:0.2:100000"],
      "sensitivity analysis: got 76800000 movements (samples 768 x pulse_amplitude 100000)"),
 ])
 def test_a_sensitivity_run_over_its_limit_is_refused_before_any_work(argv, expected, no_work,

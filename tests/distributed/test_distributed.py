@@ -6,6 +6,7 @@ import argparse
 import contextlib
 import functools
 import io
+import json
 import os
 import signal
 import sys
@@ -264,23 +265,31 @@ def test_cli_map_on_the_cluster_gives_the_same_cells(tmp_path, client, capsys):
     assert "--cluster: not with --dimensionless" in capsys.readouterr().err
 
 
-#: A small sensitivity run: N = 16, 144 samples of 24 movements (3456), the rows of oat.csv.
+#: A small sensitivity run: n = 16 orders (some 300 samples of 24 movements), the rows of oat.csv.
 SENSITIVITY = ["--n", "16", "--pulse-amplitude", "0.005:0.15:24", "--quiet"]
 
 
 def test_sensitivity_on_the_cluster_gives_the_same_result(client):
-    from rapidmove.analysis.sensitivity import main_sequence_sensitivity, one_at_a_time
+    from rapidmove.analysis.oat import one_at_a_time
+    from rapidmove.analysis.sensitivity import main_sequence_sensitivity
     from rapidmove.workflows.mapping import cluster_simulate_cells
 
     amps = np.linspace(0.005, 0.15, 24)
-    # 100 movements a task: 4 whole samples of 24 each, so 36 tasks, the last one short
-    simulate = cluster_simulate_cells(client, 100)
+    # 100 movements a task: 4 whole samples of 24 each, a call's last task short
+    on_cluster = cluster_simulate_cells(client, 100)
+    calls = []
+
+    def simulate(family, cells, values, **options):
+        calls.append(len(next(iter(cells.values()))))
+        return on_cluster(family, cells, values, **options)
+
     here = main_sequence_sensitivity(n=16, pulse_amplitudes=amps, jobs=1)
     with distributed.get_task_stream(client) as stream:
         there = main_sequence_sensitivity(n=16, pulse_amplitudes=amps, simulate=simulate)
-    assert _cluster_tasks(stream) == 36
-    assert there.n_movements == here.n_movements == 16 * 9 * 24
-    assert np.isfinite(here.indices["ST"]).sum() > 0  # indices were estimated, not all NaN
+    assert _cluster_tasks(stream) == sum(-(-c // 4) for c in calls)
+    assert sum(calls) == there.n_cells == here.n_cells
+    assert there.n_movements == here.n_movements == here.n_cells * 24
+    assert np.isfinite(here.indices["shapley"]).sum() > 0  # effects were estimated, not all NaN
     pd.testing.assert_frame_equal(there.indices, here.indices, check_exact=True)
     pd.testing.assert_frame_equal(there.samples, here.samples, check_exact=True)
     assert there.to_dict() == here.to_dict()
@@ -301,10 +310,12 @@ def test_cli_sensitivity_on_the_cluster_writes_the_same_files(tmp_path, client, 
     with distributed.get_task_stream(client) as stream:
         assert main(["sensitivity", *SENSITIVITY, "--scheduler", client.scheduler.address,
                      "--chunk-size", "240", "--out", str(tmp_path / "there")]) == 0
-    assert _cluster_tasks(stream) == 15 + 2  # the samples 10 a task, oat.csv's 15 rows
-    here, there = capsys.readouterr().out.split("main-sequence sensitivity")[1:]
-    assert here == there and "N = 16, 144 samples, 3456 movements" in here
-    for name in ("sobol.csv", "oat.csv", "sensitivity.json"):
+    summary = json.loads((tmp_path / "here" / "sensitivity.json").read_text())
+    # the samples 10 a task in each of the estimator's calls, oat.csv's 15 rows in 2
+    assert _cluster_tasks(stream) >= -(-summary["n_cells"] // 10) + 2
+    here, there = capsys.readouterr().out.split("main-sequence Shapley effects")[1:]
+    assert here == there and f"n = 16 orders, {summary['n_cells']} samples" in here
+    for name in ("shapley.csv", "oat.csv", "sensitivity.json"):
         assert (tmp_path / "there" / name).read_bytes() == (tmp_path / "here" / name).read_bytes()
     assert main(["sensitivity", *SENSITIVITY, "--cluster", "local:0", "--out",
                  str(tmp_path / "x")]) == 2

@@ -47,7 +47,7 @@ KNOWN_EXCEPTIONS: dict[tuple[str, str], str] = {}
 
 #: Third-party packages that cost real import time: never imported at the top of a module that
 #: ``import rapidmove`` loads (inside the function that needs them instead).
-HEAVY = ("scipy", "pandas", "pyarrow", "matplotlib", "numba", "SALib", "bokeh", "dask",
+HEAVY = ("scipy", "pandas", "pyarrow", "matplotlib", "numba", "bokeh", "dask",
          "distributed", "statsmodels", "ezc3d", "selenium", "tornado")
 
 

@@ -51,14 +51,15 @@ def test_reproduce_writes_every_file(reproduction):
     for stem in ("claims/claims-figure4", "claims/claims-figure5", "claims/claims-profiles",
                  "claims/claims-time-to-peak",
                  "dimensionless/power-law-linear-r2", "dimensionless/critically-damped-log-r2",
-                 "sensitivity/sensitivity"):
+                 "sensitivity/sensitivity", "sensitivity-groups/sensitivity"):
         assert (out / f"{stem}.png").stat().st_size > 1000, stem
     for name in ("movements.csv", "fits.json", "strategy-duration-movements.csv",
                  "strategy-duration-fits.json", "report.md", "map/map.csv", "map/summary.json",
                  "forms.json", "claims/claims.csv", "claims/claims.json", "claims/claims-movements.csv",
                  "claims/detectability.csv",
                  "dimensionless/summary.json", "dimensionless/power-law-cells.csv",
-                 "sensitivity/sobol.csv", "sensitivity/oat.csv", "sensitivity/sensitivity.json"):
+                 "sensitivity/shapley.csv", "sensitivity/oat.csv", "sensitivity/sensitivity.json",
+                 "sensitivity-groups/shapley.csv", "sensitivity-groups/sensitivity.json"):
         assert (out / name).stat().st_size > 0
     assert not list(out.rglob("*.part"))
 

@@ -272,7 +272,8 @@ def claims_table(models=None, families=None, *, threshold=0.005, profile_samples
     models = MODELS if models is None else models
     families = DEFAULT_FAMILIES if families is None else families
     # the paper's forms are fitted to every terminated movement, reversals included, and to
-    # the direct ones alone; a line needs 3 rows over amplitudes that differ by at least 3x
+    # the direct ones alone; a line needs 3 rows, over any spread of amplitudes (a ratio of
+    # 1, unlike the map's 3:1: the table describes every family, it does not test a cell)
     loose = MapCriteria(min_movements=3, min_amplitude_ratio=1.0)
     summary, tables, fits = [], [], {}
     for spec in families.values():

@@ -29,7 +29,7 @@ COMMANDS = [
     ("fit", "fit_cmd", "fit the main-sequence relations to a movement table"),
     ("map", "map_cmd", "map where in command space the main-sequence relations hold"),
     ("sensitivity", "sensitivity_cmd",
-     "global (Sobol) and one-at-a-time sensitivity of the main-sequence fits to the parameters"),
+     "Shapley effects and one-at-a-time sensitivity of the main-sequence fits to the parameters"),
     ("reproduce", "reproduce_cmd", "reproduce the paper end to end: figures, tables, map, report"),
     ("command", "command_cmd",
      "find the pulse-step command of a target amplitude (and peak velocity or duration)"),

@@ -52,7 +52,9 @@ EXAMPLES = {
          "--out map-fine/"),
     ],
     "sensitivity": [
-        ("Sobol indices from 1024 base samples", "rapidmove sensitivity --n 1024 --out sensitivity/"),
+        ("Shapley effects from 1024 random orders", "rapidmove sensitivity --out sensitivity/"),
+        ("in the power law's dimensionless groups",
+         "rapidmove sensitivity --space groups --out sensitivity-groups/"),
         ("the mass fixed, the damping over 2-8",
          "rapidmove sensitivity --mass 1 --damping 2:8 --out sensitivity-b/"),
     ],

@@ -1,4 +1,4 @@
-"""``rapidmove sensitivity``: Sobol and one-at-a-time sensitivity of the main-sequence fits."""
+"""``rapidmove sensitivity``: Shapley effects and one-at-a-time sensitivity of the main-sequence fits."""
 
 import json
 import math
@@ -9,15 +9,17 @@ from ..analysis.grid import axis_size, parse_axis_spec
 from ..analysis.sensitivity import (
     DEFAULT_PULSE_AMPLITUDES,
     DEFAULT_RANGES,
-    OUTPUT_UNITS,
+    GROUP_PARAMETERS,
+    GROUP_RANGES,
     SENSITIVITY_PARAMETERS,
+    SPACES,
     SYMBOLS,
+    parameter_spec,
     resolve_ranges,
     span_text,
 )
 from ..distributed.cluster import open_client
 from ..errors import ParameterError
-from ..model.parameters import PARAMETERS
 from ..workflows.sensitivity import sensitivity_to_folder
 from ._args import (
     add_cluster_flags,
@@ -39,18 +41,25 @@ def add_arguments(parser):
     parser._negative_number_matcher = re.compile(rf"{pattern}|^-{number}:-?{number}$", re.IGNORECASE)
 
     parser.add_argument("--out", required=True, metavar="DIR", help="output folder")
-    parser.add_argument("--n", type=int, default=256, metavar="N",
-                        help="base sample size, a power of 2 (default 256: N (D + 2) samples of one "
-                             "pulse-amplitude sweep each, D the number of parameters varied)")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the Sobol' scrambling and the "
+    parser.add_argument("--space", choices=SPACES, default="si",
+                        help="the parameters: the model's in SI units (si, default) or the power "
+                             "law's dimensionless groups p, Pi, d omega, X_s/D*, X_p/D* max (groups)")
+    parser.add_argument("--n", type=int, default=1024, metavar="N",
+                        help="random orders of the parameters, the estimator's sample size (default "
+                             "1024: about 25,000 samples of one pulse-amplitude sweep each in SI)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the orders, the draws and the "
                                                             "bootstrap (default 0)")
     group = parser.add_argument_group(
-        "parameter ranges (SI units; LOW:HIGH, or one value to fix the parameter and drop it)")
-    for name in SENSITIVITY_PARAMETERS:
-        spec = PARAMETERS[name]
-        low, high = DEFAULT_RANGES[name]
+        "parameter ranges (SI units, or groups with --space groups; LOW:HIGH, or one value to fix "
+        "the parameter and drop it)")
+    for name in dict.fromkeys((*SENSITIVITY_PARAMETERS, *GROUP_PARAMETERS)):
+        spec = parameter_spec(name)
+        where = "si and groups" if name in SENSITIVITY_PARAMETERS and name in GROUP_PARAMETERS \
+            else "si" if name in SENSITIVITY_PARAMETERS else "groups"
+        ranges = DEFAULT_RANGES if name in SENSITIVITY_PARAMETERS else GROUP_RANGES
+        low, high = ranges[name]
         group.add_argument(spec.flag, dest=name, default=None, metavar="LOW:HIGH",
-                           help=f"{spec.help} [{spec.unit}] (default {low:g}:{high:g}; "
+                           help=f"{spec.help} [{spec.unit}] ({where}; default {low:.4g}:{high:.4g}; "
                                 f"valid: {spec.valid})")
     parser.add_argument("--pulse-amplitude", dest="pulse_amplitude", default=DEFAULT_PULSE_AMPLITUDES,
                         metavar="VALUES",
@@ -60,7 +69,7 @@ def add_arguments(parser):
                         help="log-uniform (default: halving and doubling equally likely) or uniform "
                              "sampling of the ranges")
     parser.add_argument("--no-oat", dest="oat", action="store_false",
-                        help="skip the one-at-a-time table (oat.csv)")
+                        help="skip the one-at-a-time table (oat.csv; SI only)")
     parser.add_argument("--format", choices=("text", "json"), default="text",
                         help="what is printed: a short ranking (text) or the summary (json)")
     add_solver_flags(parser)
@@ -84,38 +93,48 @@ def parse_range(name, text):
 
 
 def _unit(name):
-    unit = PARAMETERS[name].unit
+    unit = parameter_spec(name).unit
     return "" if unit == "1" else " " + unit
+
+
+def _tiers(tiers, effect):
+    return " > ".join(" ~ ".join(f"{SYMBOLS[p]} {effect[p]:.2f}" for p in tier) for tier in tiers)
+
+
+def _interval(symbol, row):
+    if row["shapley"] is None:
+        return f"{symbol} n/a"
+    return f"{symbol} {row['shapley']:.2f} ({row['low']:.2f} to {row['high']:.2f})"
 
 
 def _text(summary, out):
     amps = summary["pulse_amplitudes_m"]
     lines = [
-        f"main-sequence sensitivity: N = {summary['n']}, {count(summary['n_samples'], 'sample')}, "
-        f"{count(summary['n_movements'], 'movement')} "
-        f"(X_p {amps['min']:g}-{amps['max']:g} m x {amps['num']}), "
-        f"{summary['sampling']}",
+        f"main-sequence Shapley effects ({summary['space']}): n = {summary['n']} orders, "
+        f"{count(summary['n_cells'], 'sample')}, {count(summary['n_movements'], 'movement')} "
+        f"(X_p {amps['min']:g}-{amps['max']:g} m x {amps['num']}), {summary['sampling']}",
         "ranges: " + ", ".join(f"{SYMBOLS[k]} {span_text(r['low'], r['high'])}{_unit(k)}"
                                for k, r in summary["ranges"].items()),
     ]
     if summary["fixed"]:
         lines.append("fixed: " + ", ".join(f"{SYMBOLS[k]} = {f['value']:g}{_unit(k)}"
                                            for k, f in summary["fixed"].items()))
-    kept = summary["blocks_kept"]["linear_slope"]
-    lines.append(f"unfittable samples: {summary['fraction_unfittable']['fittable']:.1%} "
-                 f"(Saltelli blocks kept for the fits: {kept} of {summary['n']})")
-    lines.append("parameters by total Sobol index S_T:")
-    st = {(r["output"], r["parameter"]): (r["ST"], r["ST_conf"]) for r in summary["indices"]}
-    for output, ranked in summary["ranking"].items():
-        head = f"  {output} [{OUTPUT_UNITS[output]}]"
-        body = ", ".join(f"{SYMBOLS[p]} {st[output, p][0]:.2f}±{st[output, p][1]:.2f}"
-                         for p in ranked) or "no indices"
+    lines.append(f"unfittable samples: {summary['fraction_unfittable']:.1%}; the six fits are "
+                 "analysed on the fittable set, fittable on all samples")
+    lines.append(f"ranked where the {summary['conf_level']:.0%} intervals separate ('>'; '~' where "
+                 f"they overlap), effects known to within {summary['max_half_width']:g}:")
+    effect, rows = {}, {}
+    for r in summary["indices"]:
+        effect.setdefault(r["output"], {})[r["parameter"]] = r["shapley"]
+        rows[r["output"], r["parameter"]] = r
+    for output, tiers in summary["ranking"].items():
+        head = f"  {output} [{summary['outputs'][output]}]"
+        body = _tiers(tiers, effect[output]) or "none resolved"
+        if summary["unresolved"][output]:
+            body += "; unresolved: " + ", ".join(
+                _interval(SYMBOLS[p], rows[output, p]) for p in summary["unresolved"][output])
         lines.append(f"{head:<26} {body}")
-    notes = {}  # the same note for several outputs is printed once
-    for w in summary["warnings"]:
-        output, _, text = w.partition(": ")
-        notes.setdefault(text, []).append(output)
-    lines += [f"note: {', '.join(outputs)}: {text}" for text, outputs in notes.items()]
+    lines += [f"note: {w}" for w in summary["warnings"]]
     return "\n".join(lines)
 
 
@@ -123,16 +142,22 @@ def run(args):
     check_jobs(args.jobs)  # every flag is checked before anything is written
     check_cluster_flags(args)
     out = check_output_folder("--out", args.out)
-    ranges = {name: parse_range(name, getattr(args, name)) for name in SENSITIVITY_PARAMETERS
+    names = SENSITIVITY_PARAMETERS if args.space == "si" else GROUP_PARAMETERS
+    for name in dict.fromkeys((*SENSITIVITY_PARAMETERS, *GROUP_PARAMETERS)):
+        if name not in names and getattr(args, name) is not None:
+            raise ParameterError(f"--{name.replace('_', '-')}: not a parameter of --space "
+                                 f"{args.space}; expected one of "
+                                 + ", ".join("--" + n.replace("_", "-") for n in names))
+    ranges = {name: parse_range(name, getattr(args, name)) for name in names
               if getattr(args, name) is not None}
-    resolve_ranges(ranges, scale=args.scale)  # every range checked before anything runs
+    resolve_ranges(ranges, scale=args.scale, space=args.space)  # checked before anything runs
     # a range stays three numbers until the run's size is known to be within the limit
     amplitudes = parse_axis_spec("pulse_amplitude", args.pulse_amplitude)
     if axis_size(amplitudes) < 3:
         raise ParameterError(f"--pulse-amplitude: got {args.pulse_amplitude!r}; expected at least 3 "
                              "values (a list or start:stop:num)")
     with open_client(args.cluster, args.scheduler) as client:
-        summary = sensitivity_to_folder(out, n=args.n, seed=args.seed, ranges=ranges,
+        summary = sensitivity_to_folder(out, space=args.space, n=args.n, seed=args.seed, ranges=ranges,
                                         pulse_amplitudes=amplitudes, scale=args.scale,
                                         oat=args.oat, engine=args.engine, jobs=args.jobs,
                                         rtol=args.rtol, horizon=args.horizon,

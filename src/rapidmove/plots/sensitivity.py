@@ -1,4 +1,4 @@
-"""Bar charts of the Sobol indices of the main sequence: S1 and ST per output and parameter."""
+"""Bar charts of the Shapley effects of the main sequence, with their intervals, per output."""
 
 import textwrap
 from collections.abc import Sequence
@@ -6,9 +6,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..analysis.sensitivity import SYMBOLS, span_text
-from ..model.parameters import PARAMETERS
-from .style import BLUE, ORANGE
+from ..analysis.sensitivity import SYMBOLS, parameter_spec, span_text
+from .style import BLUE, GREY
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -19,45 +18,58 @@ if TYPE_CHECKING:
 __all__ = ["plot_sensitivity"]
 
 _TITLES = {
-    "linear_slope": "peak velocity slope (1/s)",
-    "linear_intercept": "peak velocity intercept (m/s)",
-    "linear_r2": "peak velocity $R^2$",
-    "log_slope": "duration slope (s)",
-    "log_intercept": "duration intercept (s)",
-    "log_r2": "duration $R^2$",
-    "fittable": "fittable (0/1)",
+    "si": {"linear_slope": "peak velocity slope (1/s)",
+           "linear_intercept": "peak velocity intercept (m/s)",
+           "linear_r2": "peak velocity $R^2$",
+           "log_slope": "duration slope (s)",
+           "log_intercept": "duration intercept (s)",
+           "log_r2": "duration $R^2$"},
+    "groups": {"linear_slope": "peak velocity slope / $\\omega$",
+               "linear_intercept": "peak velocity intercept / $D^*\\omega$",
+               "linear_r2": "peak velocity $R^2$",
+               "log_slope": "duration slope $\\times\\,\\omega$",
+               "log_intercept": "duration intercept $\\times\\,\\omega$ (at $D^*$)",
+               "log_r2": "duration $R^2$"},
 }
-_LABELS = {"m": "$m$", "b": "$b$", "k": "$k$", "p": "$p$", "thr": "thr", "d": "$d$", "X_s": "$X_s$"}
+_LABELS = {"m": "$m$", "b": "$b$", "k": "$k$", "p": "$p$", "thr": "thr", "d": "$d$", "X_s": "$X_s$",
+           "Pi": "$\\Pi$", "d omega": "$d\\omega$", "X_s/D*": "$X_s/D^*$",
+           "X_p/D* max": "$X_p/D^*$ max"}
 
 
 def _title(result: "SensitivityResult") -> str:
     def unit(name: str) -> str:
-        return "" if PARAMETERS[name].unit == "1" else " " + PARAMETERS[name].unit
+        u = parameter_spec(name).unit
+        return "" if u == "1" else " " + u
 
     parts = [f"{SYMBOLS[name]} {span_text(low, high)}{unit(name)}"
              for name, (low, high) in result.ranges.items()]
     fixed = [f"{SYMBOLS[name]} = {v:g}{unit(name)}" for name, v in result.fixed.items()]
     sampling = "log-uniform" if result.scale == "log" else "uniform"
     amps = result.pulse_amplitudes
-    text = (f"Sobol indices of the main sequence, N = {result.n} ({result.n_samples} samples, "
-            f"{result.n_movements} movements; X_p {amps.min():g}-{amps.max():g} m x {amps.size}); "
+    where = ("the power law's dimensionless groups" if result.space == "groups"
+             else "the SI parameters")
+    text = (f"Shapley effects of the main sequence in {where}, n = {result.n} orders "
+            f"({result.n_cells} samples, {result.n_movements} movements; X_p "
+            f"{amps.min():g}-{amps.max():g} m x {amps.size}"
+            f"{', scaled to each X_p/D* max' if result.space == 'groups' else ''}); "
             f"{sampling} in: " + ", ".join(parts))
     if fixed:
         text += "; fixed: " + ", ".join(fixed)
-    return text
+    return text + (f"; the six fits on the fittable set ({1 - result.fraction_unfittable:.0%} of "
+                   "the samples), fittable on all")
 
 
 def plot_sensitivity(result: "SensitivityResult | pd.DataFrame", fig: "Figure | None" = None, *,
                      outputs: Sequence[str] | None = None, ncols: int = 4,
-                     title: str | None = None) -> "Figure":
-    """First-order (S1) and total (ST) Sobol indices, one panel per output.
+                     title: str | None = None, max_half_width: float | None = None) -> "Figure":
+    """Shapley effects with their intervals, one panel per output.
 
     Parameters
     ----------
     result : SensitivityResult or pandas.DataFrame
         :func:`rapidmove.analysis.sensitivity.main_sequence_sensitivity`'s result, or its
-        ``indices`` table (columns ``output``, ``parameter``, ``S1``, ``S1_conf``, ``ST``,
-        ``ST_conf``, and ``n_blocks``, ``fraction_dropped`` if known).
+        ``indices`` table (columns ``output``, ``parameter``, ``shapley``, ``low``, ``high``,
+        ``half_width``).
     fig : matplotlib Figure, optional
         Drawn into (its existing axes are kept); default a new Figure (no pyplot).
     outputs : sequence of str, optional
@@ -65,59 +77,65 @@ def plot_sensitivity(result: "SensitivityResult | pd.DataFrame", fig: "Figure | 
     ncols : int
         Panels per row.
     title : str, optional
-        Default: the ranges, the sampling and the sample size (for a result).
+        Default: the space, the ranges, the sampling and the sample size (for a result).
+    max_half_width : float, optional
+        Bars of effects less precise than this are drawn grey (default the result's, 0.05).
 
     Returns
     -------
     matplotlib Figure
-        Bars of S1 and ST with their confidence half-widths as error bars; the parameters on
-        the x axis by symbol (m, b, k, p, thr, d, X_s); a panel's subtitle gives the blocks
-        kept when some were dropped for NaN.
+        Bars of the effects with their intervals as error bars; the parameters on the x axis by
+        symbol; grey bars are not precise enough to rank.
     """
     from matplotlib.figure import Figure
 
     table: pd.DataFrame  # SensitivityResult.indices, or the table itself
+    space = getattr(result, "space", "si")
     if hasattr(result, "indices"):
         table = result.indices
         if title is None:
             title = _title(result)
+        if max_half_width is None:
+            max_half_width = result.max_half_width
     else:
         table = result
+    max_half_width = 0.05 if max_half_width is None else max_half_width
     if outputs is None:
         outputs = list(dict.fromkeys(table["output"]))
     nrows = max(1, -(-len(outputs) // ncols))
     if fig is None:
-        fig = Figure(figsize=(3.2 * ncols, 2.9 * nrows + 0.6), layout="constrained")
+        fig = Figure(figsize=(3.2 * ncols, 2.9 * nrows + 0.7), layout="constrained")
     axes = fig.subplots(nrows, ncols, squeeze=False).ravel()
     for ax, output in zip(axes, outputs, strict=False):
         rows = table[table["output"] == output]
         x = np.arange(len(rows))
         labels = [_LABELS.get(SYMBOLS.get(p, p), SYMBOLS.get(p, p)) for p in rows["parameter"]]
-        for offset, key, color in ((-0.2, "S1", BLUE), (0.2, "ST", ORANGE)):
-            ax.bar(x + offset, rows[key].to_numpy(dtype=float), 0.4, color=color, label=key,
-                   yerr=rows[f"{key}_conf"].to_numpy(dtype=float), capsize=2,
-                   error_kw={"elinewidth": 0.8})
+        value = rows["shapley"].to_numpy(dtype=float)
+        err = np.vstack([value - rows["low"].to_numpy(dtype=float),
+                         rows["high"].to_numpy(dtype=float) - value])
+        precise = rows["half_width"].to_numpy(dtype=float) <= max_half_width
+        ax.bar(x, value, 0.6, color=np.where(precise, BLUE, GREY), yerr=err, capsize=2,
+               error_kw={"elinewidth": 0.8})
         ax.axhline(0, color="0.3", lw=0.6)
-        ax.set_xticks(x, labels)
+        ax.set_xticks(x, labels, fontsize="small")
         ax.set_ylim(min(-0.1, ax.get_ylim()[0]), max(1.05, ax.get_ylim()[1]))
-        sub = _TITLES.get(output, output)
-        if "n_blocks" in rows and len(rows) and rows["fraction_dropped"].iloc[0] > 0:
-            kept, dropped = rows["n_blocks"].iloc[0], rows["fraction_dropped"].iloc[0]
-            sub += f"\n{kept} blocks kept ({dropped:.0%} dropped)"
-        if not np.isfinite(rows["ST"].to_numpy(dtype=float)).any():
-            ax.text(0.5, 0.5, "no indices\n(too few fittable samples)", transform=ax.transAxes,
+        sub = "fittable (0/1), all samples" if output == "fittable" else \
+            _TITLES[space].get(output, output) + ", fittable set"
+        if not np.isfinite(value).any():
+            ax.text(0.5, 0.5, "no effects\n(no variance)", transform=ax.transAxes,
                     ha="center", va="center", fontsize="small", color="0.4")
         ax.set_title(sub, fontsize="small")
-        ax.set_ylabel("Sobol index (1)", fontsize="small")
+        ax.set_ylabel("Shapley effect (1)", fontsize="small")
     for ax in axes[len(outputs):]:
         ax.set_axis_off()
-    if len(outputs):
-        handles, names = axes[0].get_legend_handles_labels()
-        target = axes[len(outputs)] if len(outputs) < axes.size else axes[0]
+    if len(outputs) < axes.size:
         conf = getattr(result, "conf_level", None)
-        target.legend(handles, ["first order $S_1$", "total $S_T$"],
-                      loc="center" if target is not axes[0] else "upper right", fontsize="small",
-                      title=f"error bars: {conf:.0%} CI" if conf else "error bars: CI")
+        target = axes[len(outputs)]
+        target.text(0.05, 0.5, f"error bars: {conf:.0%} bootstrap interval\n" if conf else
+                    "error bars: interval\n", transform=target.transAxes, fontsize="small",
+                    va="center")
+        target.text(0.05, 0.35, f"grey: half-width > {max_half_width:g} (not ranked)",
+                    transform=target.transAxes, fontsize="small", va="center", color=GREY)
     if title:
         fig.suptitle("\n".join(textwrap.wrap(title, 140)), fontsize="small")
     return fig

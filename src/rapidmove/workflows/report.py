@@ -179,7 +179,7 @@ def report_text(r: Mapping[str, Any]) -> str:
     wide = next(e for e in claims if e["model"] == "power-law" and e["family"] == "pulse-amplitude")
     paper_map = maps["models"]["power-law"]["summary"]
     profile = {p["model"]: p for p in r["claims"]["profiles"]}
-    sens = r["sensitivity"]
+    sens, groups = r["sensitivity"], r.get("sensitivity_groups")
     lin, log = amp["linear"], amp["logarithmic"]
     return f"""# Reproduction of Karniel & Inbar (1999), and a test of its claim
 
@@ -224,7 +224,7 @@ computed in this run; each section states the commands it holds for.
   and {profile['critically-damped'].get('time_to_peak_fraction', float('nan')):.2f}) with long
   tails (skewness {profile['linear-viscosity'].get('skewness', float('nan')):.2f} and
   {profile['critically-damped'].get('skewness', float('nan')):.2f}).
-{_time_to_peak_bullet(claims)}{_other_laws(r['claims'], profile)}- **Sensitivity**: {_sensitivity_line(sens)}
+{_time_to_peak_bullet(claims)}{_other_laws(r['claims'], profile)}{_sensitivity_line(sens, groups)}
 
 ## Every model under every command family
 
@@ -290,7 +290,7 @@ See `map/map.csv` and `map/map-linear-r2.png`, `map/map-log-r2.png`.
 
 ## Sensitivity
 
-{_sensitivity_section(sens)}
+{_sensitivity_section(sens, groups)}
 """
 
 
@@ -315,38 +315,99 @@ def _fit_rows(name: str, fits: Mapping[str, Any]) -> str:
             f"| {log['r2']:.5f} |\n")
 
 
-def _sensitivity_line(sens: Mapping[str, Any]) -> str:
-    top = {out: names[0] for out, names in sens["ranking"].items() if names}
-    return (f"ranked by total Sobol index over {sens['n_samples']} parameter samples "
-            f"({sens['n_movements']} movements), the largest influence on the linear slope is "
-            f"{top.get('linear_slope')}, on the logarithmic slope {top.get('log_slope')}, on the two R^2 "
-            f"{top.get('linear_r2')} and {top.get('log_r2')}, and on whether the relations can be "
-            f"tested at all {top.get('fittable')}; "
-            f"{100 * sens['fraction_unfittable']['linear_slope']:.0f}% of the samples cannot be "
-            "fitted (details and caveats below).")
+def _ranked(sens: Mapping[str, Any], output: str) -> str:
+    """One output's ranking in words: 'k > b ~ p', or why there is none."""
+    sym = {r["parameter"]: r["symbol"] for r in sens["indices"]}
+    effect = {r["parameter"]: r["shapley"] for r in sens["indices"] if r["output"] == output}
+    text = " > ".join(" ~ ".join(f"{sym[p]} ({effect[p]:.2f})" for p in tier)
+                      for tier in sens["ranking"][output])
+    return text or "none known to within ±" + f"{sens['max_half_width']:g}"
 
 
-def _sensitivity_section(sens: Mapping[str, Any]) -> str:
+def _matters(sens: Mapping[str, Any], output: str) -> str:
+    """The ranking, or else the effects whose interval lies above 0, largest first."""
+    if sens["ranking"][output]:
+        return _ranked(sens, output)
+    above = sorted((r for r in sens["indices"] if r["output"] == output
+                    and r["low"] is not None and r["low"] > 0), key=lambda r: -r["shapley"])
+    if not above:
+        return "no effect's interval lies above 0"
+    return ("not ranked at this size; intervals above 0: "
+            + ", ".join(f"{r['symbol']} {r['shapley']:.2f} ({r['low']:.2f} to {r['high']:.2f})"
+                        for r in above))
+
+
+def _sensitivity_line(sens: Mapping[str, Any], groups: Mapping[str, Any] | None = None) -> str:
+    text = (f"- **Sensitivity**: Shapley effects over {sens['n_cells']} parameter samples "
+            f"({sens['n_movements']} movements; {sens['n']} random orders). Whether the main "
+            f"sequence can be tested at all ({100 * sens['fraction_unfittable']:.0f}% of the "
+            "samples cannot): "
+            f"{_matters(sens, 'fittable')}. The linear slope, on the fittable set: "
+            f"{_matters(sens, 'linear_slope')}.")
+    if groups:
+        text += (f" In the dimensionless groups, the duration R^2: {_matters(groups, 'log_r2')}; "
+                 f"the linear slope: {_matters(groups, 'linear_slope')}.")
+    return text + " ('>' only where intervals separate; details below.)"
+
+
+def _sensitivity_table(sens: Mapping[str, Any]) -> str:
+    """Per output: the ranking, the other effects whose interval lies above 0, and the rest."""
+    rows = []
+    for output in sens["ranking"]:
+        left = sorted((r for r in sens["indices"] if r["output"] == output
+                       and r["parameter"] in sens["unresolved"][output] and r["shapley"] is not None),
+                      key=lambda r: -r["shapley"])
+
+        def text(r: Mapping[str, Any]) -> str:
+            return f"{r['symbol']} {r['shapley']:.2f} ({r['low']:.2f} to {r['high']:.2f})"
+
+        above = ", ".join(text(r) for r in left if r["low"] > 0) or "-"
+        rest = ", ".join(r["symbol"] for r in left if r["low"] <= 0) or "-"
+        rows.append(f"| {output} [{sens['outputs'][output]}] | {_ranked(sens, output)} | {above} | "
+                    f"{rest} |")
+    return "\n".join(rows)
+
+
+def _sensitivity_section(sens: Mapping[str, Any], groups: Mapping[str, Any] | None = None) -> str:
     ranges = "; ".join(f"{r['symbol']} {r['low']:g}-{r['high']:g} {r['unit']}"
                        for r in sens["ranges"].values())
-    rank = "\n".join(f"| {out} | {', '.join(names)} | {100 * sens['fraction_unfittable'][out]:.0f}% | "
-                     f"{sens['blocks_kept'][out]} |" for out, names in sens["ranking"].items())
-    warn = "\n".join(f"- {w}" for w in sens.get("warnings", []))
-    return f"""Sobol indices (SALib, Saltelli sampling, {sens['n']} base samples, seed {sens['seed']}) of the
-main-sequence fits of the pulse-amplitude family ({sens['pulse_amplitudes_m']['num']} pulse amplitudes
-from {sens['pulse_amplitudes_m']['min']:g} to {sens['pulse_amplitudes_m']['max']:g} m per sample,
-direct movements), {sens['sampling']} over: {ranges}. This is a modest sample: the confidence
-intervals in `sensitivity/sobol.csv` are wide; run `rapidmove sensitivity --n 1024` for a
-decisive one.
+    warn = "\n".join(f"- {w}" for w in (*sens.get("warnings", []), *(groups or {}).get("warnings", [])))
+    head = f"""Shapley effects (Song, Nelson & Staum 2016: {sens['n']} random orders of the parameters,
+exact conditional draws, {100 * sens['conf_level']:.0f}% bootstrap intervals over the orders) of the
+main-sequence fits of the pulse-amplitude family ({sens['pulse_amplitudes_m']['num']} pulse
+amplitudes from {sens['pulse_amplitudes_m']['min']:g} to {sens['pulse_amplitudes_m']['max']:g} m per
+sample, direct movements, {sens['amplitude_measure']} amplitude, {sens['duration_measure']}
+duration). The output is a hurdle: {sens['domain_rule']}. Effects lie in [0, 1] and sum to 1 per
+output. A parameter is ranked above another only where their intervals separate, and only if its
+effect is known to within ±{sens['max_half_width']:g}. The other effects are not ranked: those whose
+interval lies above 0 are given with it (the parameter matters, by how much is not known to
+±{sens['max_half_width']:g}), the rest only named. This is a modest number of orders:
+`rapidmove sensitivity --n 1024` (about 40 s on 2 cores in SI, 20 s in groups) narrows the
+intervals about threefold and ranks more.
 
-| output | parameters by total index (largest first) | samples not fittable | Saltelli blocks kept |
+**In the SI parameters**, {sens['sampling']} over: {ranges}.
+
+| output (fittable set; fittable: all) | ranked | other effects above 0 (95% interval) | reaching 0 |
 |---|---|---|---|
-{rank}
+{_sensitivity_table(sens)}
+"""
+    if groups:
+        granges = "; ".join(f"{r['symbol']} {r['low']:.3g}-{r['high']:.3g}"
+                            for r in groups["ranges"].values())
+        head += f"""
+**In the power law's dimensionless groups** (`sensitivity-groups/`), each drawn independently,
+{groups['sampling'].split(' in each')[0]} over: {granges} (half to double the paper's plant and
+command). This is another input distribution than the SI one, whose draws make the groups
+dependent; the outputs are dimensionless (peak velocity in D* omega against amplitude in D*,
+duration in 1/omega).
 
-Samples where a relation cannot be fitted: {sens['nan_rule']}.
-{warn}
+| output | ranked | other effects above 0 (95% interval) | reaching 0 |
+|---|---|---|---|
+{_sensitivity_table(groups)}
+"""
+    return head + f"""{warn}
 
 The one-at-a-time table (each parameter halved and doubled from the paper's plant, d = 0.1 s,
-X_s = 0.02 m) is `sensitivity/oat.csv`; the indices with their intervals `sensitivity/sobol.csv`
+X_s = 0.02 m) is `sensitivity/oat.csv`; the effects with their intervals `sensitivity/shapley.csv`
 and `sensitivity/sensitivity.png`.
 """

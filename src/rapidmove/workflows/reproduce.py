@@ -76,7 +76,7 @@ def _strategy(folder: Path, prefix: str, spec: Mapping[str, Any], engine: str,
 
 def reproduce(out: str | os.PathLike[str], *, engine: str = "batch", jobs: int | None = None,
               map_spec: Mapping[str, Any] | None = None,
-              dimensionless_spec: Mapping[str, Any] | None = None, sensitivity_n: int = 64,
+              dimensionless_spec: Mapping[str, Any] | None = None, sensitivity_n: int = 128,
               families: "Mapping[str, FamilySpec] | None" = None,
               progress: Callable[[int, int], object] | None = None) -> dict[str, Any]:
     """The paper end to end, and a test of its claim, into folder ``out``.
@@ -84,8 +84,9 @@ def reproduce(out: str | os.PathLike[str], *, engine: str = "batch", jobs: int |
     Writes the paper's Figs. 2-5 for both strategies with their tables and fits (and the
     competing forms of the Fig. 4/5 window in ``forms.json``); ``claims/`` (every model under
     every command family); ``dimensionless/`` (the dimensionless map of each model); ``map/``
-    (the dimensional map of the paper's plant); ``sensitivity/`` (Sobol indices from a modest
-    sample of ``sensitivity_n`` base samples, and the one-at-a-time table); and ``report.md``.
+    (the dimensional map of the paper's plant); ``sensitivity/`` and ``sensitivity-groups/``
+    (Shapley effects in the SI parameters and in the power law's groups, from a modest
+    ``sensitivity_n`` orders, and the one-at-a-time table); and ``report.md``.
 
     Parameters
     ----------
@@ -102,7 +103,8 @@ def reproduce(out: str | os.PathLike[str], *, engine: str = "batch", jobs: int |
         The axes of ``dimensionless/`` (see
         :func:`~rapidmove.workflows.claims.dimensionless_maps_to_folder`).
     sensitivity_n : int, optional
-        Sobol base samples N of ``sensitivity/``; default 64.
+        Random orders of the two sensitivity runs; default 128 (``rapidmove sensitivity``
+        defaults to 1024).
     families : dict of str to FamilySpec, optional
         The command families of ``claims/``; default
         :data:`rapidmove.analysis.claims.DEFAULT_FAMILIES`.
@@ -169,11 +171,15 @@ def _reproduce(out: Path, t0: float, *, engine: str, jobs: int | None,
     t = time.perf_counter()
     sensitivity = sensitivity_to_folder(out / "sensitivity", n=sensitivity_n, seed=0,
                                         engine=engine, jobs=jobs, progress=progress)
+    sensitivity_groups = sensitivity_to_folder(out / "sensitivity-groups", space="groups",
+                                               n=sensitivity_n, seed=0, engine=engine, jobs=jobs,
+                                               progress=progress)
     lap("sensitivity", t)
     result = {"movement": movement, "typical": movement.metrics(), "amplitude_fits": amp_fits,
               "duration_fits": dur_fits, "window_forms": window_forms,
               "window": SCENARIO["amplitude"], "claims": claims, "dimensionless": maps,
-              "map": summary, "map_spec": spec, "sensitivity": sensitivity, "timings": timings}
+              "map": summary, "map_spec": spec, "sensitivity": sensitivity,
+              "sensitivity_groups": sensitivity_groups, "timings": timings}
     result["seconds"] = time.perf_counter() - t0
     write_report(out / "report.md", result)
     return result

@@ -1,4 +1,4 @@
-"""Sensitivity of the main sequence to files: sobol.csv, oat.csv, sensitivity.json and the bar chart.
+"""Sensitivity of the main sequence to files: shapley.csv, oat.csv, sensitivity.json and the bar chart.
 
 With ``client=`` (a ``distributed.Client``) the samples' movements are simulated on a Dask
 cluster, a chunk of whole samples per task
@@ -15,7 +15,8 @@ from typing import TYPE_CHECKING, Any
 from numpy.typing import ArrayLike
 
 from ..analysis.cells import MapCriteria
-from ..analysis.sensitivity import OUTPUTS, main_sequence_sensitivity, one_at_a_time
+from ..analysis.oat import one_at_a_time
+from ..analysis.sensitivity import OUTPUTS, main_sequence_sensitivity
 from ..io.jsonio import write_json
 from ..io.staging import output_folder
 from ..io.tables import write_table
@@ -29,11 +30,11 @@ if TYPE_CHECKING:
 
 __all__ = ["sensitivity_to_folder", "SENSITIVITY_FILES"]
 
-#: The files a run writes (``oat.csv`` only with ``oat=True``).
-SENSITIVITY_FILES = ("sobol.csv", "oat.csv", "sensitivity.json", "sensitivity.png", "sensitivity.svg")
+#: The files a run writes (``oat.csv`` only with ``oat=True`` in SI).
+SENSITIVITY_FILES = ("shapley.csv", "oat.csv", "sensitivity.json", "sensitivity.png", "sensitivity.svg")
 
 
-def sensitivity_to_folder(out: str | os.PathLike[str], *, n: int = 256, seed: int = 0,
+def sensitivity_to_folder(out: str | os.PathLike[str], *, space: str = "si", n: int = 1024, seed: int = 0,
                           ranges: Mapping[str, tuple[float, float] | float] | None = None,
                           pulse_amplitudes: ArrayLike | None = None, scale: str = "log",
                           oat: bool = True, engine: str = "batch", jobs: int | None = None,
@@ -48,28 +49,31 @@ def sensitivity_to_folder(out: str | os.PathLike[str], *, n: int = 256, seed: in
     ----------
     out : str or Path
         The folder (created if needed, only once everything has been written).
+    space : {"si", "groups"}
+        The model's parameters, or the power law's dimensionless groups.
     n : int
-        Base sample size N, a power of 2: N (D + 2) samples, D the parameters varied.
+        Random orders of the parameters (the estimator's sample size; see
+        :func:`~rapidmove.analysis.sensitivity.main_sequence_sensitivity`).
     seed : int
-        Seeds the Sobol' scrambling and the bootstrap.
+        Seeds the orders, the draws and the bootstrap.
     ranges : mapping, optional
         Parameter -> ``(low, high)`` (SI units), or a single value that fixes it; see
         :func:`~rapidmove.analysis.sensitivity.resolve_ranges` (default half to double the
         paper's values).
     pulse_amplitudes : array-like, optional
-        X_p swept in every sample, m (at least 3; default 60 values from 0.005 to 0.3).
+        X_p swept in every sample, m (at least 3; default 30 values from 0.005 to 0.3).
     scale : {"log", "linear"}
         Log-uniform (default) or uniform sampling of the ranges.
     oat : bool
-        Also the one-at-a-time table, from the paper's baseline with the parameters fixed by
-        ``ranges`` at their fixed values, each varied parameter halved and doubled.
+        Also the one-at-a-time table (SI only), from the paper's baseline with the parameters
+        fixed by ``ranges`` at their fixed values, each varied parameter halved and doubled.
     engine : {"batch", "reference"}
         The simulation engine (:func:`rapidmove.batch.run_movements`).
     jobs : int, optional
         Threads of the batch engine (default all cores; with ``client``, each worker's share
         of its host's cores).
     progress : callable, optional
-        ``progress(done, total)`` in movements, of the Sobol samples.
+        ``progress(done, total)`` in movements, against an estimated total.
     criteria : MapCriteria, optional
         When a sample is fittable (default ``MapCriteria()``).
     client : distributed.Client, optional
@@ -91,27 +95,29 @@ def sensitivity_to_folder(out: str | os.PathLike[str], *, n: int = 256, seed: in
     Notes
     -----
     Files written, all together once everything has been computed and written (a failure leaves
-    the folder as it was, see :mod:`rapidmove.io.staging`): ``sobol.csv`` (the indices table),
-    ``oat.csv``, ``sensitivity.json``, ``sensitivity.png`` and ``.svg``. Files of an earlier run
-    that this one does not write (``oat.csv`` with ``oat=False``) are left as they are.
+    the folder as it was, see :mod:`rapidmove.io.staging`): ``shapley.csv`` (the effects with
+    their intervals), ``oat.csv``, ``sensitivity.json``, ``sensitivity.png`` and ``.svg``. Files
+    of an earlier run that this one does not write (``oat.csv`` with ``oat=False`` or in groups)
+    are left as they are.
     """
     out = Path(out)
     simulate = None
     if client is not None:
         simulate = cluster_simulate_cells(client, chunk)
-    result = main_sequence_sensitivity(ranges=ranges, n=n, pulse_amplitudes=pulse_amplitudes, seed=seed,
-                                       scale=scale, engine=engine, jobs=jobs, progress=progress,
+    result = main_sequence_sensitivity(space=space, ranges=ranges, n=n,
+                                       pulse_amplitudes=pulse_amplitudes, seed=seed, scale=scale,
+                                       engine=engine, jobs=jobs, progress=progress,
                                        criteria=criteria, simulate=simulate, **solver_options)
     table = None
-    if oat:
+    if oat and space == "si":
         table = one_at_a_time(baseline=result.fixed, parameters=tuple(result.ranges),
                               pulse_amplitudes=result.pulse_amplitudes, engine=engine, jobs=jobs,
                               criteria=result.criteria, simulate=simulate, **solver_options)
     fig = plot_sensitivity(result)
     summary = result.to_dict()
     summary.update(measures_of(solver_options))
-    files = ["sobol.csv", *(["oat.csv"] if oat else []), "sensitivity.json", "sensitivity.png",
-             "sensitivity.svg"]
+    files = ["shapley.csv", *(["oat.csv"] if table is not None else []), "sensitivity.json",
+             "sensitivity.png", "sensitivity.svg"]
     summary["files"] = files
     if table is not None:
         base = table.iloc[0]
@@ -121,7 +127,7 @@ def sensitivity_to_folder(out: str | os.PathLike[str], *, n: int = 256, seed: in
             "factors": sorted({float(f) for f in table["factor"].iloc[1:]}),
         }
     with output_folder(out) as folder:
-        write_table(result.indices, folder / "sobol.csv")
+        write_table(result.indices, folder / "shapley.csv")
         if table is not None:
             write_table(table, folder / "oat.csv")
         for suffix in (".png", ".svg"):
