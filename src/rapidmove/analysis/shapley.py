@@ -542,10 +542,13 @@ def shapley_effects(func: Callable[[np.ndarray], tuple[ArrayLike, ArrayLike]], s
     for b in range(num_resamples):
         boot[b] = estimate(counts[b])[0]
     alpha = (1.0 - conf_level) / 2
+    # a resample can leave an output without variance (a few orders, an indicator that is
+    # always 1 in them): it is left out, unless that happens in more than 1% of them
     low, high = np.full_like(effects, np.nan), np.full_like(effects, np.nan)
-    finite = np.isfinite(boot).all(axis=0)
+    finite = np.isfinite(boot).mean(axis=0) >= 0.99
     if finite.any():
-        low[finite], high[finite] = np.quantile(boot[:, finite], [alpha, 1 - alpha], axis=0)
+        with np.errstate(invalid="ignore"):
+            low[finite], high[finite] = np.nanquantile(boot[:, finite], [alpha, 1 - alpha], axis=0)
     bad = ~(variance > 0)
     effects[bad], low[bad], high[bad] = np.nan, np.nan, np.nan
     names = tuple(output_names) if output_names is not None else tuple(f"y{i}" for i in range(m_out))

@@ -104,6 +104,8 @@ def _tiers(tiers, effect):
 def _interval(symbol, row):
     if row["shapley"] is None:
         return f"{symbol} n/a"
+    if row["low"] is None:
+        return f"{symbol} {row['shapley']:.2f} (no interval)"
     return f"{symbol} {row['shapley']:.2f} ({row['low']:.2f} to {row['high']:.2f})"
 
 
