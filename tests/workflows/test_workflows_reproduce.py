@@ -135,6 +135,76 @@ def test_report_gives_the_verdicts_at_human_noise(reproduction):
             assert f"| {text} |" in line
 
 
+def test_report_conclusions_count_the_verdicts(reproduction):
+    """The conclusions' counts, recomputed from detectability.csv with pandas: the verdicts of
+    the paper's plant under its family, the count of each verdict over the model x family pairs,
+    and the cases where the paper's plant and the null model agree."""
+    out, _ = reproduction
+    report = (out / "report.md").read_text()
+    conclusions = report.split("## Conclusions", 1)[1].split("## The noise-free curves", 1)[0]
+    table = pd.read_csv(out / "claims" / "detectability.csv")
+    table = table[table["n"] == table["n"].max()]
+    marks = {"indistinguishable from the best form": "I", "undecided": "U", "rejected": "R",
+             "no form fits": "N"}
+    table = table.assign(mark=table["verdict"].map(marks))
+    rows = table[(table["relation"] == "duration") & (table["amplitude_measure"] == "primary")
+                 & (table["duration_measure"] == "absolute") & (table["noise"] == 0.1)]
+    counts = " | ".join(str(int((rows["mark"] == k).sum())) for k in "IURN")
+    assert f"| logarithmic duration | primary, absolute | 10% | {counts} |" in conclusions
+    paper = table[(table["model"] == "power-law") & (table["family"] == "pulse-amplitude")
+                  & (table["amplitude_measure"] == "net") & (table["duration_measure"] == "absolute")]
+    cells = [f"{r.mark} {100 * r.fraction_within:.0f}%" for rel in ("peak_velocity", "duration")
+             for noise in (0.05, 0.1)
+             for r in paper[(paper["relation"] == rel) & (paper["noise"] == noise)].itertuples()]
+    assert "| net, absolute | " + " | ".join(cells) + " |" in conclusions
+    key = ["family", "amplitude_measure", "duration_measure", "relation", "noise"]
+    both = table[table["model"] == "power-law"].merge(
+        table[table["model"] == "critically-damped"], on=key, suffixes=("_p", "_n")).dropna(
+        subset=["mark_p", "mark_n"])
+    same = int((both["mark_p"] == both["mark_n"]).sum())
+    assert f"{same} of {len(both)} cases" in conclusions
+    only = int(((both["mark_p"] == "I") & (both["mark_n"] != "I")).sum())
+    assert f"Only the paper's plant is indistinguishable from the best (I) in {only} cases" in conclusions
+    # what is not tested, and the wording the issue found wrong
+    assert "## What this report does not test" in report and "Fig. 1" in report
+    assert "Fitts' law" in report
+    assert "also the best by AICc" not in report and "within ΔAICc 2 of the best form" in report
+    assert "speed-sensitive" in report and "speed-insensitive" in report
+
+
+def test_the_side_stages_are_the_same_in_a_second_process(tmp_path):
+    """reproduce's side stages run in a second process write what they write in this one."""
+    from rapidmove.workflows.aside import Aside
+    from rapidmove.workflows.reproduce import side_stages
+
+    kwargs = {"engine": "batch", "jobs": 1, "sensitivity_n": 4,
+              "map_spec": {"pulse_duration": "0.1", "step_amplitude": "0", "pulse_amplitude": "0.02:0.16:8"},
+              "dimensionless_spec": {"d_omega": "1", "xs_over_dstar": "0", "xp_over_dstar": "0.2:8:8"}}
+    (tmp_path / "here").mkdir()
+    (tmp_path / "there").mkdir()
+    here = side_stages(tmp_path / "here", **kwargs)
+    there = Aside("rapidmove.workflows.reproduce:side_stages", out=tmp_path / "there", **kwargs).result()
+    for key in ("sensitivity", "sensitivity_groups", "map"):  # NaN != NaN: compared as text
+        assert json.dumps(here[key], sort_keys=True) == json.dumps(there[key], sort_keys=True)
+    for name in ("sensitivity/shapley.csv", "sensitivity-groups/sensitivity.json",
+                 "map/map.csv", "dimensionless/summary.json", "sensitivity/sensitivity.png"):
+        assert (tmp_path / "here" / name).read_bytes() == (tmp_path / "there" / name).read_bytes(), name
+
+
+def test_aside_raises_the_childs_error_and_survives_its_death():
+    from rapidmove.errors import ParameterError
+    from rapidmove.workflows.aside import Aside
+
+    with pytest.raises(ParameterError, match="--d-omega: got 'x'"):
+        Aside("rapidmove.workflows.reproduce:side_stages", out="/nonexistent", engine="batch", jobs=1,
+              map_spec=None, dimensionless_spec={"d_omega": "x"}, sensitivity_n=4).result()
+    with pytest.raises(RuntimeError, match="ended with status 3 before it returned"):
+        Aside("os:_exit", status=3).result()
+    slow = Aside("time:sleep", secs=60)
+    slow.cancel()  # stopped at once, not after a minute
+    assert slow._process.returncode is not None
+
+
 def test_report_says_where_the_speed_peaks_beside_people(reproduction):
     """The time-to-peak bullet: each model's range and median under the paper's family, as in
     claims.json, and the human ranges the figure shades."""

@@ -92,3 +92,46 @@ def save_figure(fig: "Figure | SubFigure", path: _PathT, *, dpi: float = 150) ->
             raise ParameterError(f"{path}: a text in the figure cannot be drawn: "
                                  f"{' '.join(str(exc).split())}") from None
     return path
+
+
+def save_formats(fig: "Figure | SubFigure", stem: "str | os.PathLike[str]",
+                 suffixes: "tuple[str, ...]" = (".png", ".svg"), *, dpi: float = 150) -> list[str]:
+    """Write ``fig`` to ``stem`` + each suffix, with its layout computed once.
+
+    The first format lays the figure out (its constrained layout); the others are written with
+    that layout held, which costs them the layout pass (about half of a save). The figure's
+    layout engine is restored afterwards where matplotlib allows it (not once a colorbar
+    exists: then the figure keeps its positions, fixed).
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+    stem : str or os.PathLike
+        The path without its suffix.
+    suffixes : tuple of str
+        Formats, from :data:`FIGURE_SUFFIXES`.
+    dpi : float, optional
+        Of a PNG.
+
+    Returns
+    -------
+    list of str
+        The files written.
+    """
+    root = fig.get_figure(root=True)
+    assert root is not None
+    paths = [f"{os.fspath(stem)}{suffix}" for suffix in suffixes]
+    engine = root.get_layout_engine()
+    save_figure(root, paths[0], dpi=dpi)
+    if len(paths) > 1 and engine is not None:
+        root.set_layout_engine("none")  # the positions of the first save are kept
+    try:
+        for path in paths[1:]:
+            save_figure(root, path, dpi=dpi)
+    finally:
+        if len(paths) > 1 and engine is not None:
+            try:
+                root.set_layout_engine(engine)
+            except RuntimeError:  # "not compatible ... a colorbar has been created"
+                pass
+    return paths

@@ -28,7 +28,7 @@ from ..model import PulseStep
 from ..model.measures import measures_of, measures_text
 from ..plots.claims import plot_family_grid, plot_profiles, plot_time_to_peak
 from ..plots.map import plot_map
-from ..plots.save import save_figure
+from ..plots.save import save_formats
 from ..plots.style import range_text
 from ..solver import simulate
 
@@ -45,8 +45,7 @@ TYPICAL_COMMAND = {"pulse_amplitude": 0.1, "pulse_duration": 0.1, "step_amplitud
 
 
 def _save(fig: "Figure", folder: Path, stem: str, *, svg: bool = True) -> None:
-    for suffix in (".png", ".svg") if svg else (".png",):
-        save_figure(fig, folder / f"{stem}{suffix}")
+    save_formats(fig, folder / stem, (".png", ".svg") if svg else (".png",))
 
 
 def claims_to_folder(out: str | os.PathLike[str], *, models: "Mapping[str, ModelSpec] | None" = None,
@@ -206,8 +205,7 @@ def dimensionless_maps_to_folder(
                                     + measures_text(**measures_of(solver_options)),
                               boundary=1.0, swept="$X_p / D^*$ = "
                               + range_text(values["xp_over_dstar"]))
-                for suffix in (".png", ".svg"):
-                    save_figure(ax.figure, folder / f"{model.name}-{kind}{suffix}")
+                save_formats(ax.figure, folder / f"{model.name}-{kind}")
             result["models"][model.name] = {"description": model.description,
                                             "damping_law": model.plant.damping_law,
                                             "scales": scales.to_dict(),

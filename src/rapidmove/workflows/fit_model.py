@@ -34,7 +34,7 @@ from ..io.staging import output_folder
 from ..laws import LawNames
 from ..model import Plant
 from ..plots.fit_model import plot_fit_samples, plot_parameters
-from ..plots.save import save_figure
+from ..plots.save import save_formats
 from ..recordings import SegmentOptions, segment
 from ..recordings.frames import prepare_frames
 from ..recordings.tables import write_movement_table
@@ -385,9 +385,7 @@ def fit_model_to_folder(out: str | os.PathLike[str], recording: "Recording",
         write_movement_table(result.movements, folder / "movements.csv")
         write_json(result.summary, folder / "summary.json")
         fig = plot_fit_samples(picked, result.table, unit=unit)
-        for suffix in (".png", ".svg"):
-            save_figure(fig, folder / f"fit-samples{suffix}")
+        save_formats(fig, folder / "fit-samples")
         fig = plot_parameters(result.table, unit=unit)
-        for suffix in (".png", ".svg"):
-            save_figure(fig, folder / f"fit-parameters{suffix}")
+        save_formats(fig, folder / "fit-parameters")
     return result

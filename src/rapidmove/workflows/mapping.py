@@ -34,7 +34,7 @@ from ..io.staging import output_folder
 from ..io.tables import write_table
 from ..model.measures import measures_of, measures_text
 from ..plots.map import plot_map
-from ..plots.save import save_figure
+from ..plots.save import save_formats
 from ..plots.style import parameter_text
 from .sweep import _cluster_jobs
 
@@ -216,8 +216,7 @@ def family_map_to_folder(out: str | os.PathLike, family: str, axes: dict,
                           boundary=boundary, min_r2=criteria.min_r2,
                           title=f"{fam.label}: {relation}\n{plant_text(plant)}",
                           swept=parameter_text(fam.varied, values))
-            for suffix in (".png", ".svg"):
-                save_figure(ax.figure, folder / f"{name}{suffix}")
+            save_formats(ax.figure, folder / name)
         write_json(summary, folder / "summary.json")
     return summary
 

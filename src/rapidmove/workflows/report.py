@@ -5,7 +5,9 @@ from collections.abc import Mapping, Sequence
 from typing import Any, TypeVar
 
 from ..io.atomic import atomic_output
+from .report_conclusions import conclusions_section, family_words
 from .report_verdicts import (
+    _best,
     _claim_of,
     _detectability_section,
     _landing_bullet,
@@ -28,16 +30,6 @@ def _forms_line(forms: Mapping[str, Any], relation: str) -> str:
                      f"{f['runs_pvalue']:.2g})" for f in ranked)
 
 
-def _verdict(r2: float | None, delta: float | None) -> str:
-    if r2 is None:
-        return "cannot be fitted"
-    if r2 >= 0.95 and delta is not None and delta <= 2:
-        return "holds"
-    if r2 >= 0.95:
-        return "R^2 high, but another form fits better"
-    return "fails"
-
-
 def _claims_rows(summary: Sequence[Mapping[str, Any]]) -> str:
     head = ("| model | family | started / terminated / direct | max reversals | peak velocity: best "
             "form; paper's linear R^2 (ΔAICc) | duration: best form; paper's log R^2 (ΔAICc) | "
@@ -47,7 +39,7 @@ def _claims_rows(summary: Sequence[Mapping[str, Any]]) -> str:
     for e in summary:
         def part(rel: str, e: Mapping[str, Any] = e) -> str:
             d = e[f"{rel}_paper_delta_aicc"]
-            return (f"{e[f'{rel}_best_form'] or 'n/a'}; {_r2(e[f'{rel}_paper_r2'])} "
+            return (f"{_best(e, rel)}; {_r2(e[f'{rel}_paper_r2'])} "
                     f"({'n/a' if d is None else f'{d:.1f}'})")
         land = e["landing_error_median_m"]
         ttp, skew, at_d = (e["time_to_peak_fraction_median"], e["skewness_median"],
@@ -67,17 +59,6 @@ def _claims_rows(summary: Sequence[Mapping[str, Any]]) -> str:
 def _unreachable(e: Mapping[str, Any]) -> str:
     n = e.get("n_unreachable", 0)
     return f" ({n} targets unreachable)" if n else ""
-
-
-def _claims_findings(summary: Sequence[Mapping[str, Any]]) -> str:
-    lines = []
-    for e in summary:
-        v = _verdict(e["peak_velocity_paper_r2"], e["peak_velocity_paper_delta_aicc"])
-        d = _verdict(e["duration_paper_r2"], e["duration_paper_delta_aicc"])
-        lines.append(f"- {e['model']}, {e['family']}: linear peak velocity {v}; logarithmic "
-                     f"duration {d} (best forms: {e['peak_velocity_best_form']}, "
-                     f"{e['duration_best_form']}).")
-    return "\n".join(lines)
 
 
 def _cell(text: str) -> str:
@@ -113,7 +94,7 @@ def _other_laws(claims: Mapping[str, Any], profiles: Mapping[str, Mapping[str, A
         p = plants[name]
         fams = "; ".join(f"{e['family']}: linear R^2 = {_r2(e['peak_velocity_paper_r2'])}, "
                          f"logarithmic R^2 = {_r2(e['duration_paper_r2'])} (best forms "
-                         f"{e['peak_velocity_best_form']}, {e['duration_best_form']}; "
+                         f"{_best(e, 'peak_velocity')}; {_best(e, 'duration')}; "
                          f"{e['n_direct']} of {e['n_terminated']} direct)"
                          for e in claims["summary"] if e["model"] == name)
         prof = profiles.get(name, {})
@@ -187,7 +168,14 @@ Written by `rapidmove reproduce` in {r['seconds']:.1f} s. Plant: the paper's m =
 b = 4 N (s/m)^0.2, k = 60 N/m, p = 1/5; termination threshold 0.005 m/s. All numbers below were
 computed in this run; each section states the commands it holds for.
 
-## What holds, in numbers
+{conclusions_section(r['claims'].get('detectability') or [], claims)}
+## The noise-free curves, in numbers
+
+These describe the simulated curves themselves, without noise, in the paper's measures (net
+amplitude X_t, duration to |v| < 0.005 m/s). R^2 and ΔAICc of noise-free simulations depend on
+the grid of commands chosen: they say how well one smooth curve follows another, not what data
+could show (that is the conclusions above). Families are named with the strategy they stand
+for: {family_words('pulse-amplitude')}, {family_words('pulse-duration')}.
 
 - **Inside the paper's window** (d = {window['pulse_duration']} s, X_s = {window['step_amplitude']} m,
   X_p from {window['pulse_amplitude'][0]} to {window['pulse_amplitude'][1]} m, a range we chose
@@ -202,8 +190,9 @@ computed in this run; each section states the commands it holds for.
   reach {wide['duration_range_s'][1]:.2f} s. The relations are a property of the direct movements
   (R^2 {_r2(wide['direct_linear_r2'])} and {_r2(wide['direct_log_r2'])} on those alone).
 - **Where in command space** (dimensionless map of the paper's plant, below): both relations hold
-  (R^2 >= 0.95) in {100 * paper_map['fraction_holds']:.1f}% of the cells and the paper's forms are
-  also the best by AICc in {100 * paper_map['by_r2_floor'][1]['fraction_holds_with_form']:.1f}%.
+  (R^2 >= 0.95) in {100 * paper_map['fraction_holds']:.1f}% of the cells, and in
+  {100 * paper_map['by_r2_floor'][1]['fraction_holds_with_form']:.1f}% the paper's forms are also
+  within ΔAICc 2 of the best form.
   They hold in {paper_map['boundary']['n_holds_below']} of {paper_map['boundary']['n_cells_below']}
   cells with X_s < D* and in {paper_map['boundary']['n_holds_above']} of
   {paper_map['boundary']['n_cells_above']} cells beyond: the analytic boundary X_s < D* = (b/k)
@@ -233,13 +222,12 @@ the dead band within which a movement that sticks stops from X_s):
 
 {_models_table(r['claims'])}
 Families (literature names in `claims-figure4.png`): {'; '.join(
-    f'{e["family"]}: {e["range"]}' for e in claims[:: len(r['claims']['models'])])}.
+    f'{family_words(e["family"])}: {e["range"]}' for e in claims[:: len(r['claims']['models'])])}.
 Forms are fitted by least squares to every terminated movement with a non-zero amplitude
 (reversals included) and ranked by AICc; "direct only" refits the paper's two lines to the
 movements without reversal (n/a: fewer than 3).
 
 {_claims_rows(claims)}
-{_claims_findings(claims)}
 
 Figures: `claims/claims-figure4.png`, `claims/claims-figure5.png` (models x families, with the
 paper's form and the best form), `claims/claims-profiles.png` (the {len(r['claims']['models'])} models under
@@ -361,8 +349,9 @@ def _sensitivity_table(sens: Mapping[str, Any]) -> str:
         def text(r: Mapping[str, Any]) -> str:
             return f"{r['symbol']} {r['shapley']:.2f} ({r['low']:.2f} to {r['high']:.2f})"
 
-        above = ", ".join(text(r) for r in left if r["low"] > 0) or "-"
-        rest = ", ".join(r["symbol"] for r in left if r["low"] <= 0) or "-"
+        above = ", ".join(text(r) for r in left if r["low"] is not None and r["low"] > 0) or "-"
+        rest = ", ".join(r["symbol"] + ("" if r["low"] is not None else " (no interval)")
+                         for r in left if r["low"] is None or r["low"] <= 0) or "-"
         rows.append(f"| {output} [{sens['outputs'][output]}] | {_ranked(sens, output)} | {above} | "
                     f"{rest} |")
     return "\n".join(rows)

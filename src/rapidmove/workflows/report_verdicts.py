@@ -17,6 +17,20 @@ def _rng(pair: Sequence[float] | None, scale: float = 1.0, fmt: str = ".3g") -> 
     return "n/a" if not pair else f"{scale * pair[0]:{fmt}}-{scale * pair[1]:{fmt}}"
 
 
+#: Below this noise-free R^2 the best form describes nothing, and is not named as if it did.
+FITS_NOTHING = 0.5
+
+
+def _best(e: Mapping[str, Any], relation: str) -> str:
+    """The AICc-best form of a claims entry, or 'no form fits' when even its R^2 is low."""
+    form, r2 = e.get(f"{relation}_best_form"), e.get(f"{relation}_best_r2")
+    if form is None:
+        return "n/a"
+    if r2 is not None and r2 < FITS_NOTHING:
+        return f"no form fits (the best, {form}, has R^2 {r2:.2f})"
+    return form
+
+
 def _claim_of(claims: Sequence[Mapping[str, Any]], model: str, family: str) -> str:
     e = next(x for x in claims if x["model"] == model and x["family"] == family)
     if family.startswith("landing-"):
@@ -27,9 +41,9 @@ def _claim_of(claims: Sequence[Mapping[str, Any]], model: str, family: str) -> s
     else:
         start = f"{e['n_started']} of {e['n_movements']} commands start"
     return (f"{start}; linear peak velocity R^2 = "
-            f"{_r2(e['peak_velocity_paper_r2'])} (best form {e['peak_velocity_best_form']}), "
+            f"{_r2(e['peak_velocity_paper_r2'])} (best form {_best(e, 'peak_velocity')}), "
             f"logarithmic duration R^2 = {_r2(e['duration_paper_r2'])} (best form "
-            f"{e['duration_best_form']}).")
+            f"{_best(e, 'duration')}).")
 
 
 _VERDICT_MARK = {"indistinguishable from the best form": "I", "undecided": "U", "rejected": "R",

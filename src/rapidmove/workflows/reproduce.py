@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .._checks import check_int
 from ..analysis.fits import fit_main_sequence
 from ..analysis.forms import fit_forms
 from ..analysis.grid import parse_values
@@ -18,8 +19,9 @@ from ..io.tables import write_table
 from ..model import Plant, PulseStep
 from ..plots import plot_command, plot_movement
 from ..plots.relations import plot_duration, plot_peak_velocity
-from ..plots.save import save_figure
+from ..plots.save import save_formats
 from ..solver import simulate
+from .aside import Aside
 from .claims import claims_to_folder, dimensionless_maps_to_folder
 from .mapping import map_to_folder
 from .report import write_report
@@ -56,8 +58,7 @@ def _figures(folder: Path, prefix: str, table: "pd.DataFrame", fits: Mapping[str
     for name, draw, key in (("figure4", plot_peak_velocity, "linear"),
                             ("figure5", plot_duration, "logarithmic")):
         ax = draw(table, fits[key], label="simulated movements")
-        for suffix in (".png", ".svg"):
-            save_figure(ax.figure, folder / f"{prefix}{name}{suffix}")
+        save_formats(ax.figure, folder / f"{prefix}{name}")
 
 
 def _strategy(folder: Path, prefix: str, spec: Mapping[str, Any], engine: str,
@@ -78,7 +79,8 @@ def reproduce(out: str | os.PathLike[str], *, engine: str = "batch", jobs: int |
               map_spec: Mapping[str, Any] | None = None,
               dimensionless_spec: Mapping[str, Any] | None = None, sensitivity_n: int = 128,
               families: "Mapping[str, FamilySpec] | None" = None,
-              progress: Callable[[int, int], object] | None = None) -> dict[str, Any]:
+              progress: Callable[[int, int], object] | None = None,
+              workers: int = 2) -> dict[str, Any]:
     """The paper end to end, and a test of its claim, into folder ``out``.
 
     Writes the paper's Figs. 2-5 for both strategies with their tables and fits (and the
@@ -109,7 +111,13 @@ def reproduce(out: str | os.PathLike[str], *, engine: str = "batch", jobs: int |
         The command families of ``claims/``; default
         :data:`rapidmove.analysis.claims.DEFAULT_FAMILIES`.
     progress : callable, optional
-        Called as ``progress(done, total)`` as the movements of each map complete.
+        Called as ``progress(done, total)`` as the movements complete (of the stages run in
+        this process).
+    workers : {1, 2}, optional
+        2 (default): the maps and the sensitivity analyses run in a second process
+        (:mod:`rapidmove.workflows.aside`) while this one writes the figures and the claims,
+        so that both cores work through the parts that are plain Python; the files are the
+        same as with 1, where every stage runs here, one after the other.
 
     Returns
     -------
@@ -124,27 +132,77 @@ def reproduce(out: str | os.PathLike[str], *, engine: str = "batch", jobs: int |
     """
     t0 = time.perf_counter()
     out = Path(out)
+    workers = check_int("workers", workers, low=1, high=2)
     with output_folder(out) as folder:
-        result = _reproduce(folder, t0, engine=engine, jobs=jobs, map_spec=map_spec,
-                            dimensionless_spec=dimensionless_spec, sensitivity_n=sensitivity_n,
-                            families=families, progress=progress)
+        side = {"out": folder, "engine": engine, "jobs": jobs, "map_spec": map_spec,
+                "dimensionless_spec": dimensionless_spec, "sensitivity_n": sensitivity_n}
+        aside = Aside(f"{__name__}:side_stages", **side) if workers == 2 else None
+        try:
+            result = _reproduce(folder, t0, engine=engine, jobs=jobs, families=families,
+                                progress=progress,
+                                side=(aside.result if aside else
+                                      lambda: side_stages(**side, progress=progress)))
+        finally:  # a failure here stops the second process before the folder is removed
+            if aside is not None:
+                aside.cancel()
     return result
 
 
+def side_stages(out: str | os.PathLike[str], *, engine: str, jobs: int | None,
+                map_spec: Mapping[str, Any] | None, dimensionless_spec: Mapping[str, Any] | None,
+                sensitivity_n: int,
+                progress: Callable[[int, int], object] | None = None) -> dict[str, Any]:
+    """The stages of :func:`reproduce` that need nothing from the others: ``dimensionless/``,
+    ``map/``, ``sensitivity/`` and ``sensitivity-groups/``.
+
+    Parameters
+    ----------
+    out : str or os.PathLike
+        The (staging) folder they are written into.
+    engine, jobs, map_spec, dimensionless_spec, sensitivity_n, progress
+        As for :func:`reproduce`.
+
+    Returns
+    -------
+    dict
+        ``dimensionless``, ``map``, ``map_spec``, ``sensitivity``, ``sensitivity_groups`` and
+        their ``timings``.
+    """
+    out = Path(out)
+    timings = {}
+    t = time.perf_counter()
+    maps = dimensionless_maps_to_folder(out / "dimensionless", axes=dimensionless_spec,
+                                        engine=engine, jobs=jobs, progress=progress)
+    timings["dimensionless_maps"] = time.perf_counter() - t
+    t = time.perf_counter()
+    spec = dict(DEFAULT_MAP, **(map_spec or {}))
+    axes = {name: parse_values(name, text) for name, text in spec.items()}
+    summary = map_to_folder(out / "map", axes["pulse_duration"], axes["step_amplitude"],
+                            axes["pulse_amplitude"], engine=engine, jobs=jobs, progress=progress)
+    timings["map"] = time.perf_counter() - t
+    t = time.perf_counter()
+    sensitivity = sensitivity_to_folder(out / "sensitivity", n=sensitivity_n, seed=0,
+                                        engine=engine, jobs=jobs, progress=progress)
+    sensitivity_groups = sensitivity_to_folder(out / "sensitivity-groups", space="groups",
+                                               n=sensitivity_n, seed=0, engine=engine, jobs=jobs,
+                                               progress=progress)
+    timings["sensitivity"] = time.perf_counter() - t
+    return {"dimensionless": maps, "map": summary, "map_spec": spec, "sensitivity": sensitivity,
+            "sensitivity_groups": sensitivity_groups, "timings": timings}
+
+
 def _reproduce(out: Path, t0: float, *, engine: str, jobs: int | None,
-               map_spec: Mapping[str, Any] | None, dimensionless_spec: Mapping[str, Any] | None,
-               sensitivity_n: int, families: "Mapping[str, FamilySpec] | None",
-               progress: Callable[[int, int], object] | None) -> dict[str, Any]:
+               families: "Mapping[str, FamilySpec] | None",
+               progress: Callable[[int, int], object] | None,
+               side: Callable[[], dict[str, Any]]) -> dict[str, Any]:
     """The body of :func:`reproduce`, writing into the (temporary) folder ``out``."""
     plant = Plant(**SCENARIO["plant"])
     typical = PulseStep(**SCENARIO["typical"])
     for name, ax in (("figure2", plot_command(typical)),):
-        for suffix in (".png", ".svg"):
-            save_figure(ax.figure, out / f"{name}{suffix}")
+        save_formats(ax.figure, out / name)
     movement = simulate(typical, plant, threshold=SCENARIO["threshold"], sample_interval=0.001)
     ax = plot_movement(movement)
-    for suffix in (".png", ".svg"):
-        save_figure(ax.figure, out / f"figure3{suffix}")
+    save_formats(ax.figure, out / "figure3")
 
     amp_table, amp_fits = _strategy(out, "", SCENARIO["amplitude"], engine, jobs)
     dur_table, dur_fits = _strategy(out, "strategy-duration-", SCENARIO["duration"], engine, jobs)
@@ -159,27 +217,12 @@ def _reproduce(out: Path, t0: float, *, engine: str, jobs: int | None,
     claims = claims_to_folder(out / "claims", families=families, engine=engine, jobs=jobs)
     lap("claims", t)
     t = time.perf_counter()
-    maps = dimensionless_maps_to_folder(out / "dimensionless", axes=dimensionless_spec,
-                                        engine=engine, jobs=jobs, progress=progress)
-    lap("dimensionless_maps", t)
-    t = time.perf_counter()
-    spec = dict(DEFAULT_MAP, **(map_spec or {}))
-    axes = {name: parse_values(name, text) for name, text in spec.items()}
-    summary = map_to_folder(out / "map", axes["pulse_duration"], axes["step_amplitude"],
-                            axes["pulse_amplitude"], engine=engine, jobs=jobs, progress=progress)
-    lap("map", t)
-    t = time.perf_counter()
-    sensitivity = sensitivity_to_folder(out / "sensitivity", n=sensitivity_n, seed=0,
-                                        engine=engine, jobs=jobs, progress=progress)
-    sensitivity_groups = sensitivity_to_folder(out / "sensitivity-groups", space="groups",
-                                               n=sensitivity_n, seed=0, engine=engine, jobs=jobs,
-                                               progress=progress)
-    lap("sensitivity", t)
+    rest = side()
+    lap("waiting_for_side_stages", t)
+    timings.update(rest.pop("timings"))
     result = {"movement": movement, "typical": movement.metrics(), "amplitude_fits": amp_fits,
               "duration_fits": dur_fits, "window_forms": window_forms,
-              "window": SCENARIO["amplitude"], "claims": claims, "dimensionless": maps,
-              "map": summary, "map_spec": spec, "sensitivity": sensitivity,
-              "sensitivity_groups": sensitivity_groups, "timings": timings}
+              "window": SCENARIO["amplitude"], "claims": claims, **rest, "timings": timings}
     result["seconds"] = time.perf_counter() - t0
     write_report(out / "report.md", result)
     return result

@@ -21,7 +21,7 @@ from ..io.jsonio import write_json
 from ..io.staging import output_folder
 from ..io.tables import write_table
 from ..model.measures import measures_of
-from ..plots.save import save_figure
+from ..plots.save import save_formats
 from ..plots.sensitivity import plot_sensitivity
 from .mapping import cluster_simulate_cells
 
@@ -130,7 +130,6 @@ def sensitivity_to_folder(out: str | os.PathLike[str], *, space: str = "si", n: 
         write_table(result.indices, folder / "shapley.csv")
         if table is not None:
             write_table(table, folder / "oat.csv")
-        for suffix in (".png", ".svg"):
-            save_figure(fig, folder / f"sensitivity{suffix}")
+        save_formats(fig, folder / "sensitivity")
         write_json(summary, folder / "sensitivity.json")
     return summary
