@@ -117,7 +117,9 @@ def plot_sensitivity(result: "SensitivityResult | pd.DataFrame", fig: "Figure | 
         ax.bar(x, value, 0.6, color=np.where(precise, BLUE, GREY), yerr=err, capsize=2,
                error_kw={"elinewidth": 0.8})
         ax.axhline(0, color="0.3", lw=0.6)
-        ax.set_xticks(x, labels, fontsize="small")
+        # the groups' labels are long: slanted, so that neighbours do not run into each other
+        slant = {"rotation": 30, "ha": "right", "rotation_mode": "anchor"} if space == "groups" else {}
+        ax.set_xticks(x, labels, fontsize="small", **slant)
         ax.set_ylim(min(-0.1, ax.get_ylim()[0]), max(1.05, ax.get_ylim()[1]))
         sub = "fittable (0/1), all samples" if output == "fittable" else \
             _TITLES[space].get(output, output) + ", fittable set"
