@@ -52,7 +52,7 @@ def test_correlated_gaussian_known_answer(seed):
     exact = gaussian_linear_shapley(np.ones(3), cov)
     res = shapley_effects(linear(np.ones(3)), GaussianSampler(np.zeros(3), cov), 4096, seed=seed)
     within(res, exact)
-    # measured: errors 0.002-0.016, half-widths 0.015-0.017
+    # measured: errors 0.0004-0.016, half-widths 0.015-0.017 (seeds 0 and 1)
     assert np.abs(res.effects[0] - exact).max() < 0.03
     assert res.effects[0].sum() == pytest.approx(1.0, abs=1e-12)
     assert res.n_evaluations == 4096 * (1 + 2 * 2)  # no domain: nothing is rejected
