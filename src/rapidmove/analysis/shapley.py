@@ -28,7 +28,7 @@ is one independent unit), so they hold whatever the dependence of the inputs.
 """
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -283,8 +283,6 @@ class ShapleyEffects:
         Of the base draws.
     inner, conf_level, num_resamples, seed
         As given to :func:`shapley_effects`.
-    increments : ndarray, shape (n, D, M + 1), optional
-        Each order's cost increments (without the last step's Var(Y)), for diagnostics.
     """
 
     parameters: tuple
@@ -301,7 +299,6 @@ class ShapleyEffects:
     conf_level: float = 0.95
     num_resamples: int = 1000
     seed: int = 0
-    increments: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def n_short(self) -> np.ndarray:
@@ -562,4 +559,4 @@ def shapley_effects(func: Callable[[np.ndarray], tuple[ArrayLike, ArrayLike]], s
         variance=variance, n_permutations=n,
         n_used=np.array([int(used.sum())] * m_out + [n]), n_evaluations=calls[0],
         fraction_in_domain=float(ind_pts.mean()), inner=inner, conf_level=conf_level,
-        num_resamples=num_resamples, seed=seed, increments=inc)
+        num_resamples=num_resamples, seed=seed)

@@ -312,17 +312,25 @@ def _ranked(sens: Mapping[str, Any], output: str) -> str:
     return text or "none known to within ±" + f"{sens['max_half_width']:g}"
 
 
+def _effect(r: Mapping[str, Any]) -> str:
+    """An effect with its interval: ``k 0.32 (0.20 to 0.45)``."""
+    return f"{r['symbol']} {r['shapley']:.2f} ({r['low']:.2f} to {r['high']:.2f})"
+
+
+def _above_zero(r: Mapping[str, Any]) -> bool:
+    """The effect's interval lies above 0 (it has one)."""
+    return r["low"] is not None and r["low"] > 0
+
+
 def _matters(sens: Mapping[str, Any], output: str) -> str:
     """The ranking, or else the effects whose interval lies above 0, largest first."""
     if sens["ranking"][output]:
         return _ranked(sens, output)
-    above = sorted((r for r in sens["indices"] if r["output"] == output
-                    and r["low"] is not None and r["low"] > 0), key=lambda r: -r["shapley"])
+    above = sorted((r for r in sens["indices"] if r["output"] == output and _above_zero(r)),
+                   key=lambda r: -r["shapley"])
     if not above:
         return "no effect's interval lies above 0"
-    return ("not ranked at this size; intervals above 0: "
-            + ", ".join(f"{r['symbol']} {r['shapley']:.2f} ({r['low']:.2f} to {r['high']:.2f})"
-                        for r in above))
+    return "not ranked at this size; intervals above 0: " + ", ".join(_effect(r) for r in above)
 
 
 def _sensitivity_line(sens: Mapping[str, Any], groups: Mapping[str, Any] | None = None) -> str:
@@ -345,13 +353,9 @@ def _sensitivity_table(sens: Mapping[str, Any]) -> str:
         left = sorted((r for r in sens["indices"] if r["output"] == output
                        and r["parameter"] in sens["unresolved"][output] and r["shapley"] is not None),
                       key=lambda r: -r["shapley"])
-
-        def text(r: Mapping[str, Any]) -> str:
-            return f"{r['symbol']} {r['shapley']:.2f} ({r['low']:.2f} to {r['high']:.2f})"
-
-        above = ", ".join(text(r) for r in left if r["low"] is not None and r["low"] > 0) or "-"
+        above = ", ".join(_effect(r) for r in left if _above_zero(r)) or "-"
         rest = ", ".join(r["symbol"] + ("" if r["low"] is not None else " (no interval)")
-                         for r in left if r["low"] is None or r["low"] <= 0) or "-"
+                         for r in left if not _above_zero(r)) or "-"
         rows.append(f"| {output} [{sens['outputs'][output]}] | {_ranked(sens, output)} | {above} | "
                     f"{rest} |")
     return "\n".join(rows)
@@ -385,8 +389,8 @@ intervals about threefold and ranks more.
                             for r in groups["ranges"].values())
         head += f"""
 **In the power law's dimensionless groups** (`sensitivity-groups/`), each drawn independently,
-{groups['sampling'].split(' in each')[0]} over: {granges} (half to double the paper's plant and
-command). This is another input distribution than the SI one, whose draws make the groups
+{'log-uniform' if groups['scale'] == 'log' else 'uniform'} over: {granges} (half to double the
+paper's plant and command). This is another input distribution than the SI one, whose draws make the groups
 dependent; the outputs are dimensionless (peak velocity in D* omega against amplitude in D*,
 duration in 1/omega).
 

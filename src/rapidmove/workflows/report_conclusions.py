@@ -48,7 +48,11 @@ def family_words(family: str) -> str:
     return f"{family} ({strategy})" if strategy else family
 
 
-def _index(rows: Sequence[Mapping[str, Any]], n: int) -> dict[tuple[Any, ...], Mapping[str, Any]]:
+#: The detectability rows at one n, by (model, family, amplitude, duration, relation, noise).
+_Index = dict[tuple[Any, ...], Mapping[str, Any]]
+
+
+def _index(rows: Sequence[Mapping[str, Any]], n: int) -> _Index:
     return {(e["model"], e["family"], e["amplitude_measure"], e["duration_measure"], e["relation"],
              e["noise"]): e for e in rows if e["n"] == n}
 
@@ -64,9 +68,8 @@ def _mark(e: Mapping[str, Any] | None) -> str:
     return f"{_v(e)} {100 * e['fraction_within']:.0f}%"
 
 
-def _paper_table(rows: Sequence[Mapping[str, Any]], n: int, noises: Sequence[float]) -> str:
+def _paper_table(at: _Index, noises: Sequence[float]) -> str:
     """The paper's plant under its family: measures x (relation, noise)."""
-    at = _index(rows, n)
     cols = [(rel, noise) for rel in ("peak_velocity", "duration") for noise in noises]
     head = ("| amplitude, duration | " + " | ".join(
         f"{_FORM[rel]} at {100 * noise:.0f}% noise" for rel, noise in cols)
@@ -77,10 +80,9 @@ def _paper_table(rows: Sequence[Mapping[str, Any]], n: int, noises: Sequence[flo
     return head + "\n".join(lines) + "\n"
 
 
-def _counts(rows: Sequence[Mapping[str, Any]], n: int, noises: Sequence[float]) -> str:
+def _counts(at: _Index, noises: Sequence[float]) -> str:
     """Over every model x family: how many pairs get each verdict, per relation, measures, noise."""
-    at = _index(rows, n)
-    pairs = sorted({(e["model"], e["family"]) for e in rows})
+    pairs = sorted({key[:2] for key in at})
     head = ("| relation | amplitude, duration | noise | I | U | R | N | no movements |\n"
             "|---|---|---|---|---|---|---|---|\n")
     lines = []
@@ -94,11 +96,9 @@ def _counts(rows: Sequence[Mapping[str, Any]], n: int, noises: Sequence[float]) 
     return head + "\n".join(lines) + "\n"
 
 
-def _agreement(rows: Sequence[Mapping[str, Any]],
-               n: int) -> tuple[int, int, list[str], list[str]]:
+def _agreement(at: _Index) -> tuple[int, int, list[str], list[str]]:
     """Cases (family x measures x relation x noise) where the paper's plant and the null model
     get the same verdict, the cases compared, and those where only one of them is I."""
-    at = _index(rows, n)
     same = total = 0
     only_paper, only_null = [], []
     for (model, family, amp, dur, rel, noise), e in at.items():
@@ -117,9 +117,8 @@ def _agreement(rows: Sequence[Mapping[str, Any]],
     return same, total, only_paper, only_null
 
 
-def _holds(rows: Sequence[Mapping[str, Any]], n: int, noise: float, model: str = PAPER) -> str:
+def _holds(at: _Index, noise: float, model: str = PAPER) -> str:
     """Where both of the paper's forms are indistinguishable from the best, for ``model``."""
-    at = _index(rows, n)
     found = []
     for family in STRATEGIES:
         for amp, dur in _MEASURES:
@@ -154,7 +153,8 @@ def conclusions_section(rows: Sequence[Mapping[str, Any]],
     noises = sorted({e["noise"] for e in rows})
     n = sizes[-1]
     replicates = max(e["replicates"] for e in rows)
-    same, total, only_paper, only_null = _agreement(rows, n)
+    at = _index(rows, n)
+    same, total, only_paper, only_null = _agreement(at)
     if len(only_paper) > len(only_null):
         tells = ("singles out the one-fifth power law more often than not: the paper's plant shows "
                  "it where the null model does not more often than the other way round")
@@ -191,12 +191,12 @@ n = {' and '.join(str(s) for s in sizes)}, is under "Verdicts at human noise" be
 the family's whole range, not the window of the paper's Figs. 4-5 where every movement is
 direct:
 
-{_paper_table(rows, n, noises)}
+{_paper_table(at, noises)}
 **Every model under every family**: how many of the
 {len({(e['model'], e['family']) for e in rows})} model x family pairs get each verdict
 (n = {n}):
 
-{_counts(rows, n, noises)}
+{_counts(at, noises)}
 **Does the main sequence single out the paper's plant?**
 
 - The null model (critically damped, linear) gets the same verdict as the paper's plant in
@@ -207,8 +207,8 @@ direct:
   {'; '.join(only_null) if only_null else 'none'}.
 - So at human noise the main sequence {tells}.
 - Both of the paper's forms are indistinguishable from the best at {100 * high:.0f}% noise:
-  - for the paper's plant under {_holds(rows, n, high)};
-  - for the null model under {_holds(rows, n, high, NULL)}.
+  - for the paper's plant under {_holds(at, high)};
+  - for the null model under {_holds(at, high, NULL)}.
 
 ## What this report does not test
 

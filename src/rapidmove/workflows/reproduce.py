@@ -134,14 +134,14 @@ def reproduce(out: str | os.PathLike[str], *, engine: str = "batch", jobs: int |
     out = Path(out)
     workers = check_int("workers", workers, low=1, high=2)
     with output_folder(out) as folder:
-        side = {"out": folder, "engine": engine, "jobs": jobs, "map_spec": map_spec,
-                "dimensionless_spec": dimensionless_spec, "sensitivity_n": sensitivity_n}
-        aside = Aside(f"{__name__}:side_stages", **side) if workers == 2 else None
+        side_args = {"out": folder, "engine": engine, "jobs": jobs, "map_spec": map_spec,
+                     "dimensionless_spec": dimensionless_spec, "sensitivity_n": sensitivity_n}
+        aside = Aside(f"{__name__}:side_stages", **side_args) if workers == 2 else None
         try:
             result = _reproduce(folder, t0, engine=engine, jobs=jobs, families=families,
                                 progress=progress,
                                 side=(aside.result if aside else
-                                      lambda: side_stages(**side, progress=progress)))
+                                      lambda: side_stages(**side_args, progress=progress)))
         finally:  # a failure here stops the second process before the folder is removed
             if aside is not None:
                 aside.cancel()
